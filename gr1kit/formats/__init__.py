@@ -1,0 +1,66 @@
+"""Readers and writers of specification files.
+
+:func:`load_spec` picks the reader from the file's extension or content:
+
+``.slugsin``            slugs' prefix format
+``.structuredslugs``    slugs' infix format with integers
+``.json``               gr1kit specification JSON (``"format": "gr1kit-spec"``)
+                        or a gr1kit task file (``"format": "gr1kit-task"``)
+``.spec``               an LTLMoP project
+"""
+from __future__ import annotations
+
+import json
+import os
+
+from ..errors import InputError
+
+__all__ = ["load_spec", "read_text"]
+
+
+def read_text(path: str) -> str:
+    """Read a UTF-8 text file; a missing or unreadable file is an InputError."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return fh.read()
+    except FileNotFoundError:
+        raise InputError("no such file", path) from None
+    except IsADirectoryError:
+        raise InputError("is a directory, not a file", path) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not UTF-8 text (byte {exc.start})", path) from None
+    except OSError as exc:
+        raise InputError(exc.strerror or str(exc), path) from None
+
+
+def load_spec(path: str):
+    """Load the GR(1) specification in ``path``, whatever its format.
+
+    Raises
+    ------
+    InputError
+        Unknown format, or any error of the reader (with file, line, column).
+    """
+    ext = os.path.splitext(path)[1].lower()
+    text = read_text(path)
+    if ext == ".slugsin":
+        from .slugsin import parse_slugsin
+        return parse_slugsin(text, path)
+    if ext == ".structuredslugs":
+        from .structuredslugs import parse_structuredslugs
+        return parse_structuredslugs(text, path)
+    if ext == ".spec":
+        from .ltlmop import load_ltlmop_project
+        return load_ltlmop_project(path)
+    if ext == ".json" or text.lstrip().startswith("{"):
+        from .jsonspec import load_json_document
+        return load_json_document(text, path)
+    if text.lstrip().startswith("[") and "[INPUT]" in text or "[OUTPUT]" in text:
+        # Section headers without a known extension: slugs, by content.
+        from .structuredslugs import looks_structured, parse_structuredslugs
+        from .slugsin import parse_slugsin
+        if looks_structured(text):
+            return parse_structuredslugs(text, path)
+        return parse_slugsin(text, path)
+    raise InputError("unknown file kind; expected .slugsin, .structuredslugs, .json"
+                     " (gr1kit spec or task) or .spec (LTLMoP)", path)

@@ -1,0 +1,315 @@
+"""Formula syntax trees: frozen dataclasses, shared subterms, iterative walks.
+
+Formulas are trees (or DAGs: slugs' buffers share subformulas) of the node
+classes below.  Boolean nodes: :class:`Const`, :class:`Var`, :class:`Not`,
+:class:`And`, :class:`Or`, :class:`Xor`, :class:`Implies`, :class:`Iff`,
+:class:`Compare`.  Integer terms: :class:`Num`, :class:`Var`, :class:`Arith`.
+The next operator is not a node: ``X(f)`` is normalised to ``f`` with every
+variable primed, so a primed :class:`Var` is the only way to speak of the
+next step.  :class:`Temporal` holds ``G F U W`` only so that the fragment
+check can name them in its error; no solver accepts it.
+
+Every walk here is iterative (no recursion limit) and visits a shared
+subterm once (memoised by identity), so a slugs formula with buffers costs
+its DAG size, not its tree size.
+
+Examples
+--------
+>>> f = conj(Var("a"), Not(Var("b", primed=True)))
+>>> sorted(v.name for v in variables_of(f))
+['a', 'b']
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Iterator, Union
+
+__all__ = [
+    "Node", "Formula", "Term",
+    "Const", "Var", "Not", "And", "Or", "Xor", "Implies", "Iff",
+    "Compare", "Num", "Arith", "Temporal",
+    "TRUE", "FALSE", "conj", "disj", "neg",
+    "children", "postorder", "fold", "variables_of", "prime",
+    "has_primed", "is_term", "COMPARE_OPS", "ARITH_OPS",
+]
+
+COMPARE_OPS = ("=", "!=", "<", "<=", ">", ">=")
+ARITH_OPS = ("+", "-")
+
+
+class Node:
+    """Base of all syntax nodes.  Hash is computed once and cached."""
+
+    __slots__ = ()
+
+    def __hash__(self) -> int:  # pragma: no cover - overridden per class
+        raise NotImplementedError
+
+
+def _cached_hash(cls):
+    """Give a frozen dataclass a hash computed once per instance."""
+    fields = cls.__dataclass_fields__
+
+    def __hash__(self):
+        h = self.__dict__.get("_h")
+        if h is None:
+            h = hash((cls.__name__,) + tuple(getattr(self, f) for f in fields))
+            object.__setattr__(self, "_h", h)
+        return h
+
+    cls.__hash__ = __hash__
+    return cls
+
+
+@_cached_hash
+@dataclass(frozen=True, eq=True)
+class Const(Node):
+    """The constant ``true`` or ``false``."""
+
+    value: bool
+
+
+@_cached_hash
+@dataclass(frozen=True, eq=True)
+class Var(Node):
+    """A variable, Boolean (as a formula) or integer (as a term).
+
+    ``primed`` means its value in the next step (``x'``).
+    """
+
+    name: str
+    primed: bool = False
+
+
+@_cached_hash
+@dataclass(frozen=True, eq=True)
+class Not(Node):
+    arg: "Formula"
+
+
+@_cached_hash
+@dataclass(frozen=True, eq=True)
+class And(Node):
+    """Conjunction of two or more formulas (flattened by :func:`conj`)."""
+
+    args: tuple
+
+
+@_cached_hash
+@dataclass(frozen=True, eq=True)
+class Or(Node):
+    """Disjunction of two or more formulas (flattened by :func:`disj`)."""
+
+    args: tuple
+
+
+@_cached_hash
+@dataclass(frozen=True, eq=True)
+class Xor(Node):
+    left: "Formula"
+    right: "Formula"
+
+
+@_cached_hash
+@dataclass(frozen=True, eq=True)
+class Implies(Node):
+    left: "Formula"
+    right: "Formula"
+
+
+@_cached_hash
+@dataclass(frozen=True, eq=True)
+class Iff(Node):
+    left: "Formula"
+    right: "Formula"
+
+
+@_cached_hash
+@dataclass(frozen=True, eq=True)
+class Compare(Node):
+    """Integer comparison ``left op right``; ``op`` in :data:`COMPARE_OPS`."""
+
+    op: str
+    left: "Term"
+    right: "Term"
+
+
+@_cached_hash
+@dataclass(frozen=True, eq=True)
+class Num(Node):
+    """An integer constant (a term)."""
+
+    value: int
+
+
+@_cached_hash
+@dataclass(frozen=True, eq=True)
+class Arith(Node):
+    """``left + right`` or ``left - right`` (a term)."""
+
+    op: str
+    left: "Term"
+    right: "Term"
+
+
+@_cached_hash
+@dataclass(frozen=True, eq=True)
+class Temporal(Node):
+    """``G f``, ``F f``, ``f U g``, ``f W g``: outside the state fragment.
+
+    Only produced by the parser so that fragment checks can reject it with
+    a precise message.
+    """
+
+    op: str
+    args: tuple
+
+
+Formula = Union[Const, Var, Not, And, Or, Xor, Implies, Iff, Compare, Temporal]
+Term = Union[Num, Var, Arith]
+
+TRUE = Const(True)
+FALSE = Const(False)
+
+
+def conj(*args: Formula) -> Formula:
+    """Conjunction of ``args``, flattened; ``true`` when empty.
+
+    Guaranteed: no :class:`And` child of the result is an :class:`And`.
+    """
+    flat = []
+    for a in args:
+        if isinstance(a, And):
+            flat.extend(a.args)
+        else:
+            flat.append(a)
+    if not flat:
+        return TRUE
+    if len(flat) == 1:
+        return flat[0]
+    return And(tuple(flat))
+
+
+def disj(*args: Formula) -> Formula:
+    """Disjunction of ``args``, flattened; ``false`` when empty."""
+    flat = []
+    for a in args:
+        if isinstance(a, Or):
+            flat.extend(a.args)
+        else:
+            flat.append(a)
+    if not flat:
+        return FALSE
+    if len(flat) == 1:
+        return flat[0]
+    return Or(tuple(flat))
+
+
+def neg(f: Formula) -> Formula:
+    """Negation of ``f`` (no double negation, constants folded)."""
+    if isinstance(f, Not):
+        return f.arg
+    if isinstance(f, Const):
+        return Const(not f.value)
+    return Not(f)
+
+
+def children(node: Node) -> tuple:
+    """The direct subterms of ``node``, in order."""
+    if isinstance(node, (Const, Var, Num)):
+        return ()
+    if isinstance(node, Not):
+        return (node.arg,)
+    if isinstance(node, (And, Or, Temporal)):
+        return node.args
+    return (node.left, node.right)
+
+
+def is_term(node: Node) -> bool:
+    """True for integer-valued nodes (:class:`Num`, :class:`Arith`)."""
+    return isinstance(node, (Num, Arith))
+
+
+def postorder(root: Node) -> Iterator[Node]:
+    """Yield each distinct node (by identity) of ``root`` after its children.
+
+    Iterative, so depth is unbounded; a shared node is yielded once.
+    """
+    seen = set()
+    stack = [(root, False)]
+    while stack:
+        node, expanded = stack.pop()
+        key = id(node)
+        if expanded:
+            yield node
+            continue
+        if key in seen:
+            continue
+        seen.add(key)
+        stack.append((node, True))
+        kids = children(node)
+        for kid in reversed(kids):
+            if id(kid) not in seen:
+                stack.append((kid, False))
+
+
+def fold(root: Node, combine: Callable[[Node, list], object],
+         memo: dict | None = None) -> object:
+    """Evaluate ``root`` bottom-up: ``combine(node, [values of children])``.
+
+    ``memo`` (id(node) -> value) may be shared between calls over formulas
+    that share subterms; the caller must keep those formulas alive.
+    """
+    if memo is None:
+        memo = {}
+    for node in postorder(root):
+        key = id(node)
+        if key in memo:
+            continue
+        memo[key] = combine(node, [memo[id(k)] for k in children(node)])
+    return memo[id(root)]
+
+
+def variables_of(root: Node) -> set:
+    """The set of :class:`Var` nodes (with their primes) occurring in ``root``."""
+    return {n for n in postorder(root) if isinstance(n, Var)}
+
+
+def has_primed(root: Node) -> bool:
+    """True if some variable of ``root`` is primed."""
+    return any(isinstance(n, Var) and n.primed for n in postorder(root))
+
+
+def prime(root: Node) -> Node:
+    """``X(root)``: every variable primed.
+
+    Raises
+    ------
+    ValueError
+        If a variable is primed already (``X(x')`` is outside GR(1)).
+    """
+
+    def combine(node, kids):
+        if isinstance(node, Var):
+            if node.primed:
+                raise ValueError(f"next applied to primed variable {node.name}'")
+            return Var(node.name, True)
+        if isinstance(node, (Const, Num)):
+            return node
+        return _rebuild(node, kids)
+
+    return fold(root, combine)
+
+
+def _rebuild(node: Node, kids: list) -> Node:
+    if isinstance(node, Not):
+        return Not(kids[0])
+    if isinstance(node, And):
+        return And(tuple(kids))
+    if isinstance(node, Or):
+        return Or(tuple(kids))
+    if isinstance(node, Temporal):
+        return Temporal(node.op, tuple(kids))
+    if isinstance(node, (Compare, Arith)):
+        return type(node)(node.op, kids[0], kids[1])
+    return type(node)(kids[0], kids[1])

@@ -1,0 +1,248 @@
+"""The GR(1) specification model.
+
+A :class:`GR1Spec` is ``env => sys`` with six parts (env init, sys init,
+env safety, sys safety, env liveness, sys liveness), each a tuple of
+:class:`Conjunct`.  Every conjunct has an ``id`` (``SECTION:N``, N counting
+from 1 within the section, e.g. ``SYS_TRANS:3``, unless the input names it)
+and a :class:`Source` (file, line, column, text; later the English sentence),
+so that every result points back to what the user wrote.
+
+Construction does not validate; :func:`validate_spec` does (names declared,
+types, the GR(1) fragment) and every reader calls it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Iterator
+
+from ..errors import FragmentError, SpecSemanticError
+from .ast import (Arith, Compare, Const, Num, Temporal, Var, children,
+                  is_term, postorder)
+
+__all__ = [
+    "Variable", "Source", "Conjunct", "GR1Spec", "PARTS", "SECTION_OF_PART",
+    "PART_OF_SECTION", "validate_spec", "make_conjuncts",
+]
+
+PARTS = ("env_init", "sys_init", "env_safety", "sys_safety",
+         "env_liveness", "sys_liveness")
+SECTION_OF_PART = {
+    "env_init": "ENV_INIT", "sys_init": "SYS_INIT",
+    "env_safety": "ENV_TRANS", "sys_safety": "SYS_TRANS",
+    "env_liveness": "ENV_LIVENESS", "sys_liveness": "SYS_LIVENESS",
+}
+PART_OF_SECTION = {v: k for k, v in SECTION_OF_PART.items()}
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A variable owned by the environment (``"env"``) or system (``"sys"``).
+
+    Boolean when ``lo`` and ``hi`` are None, else an integer in ``lo..hi``.
+    """
+
+    name: str
+    owner: str
+    lo: int | None = None
+    hi: int | None = None
+
+    @property
+    def is_bool(self) -> bool:
+        return self.lo is None
+
+    @property
+    def domain(self) -> range:
+        """The values the variable may take (``range(0, 2)`` for Booleans)."""
+        if self.is_bool:
+            return range(0, 2)
+        return range(self.lo, self.hi + 1)
+
+    def describe(self) -> str:
+        return self.name if self.is_bool else f"{self.name}:{self.lo}..{self.hi}"
+
+
+@dataclass(frozen=True)
+class Source:
+    """Where a conjunct came from."""
+
+    file: str | None = None
+    line: int | None = None
+    column: int | None = None
+    text: str | None = None
+    sentence: str | None = None
+
+    def where(self) -> str:
+        parts = [str(p) for p in (self.file, self.line) if p is not None]
+        return ":".join(parts) if parts else "<input>"
+
+
+@dataclass(frozen=True)
+class Conjunct:
+    """One formula of one part, with its id and source."""
+
+    id: str
+    formula: object
+    source: Source = field(default_factory=Source)
+
+
+@dataclass(frozen=True)
+class GR1Spec:
+    """A GR(1) specification ``env => sys``.
+
+    Parameters
+    ----------
+    variables : tuple of Variable
+        Env and sys variables, in declaration order.
+    env_init, sys_init, env_safety, sys_safety, env_liveness, sys_liveness
+        Tuples of :class:`Conjunct`.  Safety conjuncts are implicitly under
+        ``[]``; liveness conjuncts under ``[]<>`` and may use primes
+        (transition goals).
+    name : str
+        For messages (usually the file name).
+    """
+
+    variables: tuple = ()
+    env_init: tuple = ()
+    sys_init: tuple = ()
+    env_safety: tuple = ()
+    sys_safety: tuple = ()
+    env_liveness: tuple = ()
+    sys_liveness: tuple = ()
+    name: str = "<spec>"
+
+    @property
+    def env_vars(self) -> tuple:
+        return tuple(v for v in self.variables if v.owner == "env")
+
+    @property
+    def sys_vars(self) -> tuple:
+        return tuple(v for v in self.variables if v.owner == "sys")
+
+    def variable(self, name: str) -> Variable:
+        for v in self.variables:
+            if v.name == name:
+                return v
+        raise KeyError(name)
+
+    def part(self, name: str) -> tuple:
+        """The conjuncts of part ``name`` (one of :data:`PARTS`)."""
+        return getattr(self, name)
+
+    def conjuncts(self) -> Iterator[tuple]:
+        """Yield ``(part, conjunct)`` for every conjunct, parts in order."""
+        for p in PARTS:
+            for c in getattr(self, p):
+                yield p, c
+
+    def conjunct(self, cid: str) -> Conjunct:
+        for _, c in self.conjuncts():
+            if c.id == cid:
+                return c
+        raise KeyError(cid)
+
+    def with_parts(self, **parts) -> "GR1Spec":
+        """A copy with some parts replaced."""
+        return replace(self, **{k: tuple(v) for k, v in parts.items()})
+
+    def without(self, ids) -> "GR1Spec":
+        """A copy without the conjuncts whose ids are in ``ids``."""
+        ids = set(ids)
+        return replace(self, **{p: tuple(c for c in getattr(self, p) if c.id not in ids)
+                                for p in PARTS})
+
+
+def make_conjuncts(part: str, formulas, sources=None, ids=None) -> tuple:
+    """Number formulas of ``part`` as ``SECTION:1``, ``SECTION:2``, ..."""
+    section = SECTION_OF_PART[part]
+    out = []
+    for i, f in enumerate(formulas):
+        src = sources[i] if sources is not None else Source()
+        cid = ids[i] if ids is not None and ids[i] else f"{section}:{i + 1}"
+        out.append(Conjunct(cid, f, src))
+    return tuple(out)
+
+
+def _err(kind, message, conj: Conjunct):
+    s = conj.source
+    return kind(f"{conj.id}: {message}", s.file, s.line, s.column)
+
+
+def validate_spec(spec: GR1Spec) -> GR1Spec:
+    """Check declarations, types and the GR(1) fragment; return ``spec``.
+
+    Raises
+    ------
+    SpecSemanticError
+        Duplicate or undeclared names, a Boolean used as an integer or the
+        reverse, an empty integer range, a duplicate conjunct id.
+    FragmentError
+        A temporal operator inside a part, a prime in an init part, a
+        primed system variable in env safety.
+    """
+    by_name = {}
+    for v in spec.variables:
+        if v.owner not in ("env", "sys"):
+            raise SpecSemanticError(f"variable {v.name}: owner must be env or sys", spec.name)
+        if v.name in by_name:
+            raise SpecSemanticError(f"variable {v.name} is declared twice", spec.name)
+        if not v.is_bool and (v.hi is None or v.lo > v.hi):
+            raise SpecSemanticError(f"variable {v.name}: empty range {v.lo}..{v.hi}", spec.name)
+        by_name[v.name] = v
+    ids = set()
+    for part, conj in spec.conjuncts():
+        if conj.id in ids:
+            raise _err(SpecSemanticError, f"duplicate conjunct id {conj.id}", conj)
+        ids.add(conj.id)
+        _check_formula(conj, part, by_name)
+    return spec
+
+
+def _check_formula(conj: Conjunct, part: str, by_name: dict) -> None:
+    f = conj.formula
+    if is_term(f):
+        raise _err(SpecSemanticError, "is an integer term, not a formula", conj)
+    # Walk once; know for each Var whether it sits in term position.
+    term_pos = set()
+    for node in postorder(f):
+        if isinstance(node, Temporal):
+            names = {"G": "always ([])", "F": "eventually (<>)", "U": "until (U)",
+                     "W": "weak until (W)"}
+            raise _err(FragmentError,
+                       f"temporal operator {names.get(node.op, node.op)} is outside GR(1)"
+                       f" here: {SECTION_OF_PART[part]} formulas are state formulas"
+                       " (safety is implicitly [], liveness []<>)", conj)
+        if isinstance(node, (Compare, Arith)):
+            for k in children(node):
+                if isinstance(k, Var):
+                    term_pos.add(id(k))
+    if isinstance(f, Var):
+        pass
+    for node in postorder(f):
+        if not isinstance(node, Var):
+            continue
+        v = by_name.get(node.name)
+        if v is None:
+            raise _err(SpecSemanticError, f"undeclared variable {node.name!r}"
+                       + _did_you_mean(node.name, by_name), conj)
+        as_term = id(node) in term_pos
+        if as_term and v.is_bool:
+            raise _err(SpecSemanticError, f"{node.name} is Boolean but used as an integer", conj)
+        if not as_term and not v.is_bool:
+            raise _err(SpecSemanticError, f"{node.name} is an integer ({v.lo}..{v.hi}) but used"
+                       " as a Boolean; compare it, e.g. "
+                       f"{node.name} = {v.lo}", conj)
+        if node.primed and part in ("env_init", "sys_init"):
+            raise _err(FragmentError, f"primed variable {node.name}' in an initial condition"
+                       " (init formulas speak of the first state only)", conj)
+        if node.primed and part == "env_safety" and v.owner == "sys":
+            raise _err(FragmentError, f"primed system variable {node.name}' in an environment"
+                       " assumption: the environment moves first and cannot see the"
+                       " system's next move", conj)
+
+
+def _did_you_mean(name: str, by_name: dict) -> str:
+    import difflib
+    close = difflib.get_close_matches(name, list(by_name), n=3)
+    if not close:
+        return ""
+    return "; did you mean " + " or ".join(repr(c) for c in close) + "?"
