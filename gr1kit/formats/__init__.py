@@ -15,7 +15,7 @@ import os
 
 from ..errors import InputError
 
-__all__ = ["load_spec", "read_text"]
+__all__ = ["load_spec", "read_text", "spec_semantics"]
 
 
 def read_text(path: str) -> str:
@@ -64,3 +64,24 @@ def load_spec(path: str):
         return parse_slugsin(text, path)
     raise InputError("unknown file kind; expected .slugsin, .structuredslugs, .json"
                      " (gr1kit spec or task) or .spec (LTLMoP)", path)
+
+
+def spec_semantics(path: str):
+    """The initial-condition semantics a file asks for, or None.
+
+    LTLMoP projects use the robotics semantics; a task file may say.
+    """
+    ext = os.path.splitext(path)[1].lower()
+    if ext == ".spec":
+        return "robotics"
+    if ext == ".json":
+        try:
+            with open(path, encoding="utf-8") as fh:
+                doc = json.load(fh)
+        except (OSError, ValueError):
+            return None
+        if isinstance(doc, dict):
+            opts = doc.get("options") if isinstance(doc.get("options"), dict) else {}
+            sem = opts.get("semantics") or doc.get("semantics")
+            return sem if sem in ("standard", "robotics") else None
+    return None

@@ -11,6 +11,7 @@ file's coordinates) and what was expected there.
 """
 from __future__ import annotations
 
+import re
 from functools import lru_cache
 from importlib import resources
 
@@ -21,7 +22,31 @@ from ..errors import SpecSyntaxError, FragmentError
 from .ast import (Arith, Compare, Const, FALSE, Iff, Implies, Not, Num,
                   Temporal, TRUE, Var, Xor, conj, disj, is_term, prime)
 
-__all__ = ["parse_formula"]
+__all__ = ["parse_formula", "RESERVED_WORDS", "is_name"]
+
+#: Words that cannot be variable names: constants and temporal operators.
+#: ``X`` and ``next`` are the next operator when followed by ``(``; they are
+#: reserved everywhere so that ``X (a)`` never means two different things.
+RESERVED_WORDS = frozenset({"true", "false", "TRUE", "FALSE", "G", "F", "GF",
+                            "U", "W", "X", "next"})
+
+_NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_@.]*\Z")
+
+
+def is_name(text: str) -> bool:
+    """True if ``text`` can be a variable name in the formula language.
+
+    A name starts with a letter or ``_`` and continues with letters, digits,
+    ``_``, ``@`` and ``.``; it is not one of :data:`RESERVED_WORDS`.
+    Guaranteed: for such names ``parse_formula(to_text(Var(name)))`` is
+    ``Var(name)``.
+
+    Examples
+    --------
+    >>> is_name("door.open"), is_name("G"), is_name("2x")
+    (True, False, False)
+    """
+    return bool(_NAME_RE.match(text)) and text not in RESERVED_WORDS
 
 _TOKEN_NAMES = {
     "IFF": "'<->'", "IMPLIES": "'->'", "XOR": "'^'", "OR": "'|'", "AND": "'&'",
@@ -219,7 +244,7 @@ def parse_formula(text: str, file: str | None = None, line: int = 1,
                         exc.column if exc.column != -1 else None)
         if tok.type == "$END":
             ln, col = place(*_end_position(text))
-        expected = sorted({_TOKEN_NAMES.get(t, t) for t in exc.expected})
+        expected = sorted({_TOKEN_NAMES.get(t, t) for t in _acceptable(exc)})
         found = "end of formula" if tok.type == "$END" else repr(str(tok))
         raise SpecSyntaxError(f"unexpected {found}; expected {_one_of(expected)}",
                               file, ln, col) from None
@@ -229,6 +254,22 @@ def parse_formula(text: str, file: str | None = None, line: int = 1,
     except lark.exceptions.UnexpectedEOF as exc:
         ln, col = place(*_end_position(text))
         raise SpecSyntaxError("unexpected end of formula", file, ln, col) from None
+
+
+def _acceptable(exc):
+    """The tokens that would really continue the parse at ``exc``.
+
+    LALR's table for a state over-approximates (it lists ``')'`` after
+    ``a`` even when no parenthesis is open, and omits the end of input);
+    the interactive parser tries each candidate, so its answer is exact.
+    """
+    parser = getattr(exc, "interactive_parser", None)
+    if parser is not None:
+        try:
+            return parser.accepts()
+        except Exception:  # pragma: no cover - fall back to the table
+            pass
+    return exc.expected
 
 
 def _end_position(text):

@@ -44,7 +44,7 @@ def to_text(f) -> str:
         if isinstance(node, Or):
             return " | ".join(_wrap(k, _AND) for k in kids), _OR
         if isinstance(node, Xor):
-            return f"{_wrap(kids[0], _XOR)} ^ {_wrap(kids[1], _AND)}", _XOR
+            return f"{_wrap(kids[0], _XOR)} ^ {_wrap(kids[1], _OR)}", _XOR
         if isinstance(node, Implies):
             return f"{_wrap(kids[0], _XOR)} -> {_wrap(kids[1], _IMP)}", _IMP
         if isinstance(node, Iff):

@@ -12,12 +12,12 @@ types, the GR(1) fragment) and every reader calls it.
 """
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass, field, replace
 from typing import Iterator
 
 from ..errors import FragmentError, SpecSemanticError
-from .ast import (Arith, Compare, Const, Num, Temporal, Var, children,
-                  is_term, postorder)
+from .ast import Arith, Compare, Temporal, Var, children, is_term, postorder
 
 __all__ = [
     "Variable", "Source", "Conjunct", "GR1Spec", "PARTS", "SECTION_OF_PART",
@@ -162,9 +162,12 @@ def make_conjuncts(part: str, formulas, sources=None, ids=None) -> tuple:
     return tuple(out)
 
 
-def _err(kind, message, conj: Conjunct):
+def _err(kind, message, conj: Conjunct, spec_name: str | None = None):
     s = conj.source
-    return kind(f"{conj.id}: {message}", s.file, s.line, s.column)
+    file = s.file
+    if file is None and spec_name is not None and spec_name != "<spec>":
+        file = spec_name
+    return kind(f"{conj.id}: {message}", file, s.line, s.column)
 
 
 def validate_spec(spec: GR1Spec) -> GR1Spec:
@@ -185,63 +188,77 @@ def validate_spec(spec: GR1Spec) -> GR1Spec:
             raise SpecSemanticError(f"variable {v.name}: owner must be env or sys", spec.name)
         if v.name in by_name:
             raise SpecSemanticError(f"variable {v.name} is declared twice", spec.name)
-        if not v.is_bool and (v.hi is None or v.lo > v.hi):
+        if (v.lo is None) != (v.hi is None):
+            raise SpecSemanticError(f"variable {v.name}: an integer needs both lo and hi"
+                                    f" (got {v.lo}..{v.hi})", spec.name)
+        if not v.is_bool and v.lo > v.hi:
             raise SpecSemanticError(f"variable {v.name}: empty range {v.lo}..{v.hi}", spec.name)
         by_name[v.name] = v
     ids = set()
     for part, conj in spec.conjuncts():
         if conj.id in ids:
-            raise _err(SpecSemanticError, f"duplicate conjunct id {conj.id}", conj)
+            raise _err(SpecSemanticError, f"duplicate conjunct id {conj.id}", conj, spec.name)
         ids.add(conj.id)
-        _check_formula(conj, part, by_name)
+        _check_formula(conj, part, by_name, spec.name)
     return spec
 
 
-def _check_formula(conj: Conjunct, part: str, by_name: dict) -> None:
+_TEMPORAL_NAMES = {"G": "always ([])", "F": "eventually (<>)", "U": "until (U)",
+                   "W": "weak until (W)"}
+
+
+def _check_formula(conj: Conjunct, part: str, by_name: dict, spec_name: str) -> None:
     f = conj.formula
-    if is_term(f):
-        raise _err(SpecSemanticError, "is an integer term, not a formula", conj)
-    # Walk once; know for each Var whether it sits in term position.
-    term_pos = set()
+
+    def fail(kind, message):
+        return _err(kind, message, conj, spec_name)
+
+    # Type-check every edge (parent, child) rather than every node: a shared
+    # Var object (a DAG from slugs' buffers) may sit in a Boolean position
+    # under one parent and an integer position under another.
+    edges = [(None, f)]
+    outermost = None  # the last temporal node in postorder has no temporal ancestor
     for node in postorder(f):
         if isinstance(node, Temporal):
-            names = {"G": "always ([])", "F": "eventually (<>)", "U": "until (U)",
-                     "W": "weak until (W)"}
-            raise _err(FragmentError,
-                       f"temporal operator {names.get(node.op, node.op)} is outside GR(1)"
-                       f" here: {SECTION_OF_PART[part]} formulas are state formulas"
-                       " (safety is implicitly [], liveness []<>)", conj)
-        if isinstance(node, (Compare, Arith)):
-            for k in children(node):
-                if isinstance(k, Var):
-                    term_pos.add(id(k))
-    if isinstance(f, Var):
-        pass
-    for node in postorder(f):
-        if not isinstance(node, Var):
-            continue
-        v = by_name.get(node.name)
-        if v is None:
-            raise _err(SpecSemanticError, f"undeclared variable {node.name!r}"
-                       + _did_you_mean(node.name, by_name), conj)
-        as_term = id(node) in term_pos
-        if as_term and v.is_bool:
-            raise _err(SpecSemanticError, f"{node.name} is Boolean but used as an integer", conj)
-        if not as_term and not v.is_bool:
-            raise _err(SpecSemanticError, f"{node.name} is an integer ({v.lo}..{v.hi}) but used"
-                       " as a Boolean; compare it, e.g. "
-                       f"{node.name} = {v.lo}", conj)
-        if node.primed and part in ("env_init", "sys_init"):
-            raise _err(FragmentError, f"primed variable {node.name}' in an initial condition"
-                       " (init formulas speak of the first state only)", conj)
-        if node.primed and part == "env_safety" and v.owner == "sys":
-            raise _err(FragmentError, f"primed system variable {node.name}' in an environment"
-                       " assumption: the environment moves first and cannot see the"
-                       " system's next move", conj)
+            outermost = node
+        edges.extend((node, k) for k in children(node))
+    if outermost is not None:
+        raise fail(FragmentError,
+                   f"temporal operator {_TEMPORAL_NAMES.get(outermost.op, outermost.op)} is"
+                   f" outside GR(1) here: {SECTION_OF_PART[part]} formulas are state"
+                   " formulas (safety is implicitly [], liveness []<>)")
+    for parent, node in edges:
+        want_term = isinstance(parent, (Compare, Arith))
+        if isinstance(node, Var):
+            _check_var(node, want_term, part, by_name, fail)
+        elif want_term and not is_term(node):
+            raise fail(SpecSemanticError, f"'{parent.op}' needs integer terms, got a formula")
+        elif not want_term and is_term(node):
+            if parent is None:
+                raise fail(SpecSemanticError, "is an integer term, not a formula")
+            raise fail(SpecSemanticError, "an integer term is used as a formula")
+
+
+def _check_var(node: Var, as_term: bool, part: str, by_name: dict, fail) -> None:
+    v = by_name.get(node.name)
+    if v is None:
+        raise fail(SpecSemanticError, f"undeclared variable {node.name!r}"
+                   + _did_you_mean(node.name, by_name))
+    if as_term and v.is_bool:
+        raise fail(SpecSemanticError, f"{node.name} is Boolean but used as an integer")
+    if not as_term and not v.is_bool:
+        raise fail(SpecSemanticError, f"{node.name} is an integer ({v.lo}..{v.hi}) but used"
+                   f" as a Boolean; compare it, e.g. {node.name} = {v.lo}")
+    if node.primed and part in ("env_init", "sys_init"):
+        raise fail(FragmentError, f"primed variable {node.name}' in an initial condition"
+                   " (init formulas speak of the first state only)")
+    if node.primed and part == "env_safety" and v.owner == "sys":
+        raise fail(FragmentError, f"primed system variable {node.name}' in an environment"
+                   " assumption: the environment moves first and cannot see the"
+                   " system's next move")
 
 
 def _did_you_mean(name: str, by_name: dict) -> str:
-    import difflib
     close = difflib.get_close_matches(name, list(by_name), n=3)
     if not close:
         return ""

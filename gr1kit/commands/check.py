@@ -1,0 +1,208 @@
+"""``gr1kit check FILE``: realizability, strategy, verification.
+
+Exit codes: 0 realizable, 1 unrealizable, 2 bad input, 3 over budget,
+4 a produced strategy failed independent verification.
+"""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sys
+import threading
+import time
+from contextlib import contextmanager
+
+from ..errors import BudgetExceeded, InputError, VerificationFailed
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(sub):
+    p = sub.add_parser("check", help="decide realizability and extract a verified controller",
+                       description="Decide whether FILE's GR(1) specification is realizable;"
+                       " if it is, extract a strategy and verify it independently with z3.")
+    p.add_argument("file", help=".slugsin, .structuredslugs, gr1kit .json spec or task,"
+                   " or LTLMoP .spec")
+    p.add_argument("--semantics", choices=("standard", "robotics"), default=None,
+                   help="initial-condition semantics (default: standard; LTLMoP and task"
+                   " files default to what they say)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument("--strategy", metavar="OUT.json",
+                   help="write the explicit strategy (docs/formats/strategy.md)")
+    p.add_argument("--symbolic-strategy", metavar="OUT.json",
+                   help="write the symbolic strategy (docs/formats/symbolic-strategy.md)")
+    p.add_argument("--certificate", metavar="OUT.json",
+                   help="write the symbolic certificate (docs/formats/certificate.md)")
+    p.add_argument("--dot", metavar="OUT.dot", help="write the explicit strategy as DOT")
+    p.add_argument("--max-states", type=int, default=100_000,
+                   help="bound on the explicit automaton (default 100000)")
+    p.add_argument("--no-verify", action="store_true",
+                   help="skip the independent z3 verification")
+    p.add_argument("--timeout", type=float, default=None, metavar="S",
+                   help="give up after S seconds (exit 3)")
+    p.add_argument("--backend", choices=("auto", "cudd", "autoref"), default="auto",
+                   help="BDD package (default: dd.cudd, else dd.autoref)")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
+    p.set_defaults(run=run)
+
+
+@contextmanager
+def _deadline(seconds):
+    if not seconds:
+        yield
+        return
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def on_alarm(signum, frame):
+        raise BudgetExceeded(f"over the time budget of {seconds:g} s")
+
+    old = signal.signal(signal.SIGALRM, on_alarm)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def _progress(args):
+    if args.quiet or args.json or not sys.stderr.isatty():
+        return None
+    start = time.perf_counter()
+
+    def say(msg):
+        sys.stderr.write(f"\r[{time.perf_counter() - start:7.1f}s] {msg}\x1b[K")
+        sys.stderr.flush()
+    return say
+
+
+def _write(path, text):
+    try:
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write(text)
+    except OSError as exc:
+        raise InputError(f"cannot write: {exc.strerror}", path) from None
+
+
+def run(args) -> int:
+    from ..formats import load_spec, spec_semantics
+    from ..symbolic import (certificate, dump_symbolic_strategy, extract_explicit,
+                            solve_gr1, synthesize_strategy)
+    report = {"file": args.file}
+    seconds = {}
+    say = _progress(args)
+    with _deadline(args.timeout):
+        t = time.perf_counter()
+        spec = load_spec(args.file)
+        seconds["load"] = time.perf_counter() - t
+        semantics = args.semantics or spec_semantics(args.file) or "standard"
+        sol = solve_gr1(spec, semantics, backend=args.backend, progress=say)
+        seconds.update(sol.seconds)
+        report.update(realizable=sol.realizable, semantics=semantics,
+                      env_vacuous=sol.env_vacuous,
+                      variables={"env": len(spec.env_vars), "sys": len(spec.sys_vars)},
+                      iterations=sol.iterations)
+        strategy_states = None
+        verified = None
+        explicit = None
+        if sol.realizable:
+            t = time.perf_counter()
+            strat = synthesize_strategy(sol)
+            seconds["strategy"] = time.perf_counter() - t
+            if args.symbolic_strategy:
+                _write(args.symbolic_strategy, dump_symbolic_strategy(strat))
+            t = time.perf_counter()
+            explicit = extract_explicit(strat, args.max_states, progress=say)
+            seconds["explicit"] = time.perf_counter() - t
+            report["explicit_complete"] = explicit.complete
+            if explicit.complete:
+                strategy_states = explicit.states
+                if args.strategy:
+                    _write(args.strategy, json.dumps(explicit.doc, indent=1))
+                if args.dot:
+                    from ..formats.dot import strategy_to_dot
+                    _write(args.dot, strategy_to_dot(explicit.doc))
+            else:
+                report["explicit_stopped"] = explicit.reason
+                if args.strategy or args.dot:
+                    report["explicit_note"] = ("no explicit file written: " + explicit.reason
+                                               + "; use --symbolic-strategy")
+            cert = None
+            if args.certificate or (not args.no_verify and not explicit.complete):
+                t = time.perf_counter()
+                cert = certificate(strat)
+                seconds["certificate"] = time.perf_counter() - t
+                if args.certificate:
+                    _write(args.certificate, json.dumps(cert, separators=(",", ":")))
+            if not args.no_verify:
+                t = time.perf_counter()
+                verified, vreport = _verify(spec, semantics, explicit, cert)
+                seconds["verify"] = time.perf_counter() - t
+                report["verification"] = vreport
+        if say:
+            sys.stderr.write("\r\x1b[K")
+        report["strategy_states"] = strategy_states
+        report["verified"] = verified
+        report["seconds"] = {k: round(v, 4) for k, v in seconds.items()}
+        report["bdd"] = sol.game.mgr.statistics()
+    if args.json:
+        print(json.dumps(report, indent=1))
+    else:
+        _summary(report, spec)
+    if verified is False:
+        raise VerificationFailed("the strategy gr1kit produced failed verification: "
+                                 + report["verification"].get("summary", ""))
+    return 0 if sol.realizable else 1
+
+
+def _verify(spec, semantics, explicit, cert):
+    """Run the z3 checker; returns (verified or None, report dict)."""
+    try:
+        from ..check import verify_strategy, verify_certificate
+    except ImportError:
+        return None, {"summary": "checker not available"}
+    if explicit is not None and explicit.complete:
+        res = verify_strategy(spec, explicit.doc, semantics)
+        kind = "explicit"
+    else:
+        res = verify_certificate(spec, cert, semantics)
+        kind = "certificate"
+    d = {"kind": kind, "ok": bool(res.ok)}
+    summary = getattr(res, "summary", None)
+    if callable(summary):
+        summary = summary()
+    d["summary"] = summary if isinstance(summary, str) else ("verified" if res.ok else "failed")
+    return bool(res.ok), d
+
+
+def _summary(r, spec):
+    name = os.path.basename(r["file"])
+    verdict = "REALIZABLE" if r["realizable"] else "UNREALIZABLE"
+    print(f"{name}: {verdict} ({r['semantics']} semantics; {r['variables']['env']} env,"
+          f" {r['variables']['sys']} sys variables)")
+    if r.get("env_vacuous"):
+        print("warning: the environment assumptions cannot be met from any initial state;"
+              " the specification holds vacuously (see `gr1kit explain`).")
+    if r["realizable"]:
+        if r["strategy_states"] is not None:
+            print(f"strategy: {r['strategy_states']} states (explicit)")
+        elif r.get("explicit_stopped"):
+            print(f"strategy: symbolic only ({r['explicit_stopped']})")
+        if r.get("explicit_note"):
+            print(f"note: {r['explicit_note']}")
+        v = r["verified"]
+        if v is None:
+            print("verification: skipped" + (f" ({r['verification']['summary']})"
+                                            if r.get("verification") else " (--no-verify)"))
+        else:
+            print(f"verification ({r['verification']['kind']}): "
+                  + ("passed" if v else "FAILED"))
+    else:
+        print("The environment can prevent the system from meeting its guarantees."
+              f" Run `gr1kit explain {r['file']}` for the reason, a minimal core of"
+              " conflicting requirements and a counter-run.")
+    secs = ", ".join(f"{k} {v:.2f}s" for k, v in r["seconds"].items())
+    print(f"time: {secs}")

@@ -1,0 +1,253 @@
+"""slugs' ``.slugsin`` format: prefix Boolean formulas with buffers.
+
+Reading: each line of a formula section is one conjunct, with id
+``SECTION:N`` (N from 1 within the section).  Operators ``! & | ^``,
+constants ``0 1``, ``x'`` for next, and buffers: ``$ N f0 .. f(N-1)`` has
+the value of its last formula, and ``? i`` inside it stands for ``fi``
+(innermost buffer).  Buffer entries are shared, not copied, so a line costs
+its DAG size.  Every variable is Boolean (slugs' compiler has already
+turned integers into bits named ``x@0.lo.hi, x@1, ..``).
+
+Writing: :func:`dump_slugsin` prints any :class:`GR1Spec`; integer
+variables become bits in slugs' layout, with slugs' "variable limits"
+constraints, and a subformula used more than once is put in a buffer.
+"""
+from __future__ import annotations
+
+from ..errors import SpecSyntaxError
+from ..logic.ast import (And, Const, FALSE, Iff, Implies, Not, Or, TRUE,
+                         Temporal, Var, Xor, children, postorder)
+from ..logic.bitblast import IntLayout, bit_names, blast_formula, range_constraint
+from ..logic.spec import (Conjunct, GR1Spec, PART_OF_SECTION, SECTION_OF_PART,
+                          Source, Variable, validate_spec)
+from ._sections import split_sections
+
+__all__ = ["parse_slugsin", "parse_prefix", "dump_slugsin"]
+
+
+def parse_prefix(line: str, path: str | None = None, line_no: int = 1, col0: int = 1):
+    """Parse one prefix formula (a line of a ``.slugsin`` formula section).
+
+    Raises
+    ------
+    SpecSyntaxError
+        With the column of the offending token.
+    """
+    tokens = []
+    pos = 0
+    n = len(line)
+    while pos < n:
+        while pos < n and line[pos].isspace():
+            pos += 1
+        if pos >= n:
+            break
+        start = pos
+        while pos < n and not line[pos].isspace():
+            pos += 1
+        tokens.append((line[start:pos], col0 + start))
+
+    def err(msg, col):
+        return SpecSyntaxError(msg, path, line_no, col)
+
+    # Frames: [kind, needed, items, col]; kind in '!', '&', '|', '^', '$'.
+    stack = []
+    buffers = []   # stack of lists (entries of the open '$' buffers)
+    result = None
+    i = 0
+    while i < len(tokens):
+        tok, col = tokens[i]
+        i += 1
+        value = None
+        if tok in ("!", "&", "|", "^"):
+            stack.append([tok, 1 if tok == "!" else 2, [], col])
+            continue
+        if tok == "$":
+            if i >= len(tokens) or not tokens[i][0].isdigit() or int(tokens[i][0]) < 1:
+                raise err("'$' must be followed by a positive buffer size", col)
+            size = int(tokens[i][0])
+            i += 1
+            stack.append(["$", size, [], col])
+            buffers.append(stack[-1][2])
+            continue
+        if tok == "?":
+            if i >= len(tokens) or not tokens[i][0].isdigit():
+                raise err("'?' must be followed by a buffer index", col)
+            idx = int(tokens[i][0])
+            i += 1
+            if not buffers:
+                raise err(f"'? {idx}' outside any '$' buffer", col)
+            if idx >= len(buffers[-1]):
+                raise err(f"'? {idx}' refers to buffer entry {idx}, but only"
+                          f" {len(buffers[-1])} entries are complete here", col)
+            value = buffers[-1][idx]
+        elif tok == "0":
+            value = FALSE
+        elif tok == "1":
+            value = TRUE
+        else:
+            name = tok[:-1] if tok.endswith("'") else tok
+            if not name or "'" in name or not (name[0].isalpha() or name[0] == "_"):
+                raise err(f"unexpected token {tok!r}; expected an operator (! & | ^ $ ?),"
+                          " 0, 1 or a variable name", col)
+            value = Var(name, tok.endswith("'"))
+        # Reduce: hand the value to the open frames.
+        while True:
+            if not stack:
+                if result is not None:
+                    raise err(f"extra token {tok!r} after a complete formula", col)
+                result = value
+                break
+            frame = stack[-1]
+            frame[2].append(value)
+            if len(frame[2]) < frame[1]:
+                break
+            stack.pop()
+            kind, _, items, _ = frame
+            if kind == "!":
+                value = Not(items[0])
+            elif kind == "&":
+                value = And((items[0], items[1]))
+            elif kind == "|":
+                value = Or((items[0], items[1]))
+            elif kind == "^":
+                value = Xor(items[0], items[1])
+            else:
+                buffers.pop()
+                value = items[-1]
+    if stack:
+        kind, need, items, col = stack[-1]
+        what = f"buffer '$ {need}'" if kind == "$" else f"operator {kind!r}"
+        raise err(f"incomplete formula: {what} has {len(items)} of {need} operands",
+                  col)
+    if result is None:
+        raise err("empty formula", col0)
+    return result
+
+
+def parse_slugsin(text: str, path: str = "<slugsin>") -> GR1Spec:
+    """Read a ``.slugsin`` document into a validated :class:`GR1Spec`."""
+    sections = split_sections(text, path)
+    variables = []
+    for section, owner in (("INPUT", "env"), ("OUTPUT", "sys")):
+        for no, col, line in sections.get(section, []):
+            name = line.split()[0]
+            if len(line.split()) != 1 or name.endswith("'"):
+                raise SpecSyntaxError(f"a variable name, got {line!r}", path, no, col)
+            variables.append(Variable(name, owner))
+    parts = {}
+    for section, part in PART_OF_SECTION.items():
+        conjs = []
+        for k, (no, col, line) in enumerate(sections.get(section, []), start=1):
+            f = parse_prefix(line, path, no, col)
+            conjs.append(Conjunct(f"{section}:{k}", f, Source(path, no, col, line)))
+        parts[part] = tuple(conjs)
+    spec = GR1Spec(variables=tuple(variables), name=path, **parts)
+    return validate_spec(spec)
+
+
+# -- writing --------------------------------------------------------------
+
+def _prefix(f) -> str:
+    """Prefix text of a Boolean formula; shared subformulas go in a buffer."""
+    parents = {}
+    for node in postorder(f):
+        for k in children(node):
+            parents[id(k)] = parents.get(id(k), 0) + 1
+    order = [n for n in postorder(f)
+             if parents.get(id(n), 0) > 1 and not isinstance(n, (Var, Const))]
+    index = {}
+    text = {}
+
+    def emit(node, top):
+        # Builds the text of `node`, referring to buffer entries made so far.
+        out = []
+        stack = [node]
+        while stack:
+            n = stack.pop()
+            if isinstance(n, str):
+                out.append(n)
+                continue
+            if n is not top and id(n) in index:
+                out.append(f"? {index[id(n)]}")
+                continue
+            if isinstance(n, Const):
+                out.append("1" if n.value else "0")
+            elif isinstance(n, Var):
+                out.append(n.name + ("'" if n.primed else ""))
+            elif isinstance(n, Not):
+                out.append("!")
+                stack.append(n.arg)
+            elif isinstance(n, (And, Or)):
+                op = "&" if isinstance(n, And) else "|"
+                args = n.args
+                out.extend([op] * (len(args) - 1))
+                stack.extend(reversed(args))
+            elif isinstance(n, Xor):
+                out.append("^")
+                stack.extend((n.right, n.left))
+            elif isinstance(n, Implies):
+                out.extend(["|", "!"])
+                stack.extend((n.right, n.left))
+            elif isinstance(n, Iff):
+                out.extend(["!", "^"])
+                stack.extend((n.right, n.left))
+            elif isinstance(n, Temporal):
+                raise ValueError("temporal operators cannot be written to slugsin")
+            else:
+                raise ValueError(f"not a Boolean formula node: {type(n).__name__}")
+        return " ".join(out)
+
+    if not order:
+        return emit(f, None)
+    entries = []
+    for n in order:
+        entries.append(emit(n, n))
+        index[id(n)] = len(entries) - 1
+    if id(f) not in index:
+        entries.append(emit(f, None))
+        size = len(entries)
+    else:
+        size = len(entries)
+        entries.append(f"? {index[id(f)]}")
+        size += 1
+    return f"$ {size} " + " ".join(entries)
+
+
+def dump_slugsin(spec: GR1Spec) -> str:
+    """Write ``spec`` as ``.slugsin`` text (slugs' bit layout for integers).
+
+    Guaranteed: reading the result gives a specification with the same
+    realizability under either semantics; conjunct order is kept, and each
+    part's integer range limits come after its own conjuncts, as slugs does.
+    """
+    layout = IntLayout(spec.variables, raw=True)
+    lines = []
+    for section, owner in (("INPUT", "env"), ("OUTPUT", "sys")):
+        lines.append(f"[{section}]")
+        for v in spec.variables:
+            if v.owner != owner:
+                continue
+            lines.extend(bit_names(v.name, v.lo, v.hi, raw=True) if not v.is_bool else [v.name])
+        lines.append("")
+    limits = {"env_init": [], "sys_init": [], "env_safety": [], "sys_safety": []}
+    for v in spec.variables:
+        if v.is_bool:
+            continue
+        c0 = range_constraint(v.name, v.lo, v.hi, raw=True)
+        c1 = range_constraint(v.name, v.lo, v.hi, raw=True, primed=True)
+        if c0 == TRUE:
+            continue
+        init, safety = ("env_init", "env_safety") if v.owner == "env" else ("sys_init", "sys_safety")
+        limits[init].append((f"## Variable limits: {v.lo}<={v.name}<={v.hi}", c0))
+        limits[safety].append((f"## Variable limits: {v.lo}<={v.name}<={v.hi}", c0))
+        limits[safety].append((f"## Variable limits: {v.lo}<={v.name}'<={v.hi}", c1))
+    for part, section in SECTION_OF_PART.items():
+        lines.append(f"[{section}]")
+        for c in spec.part(part):
+            lines.append(f"# {c.id}" + (f" ({c.source.where()})" if c.source.line else ""))
+            lines.append(_prefix(blast_formula(c.formula, layout)))
+        for comment, f in limits.get(part, []):
+            lines.append(comment)
+            lines.append(_prefix(f))
+        lines.append("")
+    return "\n".join(lines)

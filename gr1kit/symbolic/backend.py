@@ -1,0 +1,183 @@
+"""BDD backends: ``dd.cudd`` (CUDD), with ``dd.autoref`` as fallback.
+
+The solver uses only the operations of :class:`BDDManager`, which both
+backends provide; ``tests/symbolic/test_backend_conformance.py`` runs one
+suite against each.  This package is the only place that imports ``dd``.
+"""
+from __future__ import annotations
+
+from typing import Iterable, Protocol
+
+__all__ = ["BDDManager", "make_manager", "available_backends", "export_dag",
+           "import_dag"]
+
+
+class BDDManager(Protocol):
+    """What gr1kit needs of a BDD package (a subset of ``dd``'s BDD)."""
+
+    true: object
+    false: object
+
+    def declare(self, *names: str) -> None: ...
+    def var(self, name: str): ...
+    def exist(self, qvars: Iterable[str], u): ...
+    def forall(self, qvars: Iterable[str], u): ...
+    def let(self, definitions: dict, u): ...
+    def pick_iter(self, u, care_vars=None): ...
+    def count(self, u, nvars=None): ...
+
+
+class Manager:
+    """A BDD manager with the relational products the fixpoints use.
+
+    Parameters
+    ----------
+    backend : {"auto", "cudd", "autoref"}
+        ``auto`` takes ``dd.cudd`` when it imports, else ``dd.autoref``.
+    reordering : bool
+        Dynamic variable reordering (CUDD's sifting); on by default.
+    """
+
+    def __init__(self, backend: str = "auto", reordering: bool = True):
+        self.name, self._mod = _load(backend)
+        if self.name == "cudd":
+            self.bdd = self._mod.BDD(memory_estimate=_memory_estimate())
+            self.bdd.configure(reordering=reordering)
+        else:
+            self.bdd = self._mod.BDD()
+            self.bdd.configure(reordering=reordering)
+        self.true = self.bdd.true
+        self.false = self.bdd.false
+
+    # relational products -------------------------------------------------
+    def and_exists(self, u, v, qvars):
+        """``exists qvars. u & v`` in one pass where the backend can."""
+        if self.name == "cudd":
+            return self._mod.and_exists(u, v, set(qvars))
+        return self.bdd.exist(qvars, u & v)
+
+    def or_forall(self, u, v, qvars):
+        """``forall qvars. u | v`` in one pass where the backend can."""
+        if self.name == "cudd":
+            return self._mod.or_forall(u, v, set(qvars))
+        return self.bdd.forall(qvars, u | v)
+
+    def exist(self, qvars, u):
+        return self.bdd.exist(qvars, u) if qvars else u
+
+    def forall(self, qvars, u):
+        return self.bdd.forall(qvars, u) if qvars else u
+
+    def rename(self, u, mapping: dict):
+        return self.bdd.let(mapping, u) if mapping else u
+
+    def node_count(self) -> int:
+        return len(self.bdd)
+
+    def statistics(self) -> dict:
+        """Backend statistics: nodes, peak nodes, reorderings (when known)."""
+        out = {"backend": self.name, "nodes": len(self.bdd)}
+        if self.name == "cudd":
+            import warnings
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # dd notes a unit change of 'mem'
+                s = self.bdd.statistics()
+            out.update(peak_nodes=s.get("peak_n_nodes"), reorderings=s.get("n_reorderings"),
+                       memory_mb=round(s.get("mem", 0) / 2**20, 1),
+                       reordering_seconds=s.get("reordering_time"))
+        return out
+
+
+def _memory_estimate() -> int:
+    # CUDD's cache and unique table sizing; a third of RAM at most, 8 GiB cap.
+    try:
+        import os
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        total = 4 * 2**30
+    return int(min(total // 3, 8 * 2**30))
+
+
+def _load(backend: str):
+    if backend not in ("auto", "cudd", "autoref"):
+        raise ValueError(f"unknown BDD backend {backend!r}; choose auto, cudd or autoref")
+    if backend in ("auto", "cudd"):
+        try:
+            import dd.cudd as mod
+            return "cudd", mod
+        except ImportError:
+            if backend == "cudd":
+                raise
+    import dd.autoref as mod
+    return "autoref", mod
+
+
+def available_backends() -> list:
+    """Backends that import on this machine, best first."""
+    out = []
+    try:
+        import dd.cudd  # noqa: F401
+        out.append("cudd")
+    except ImportError:
+        pass
+    out.append("autoref")
+    return out
+
+
+def make_manager(backend: str = "auto", reordering: bool = True) -> Manager:
+    return Manager(backend, reordering)
+
+
+def export_dag(bdd, roots: dict, rename=None):
+    """Write BDDs as one shared if-then-else DAG without complement edges.
+
+    Returns ``(nodes, refs)``: ``nodes`` a list of ``[var, low, high]``
+    (references: 0 false, 1 true, k >= 2 means ``nodes[k - 2]``; children
+    come first), ``refs`` maps each root name to its reference.  ``rename``
+    maps a BDD variable name to what to write (e.g. ``x@1'`` to
+    ``("x@1", True)``).  Iterative: any depth.
+    """
+    memo = {}
+    nodes = []
+    true, false = bdd.true, bdd.false
+
+    def semantic(u):
+        lo, hi = u.low, u.high
+        if u.negated:
+            lo, hi = ~lo, ~hi
+        return lo, hi
+
+    def ref_of(root):
+        if root == true:
+            return 1
+        if root == false:
+            return 0
+        stack = [root]
+        while stack:
+            u = stack[-1]
+            if u in memo:
+                stack.pop()
+                continue
+            lo, hi = semantic(u)
+            pending = [w for w in (lo, hi) if w != true and w != false and w not in memo]
+            if pending:
+                stack.extend(pending)
+                continue
+            stack.pop()
+            r = lambda w: 1 if w == true else 0 if w == false else memo[w]  # noqa: E731
+            name = u.var if rename is None else rename(u.var)
+            nodes.append([name, r(lo), r(hi)])
+            memo[u] = len(nodes) + 1
+        return memo[root]
+
+    refs = {name: ref_of(u) for name, u in roots.items()}
+    return nodes, refs
+
+
+def import_dag(bdd, nodes, var_of=None):
+    """Rebuild the BDDs of :func:`export_dag`; returns a list ref -> BDD."""
+    out = [bdd.false, bdd.true]
+    for name, lo, hi in nodes:
+        v = bdd.var(name if var_of is None else var_of(name))
+        out.append(bdd.ite(v, out[hi], out[lo]))
+    return out

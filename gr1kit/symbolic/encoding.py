@@ -1,0 +1,183 @@
+"""A :class:`GR1Spec` as BDDs: bits, primes, the six parts, type constraints.
+
+Variable order: each bit is followed by its primed copy (``b``, ``b'``),
+variables in declaration order; CUDD's dynamic reordering (sifting) then
+moves them.  Integers use the ``offset`` bit layout of
+:mod:`gr1kit.logic.bitblast`; their range constraint joins env init and env
+safety (both copies) for env variables and sys init and sys safety for sys
+variables, so out-of-range patterns are never reachable.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..logic.ast import And, Const, Iff, Implies, Not, Or, Var, Xor, fold
+from ..logic.bitblast import IntLayout, blast_formula, range_constraint
+from ..logic.spec import GR1Spec, PARTS
+from .backend import Manager, make_manager
+
+__all__ = ["Game", "encode_spec", "formula_to_bdd"]
+
+
+@dataclass(frozen=True, eq=False)
+class Game:
+    """The symbolic game of a specification.
+
+    Attributes
+    ----------
+    spec : GR1Spec
+    mgr : Manager
+    env_bits, sys_bits : tuple of str
+        Unprimed bit names; the primed copy of ``b`` is ``b + "'"``.
+    env_init, sys_init, env_trans, sys_trans : BDD
+        Conjunctions of the parts (with type constraints).
+    env_live, sys_live : tuple of BDD
+        Liveness goals; ``(true,)`` when the part is empty (as slugs).
+    conjunct_bdds : dict
+        Conjunct id -> its BDD (for cores and explanations).
+    """
+
+    spec: GR1Spec
+    mgr: Manager
+    layout: IntLayout
+    env_bits: tuple
+    sys_bits: tuple
+    env_init: object
+    sys_init: object
+    env_trans: object
+    sys_trans: object
+    env_live: tuple
+    sys_live: tuple
+    env_type: object
+    sys_type: object
+    conjunct_bdds: dict = field(default_factory=dict)
+
+    @property
+    def bdd(self):
+        return self.mgr.bdd
+
+    @property
+    def x(self) -> tuple:
+        return self.env_bits
+
+    @property
+    def y(self) -> tuple:
+        return self.sys_bits
+
+    @property
+    def xp(self) -> tuple:
+        return tuple(b + "'" for b in self.env_bits)
+
+    @property
+    def yp(self) -> tuple:
+        return tuple(b + "'" for b in self.sys_bits)
+
+    def prime(self, u):
+        """``u`` over current bits, moved to the primed bits."""
+        return self.mgr.rename(u, self._to_primed)
+
+    def unprime(self, u):
+        return self.mgr.rename(u, self._to_current)
+
+    @property
+    def _to_primed(self) -> dict:
+        d = self.__dict__.get("_tp")
+        if d is None:
+            d = {b: b + "'" for b in self.env_bits + self.sys_bits}
+            object.__setattr__(self, "_tp", d)
+        return d
+
+    @property
+    def _to_current(self) -> dict:
+        d = self.__dict__.get("_tc")
+        if d is None:
+            d = {b + "'": b for b in self.env_bits + self.sys_bits}
+            object.__setattr__(self, "_tc", d)
+        return d
+
+
+def formula_to_bdd(mgr: Manager, formula, layout: IntLayout):
+    """The BDD of ``formula`` (integers bit-blasted per ``layout``)."""
+    bdd = mgr.bdd
+    f = blast_formula(formula, layout)
+
+    def combine(node, kids):
+        if isinstance(node, Const):
+            return bdd.true if node.value else bdd.false
+        if isinstance(node, Var):
+            return bdd.var(node.name + ("'" if node.primed else ""))
+        if isinstance(node, Not):
+            return ~kids[0]
+        if isinstance(node, And):
+            u = kids[0]
+            for k in kids[1:]:
+                u = u & k
+            return u
+        if isinstance(node, Or):
+            u = kids[0]
+            for k in kids[1:]:
+                u = u | k
+            return u
+        if isinstance(node, Xor):
+            return bdd.apply("xor", kids[0], kids[1])
+        if isinstance(node, Implies):
+            return ~kids[0] | kids[1]
+        if isinstance(node, Iff):
+            return bdd.apply("equiv", kids[0], kids[1])
+        raise TypeError(f"cannot encode {type(node).__name__} as a BDD")
+
+    return fold(f, combine)
+
+
+def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto",
+                reordering: bool = True) -> Game:
+    """Build the :class:`Game` of ``spec`` (which must be validated)."""
+    if mgr is None:
+        mgr = make_manager(backend, reordering)
+    bdd = mgr.bdd
+    layout = IntLayout(spec.variables)
+    env_bits, sys_bits = [], []
+    for v in spec.variables:
+        bits = [v.name] if v.is_bool else layout.bits(v.name)
+        for b in bits:
+            bdd.declare(b, b + "'")
+        (env_bits if v.owner == "env" else sys_bits).extend(bits)
+    env_type, sys_type = bdd.true, bdd.true
+    env_type_p, sys_type_p = bdd.true, bdd.true
+    for v in spec.variables:
+        if v.is_bool:
+            continue
+        c = formula_to_bdd(mgr, range_constraint(v.name, v.lo, v.hi), layout)
+        cp = formula_to_bdd(mgr, range_constraint(v.name, v.lo, v.hi, primed=True), layout)
+        if v.owner == "env":
+            env_type, env_type_p = env_type & c, env_type_p & cp
+        else:
+            sys_type, sys_type_p = sys_type & c, sys_type_p & cp
+    conj_bdds = {}
+    parts = {}
+    for part in PARTS:
+        us = []
+        for c in spec.part(part):
+            u = formula_to_bdd(mgr, c.formula, layout)
+            conj_bdds[c.id] = u
+            us.append(u)
+        parts[part] = us
+
+    def conj_all(us, start):
+        u = start
+        for w in us:
+            u = u & w
+        return u
+
+    return Game(
+        spec=spec, mgr=mgr, layout=layout,
+        env_bits=tuple(env_bits), sys_bits=tuple(sys_bits),
+        env_init=conj_all(parts["env_init"], env_type),
+        sys_init=conj_all(parts["sys_init"], sys_type),
+        env_trans=conj_all(parts["env_safety"], env_type & env_type_p),
+        sys_trans=conj_all(parts["sys_safety"], sys_type & sys_type_p),
+        env_live=tuple(parts["env_liveness"]) or (bdd.true,),
+        sys_live=tuple(parts["sys_liveness"]) or (bdd.true,),
+        env_type=env_type, sys_type=sys_type,
+        conjunct_bdds=conj_bdds,
+    )

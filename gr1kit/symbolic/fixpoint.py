@@ -1,0 +1,232 @@
+"""The GR(1) fixpoints on BDDs.
+
+Implements the three nested fixpoints of Piterman, Pnueli and Sa'ar (VMCAI
+2006) and Bloem et al. (JCSS 2012), in slugs' transition-based form so that
+liveness formulas may use primes (transition goals)::
+
+    Z = nu Z. /\\_j mu Y. \\/_i nu X. Cpre( (J_j & Z') | Y' | (!J^e_i & X') )
+
+with the controllable predecessor (the system moves after seeing the
+environment's next input, slugs' default)::
+
+    Cpre(T) = forall x'. ( rho_e -> exists y'. (rho_s & T) )
+
+``Z`` is the winning set; the iterates ``Y[j][r]`` and ``X[j][r][i]`` are
+recomputed for strategy extraction and certificates by
+:func:`goal_layers` (keeping every iterate during the solve is the largest
+memory cost).  See ``proofs/gr1-fixpoint.md`` for why the certificate built
+from them proves the strategy.
+
+Initial conditions (``semantics``):
+
+``standard``
+    ``forall x. (exists y. env_init) -> exists y. (env_init & sys_init & Z)``
+    (slugs' default when env init speaks of inputs only).
+``robotics``
+    ``forall x, y. (env_init & sys_init) -> Z`` (slugs'
+    ``--sysInitRoboticsSemantics``).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+from ..logic.spec import GR1Spec
+from .encoding import Game, encode_spec
+
+__all__ = ["Solution", "solve_gr1", "solve_game", "cpre", "goal_layers",
+           "initial_ok", "SEMANTICS"]
+
+SEMANTICS = ("standard", "robotics")
+
+
+@dataclass(frozen=True, eq=False)
+class Solution:
+    """The result of solving a GR(1) game.
+
+    Attributes
+    ----------
+    game : Game
+    semantics : str
+    winning : BDD
+        ``Z``, over unprimed bits.
+    realizable : bool
+    env_vacuous : bool
+        No initial state satisfies env init, or the environment has no
+        infinite admissible play from any initial state: the specification
+        is realizable only vacuously (a warning, not an error).
+    seconds : dict
+        Phase -> wall seconds.
+    iterations : dict
+        Fixpoint iteration counts.
+    """
+
+    game: Game
+    semantics: str
+    winning: object
+    realizable: bool
+    env_vacuous: bool
+    seconds: dict = field(default_factory=dict)
+    iterations: dict = field(default_factory=dict)
+
+
+def cpre(game: Game, target):
+    """States from which the system can force the next transition into ``target``.
+
+    ``target`` is over ``x, y, x', y'``; the result over ``x, y``.
+    """
+    mgr = game.mgr
+    moves = mgr.and_exists(game.sys_trans, target, game.yp)
+    return mgr.or_forall(~game.env_trans, moves, game.xp)
+
+
+def _check_semantics(semantics):
+    if semantics not in SEMANTICS:
+        raise ValueError(f"unknown semantics {semantics!r}; choose one of {', '.join(SEMANTICS)}")
+
+
+def initial_ok(game: Game, winning, semantics: str) -> bool:
+    """Whether the initial condition holds for winning set ``winning``."""
+    _check_semantics(semantics)
+    mgr = game.mgr
+    if semantics == "robotics":
+        bad = game.env_init & game.sys_init & ~winning
+        return bad == mgr.false
+    some_env = mgr.exist(game.y, game.env_init)
+    good = mgr.exist(game.y, game.env_init & game.sys_init & winning)
+    return (some_env & ~good) == mgr.false
+
+
+def solve_game(game: Game, semantics: str = "standard",
+               progress: Callable[[str], None] | None = None) -> Solution:
+    """Compute the winning set ``Z`` of ``game`` and decide realizability."""
+    _check_semantics(semantics)
+    mgr = game.mgr
+    t0 = time.perf_counter()
+    z = mgr.true
+    iters = {"Z": 0, "Y": 0, "X": 0}
+    while True:
+        iters["Z"] += 1
+        z_old = z
+        for j, goal in enumerate(game.sys_live):
+            y = _mu_y(game, z, goal, iters)
+            z = z & y
+            if progress is not None:
+                progress(f"Z iteration {iters['Z']}, goal {j + 1}/{len(game.sys_live)}")
+        if z == z_old:
+            break
+    t1 = time.perf_counter()
+    realizable = initial_ok(game, z, semantics)
+    vacuous = _env_vacuous(game)
+    t2 = time.perf_counter()
+    return Solution(game=game, semantics=semantics, winning=z, realizable=realizable,
+                    env_vacuous=vacuous,
+                    seconds={"fixpoint": t1 - t0, "initial": t2 - t1},
+                    iterations=iters)
+
+
+def _mu_y(game, z, goal, iters, layers=None):
+    """``mu Y. \\/_i nu X. Cpre((J & Z') | Y' | (!J^e_i & X'))``.
+
+    With ``layers`` a list, append ``(Y_r, [X_r_i ...])`` for r = 1, 2, ...
+    """
+    mgr = game.mgr
+    reach = goal & game.prime(z)
+    y = mgr.false
+    while True:
+        iters["Y"] += 1
+        start = reach | game.prime(y)
+        y_new = y
+        xs = []
+        for env_goal in game.env_live:
+            not_env = ~env_goal
+            x = z
+            while True:
+                iters["X"] += 1
+                x_new = cpre(game, start | (not_env & game.prime(x)))
+                if x_new == x:
+                    break
+                x = x_new
+            xs.append(x)
+            y_new = y_new | x
+        if y_new == y:
+            return y
+        if layers is not None:
+            layers.append((y_new, xs))
+        y = y_new
+
+
+def goal_layers(solution: Solution, j: int) -> list:
+    """Recompute the iterates of goal ``j`` at the final ``Z``.
+
+    Returns ``[(Y_1, [X_1_i]), (Y_2, [X_2_i]), ...]`` with ``Y_r`` the
+    states that reach goal ``j`` within rank ``r``; the last ``Y`` is ``Z``
+    (for a winning set that is a fixpoint).
+    """
+    game = solution.game
+    layers = []
+    iters = {"Y": 0, "X": 0}
+    _mu_y(game, solution.winning, game.sys_live[j], iters, layers)
+    return layers
+
+
+def _env_vacuous(game: Game) -> bool:
+    """No initial state, or the environment cannot keep playing forever
+    while meeting its liveness: every spec is realizable by default there."""
+    mgr = game.mgr
+    if game.env_init == mgr.false:
+        return True
+    # States from which the env can keep making admissible moves forever
+    # and satisfy each env liveness infinitely often (the env's own
+    # Buechi game, with the system cooperating).
+    pre = lambda t: mgr.exist(game.xp + game.yp, game.env_trans & t)  # noqa: E731
+    w = mgr.true
+    while True:
+        w_old = w
+        for goal in game.env_live:
+            # mu Y. pre((goal & w') | Y')
+            y = mgr.false
+            target_w = goal & game.prime(w)
+            while True:
+                y_new = pre(target_w | game.prime(y))
+                if y_new == y:
+                    break
+                y = y_new
+            w = w & y
+        if w == w_old:
+            break
+    return (game.env_init & w) == mgr.false
+
+
+def solve_gr1(spec: GR1Spec, semantics: str = "standard", backend: str = "auto",
+              reordering: bool = True,
+              progress: Callable[[str], None] | None = None) -> Solution:
+    """Decide realizability of ``spec``.
+
+    Parameters
+    ----------
+    spec : GR1Spec
+        A validated specification.
+    semantics : {"standard", "robotics"}
+    backend : {"auto", "cudd", "autoref"}
+    progress : callable, optional
+        Called with a short message after each goal of each Z iteration.
+
+    Returns
+    -------
+    Solution
+
+    Examples
+    --------
+    >>> from gr1kit.formats.structuredslugs import parse_structuredslugs
+    >>> spec = parse_structuredslugs("[INPUT]\\na\\n[OUTPUT]\\nb\\n[SYS_TRANS]\\nb' <-> a'\\n")
+    >>> solve_gr1(spec).realizable
+    True
+    """
+    t0 = time.perf_counter()
+    game = encode_spec(spec, backend=backend, reordering=reordering)
+    t1 = time.perf_counter()
+    sol = solve_game(game, semantics, progress)
+    sol.seconds["encode"] = t1 - t0
+    return sol

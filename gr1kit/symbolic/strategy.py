@@ -1,0 +1,335 @@
+"""Strategies: the symbolic strategy relation, explicit Mealy automata,
+certificates for the independent checker, and their file formats.
+
+For goal ``j`` the strategy relation ``rho_j(x, y, x', y')`` is built from
+the iterates of :func:`~gr1kit.symbolic.fixpoint.goal_layers` by the usual
+preference order (Bloem et al., JCSS 2012, Sec. 5): first a transition that
+meets goal ``j`` and stays winning; else, in the least layer ``r`` holding
+the state, a move into layer ``r - 1``; else a move that stays in
+``X[r][i]`` while violating env liveness ``i`` (least ``i``).  A pair
+(state, input) takes the moves of the first candidate that offers one.
+The goal counter moves to ``j + 1`` exactly when goal ``j`` holds on the
+transition (``docs/formats/strategy.md``).
+"""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+
+from ..errors import BudgetExceeded, InputError
+from ..logic.bitblast import value_of_bits
+from .backend import export_dag, import_dag
+from .fixpoint import Solution, goal_layers
+
+__all__ = ["SymbolicStrategy", "ExplicitStrategy", "synthesize_strategy",
+           "extract_explicit", "certificate", "dump_symbolic_strategy",
+           "load_symbolic_strategy", "variables_doc"]
+
+
+@dataclass(frozen=True, eq=False)
+class SymbolicStrategy:
+    """Per-goal strategy relations over ``x, y, x', y'`` and the iterates."""
+
+    solution: Solution
+    relations: tuple          # rho_j, one per sys goal
+    layers: tuple             # per goal: tuple of (Y_r, (X_r_i, ...))
+    seconds: float = 0.0
+
+    @property
+    def game(self):
+        return self.solution.game
+
+
+@dataclass(frozen=True)
+class ExplicitStrategy:
+    """An explicit Mealy automaton (``docs/formats/strategy.md``).
+
+    ``doc`` is the JSON document; ``complete`` is False when ``max_states``
+    stopped the enumeration (``doc`` is then None).
+    """
+
+    doc: dict | None
+    complete: bool
+    states: int
+    seconds: float
+    reason: str = ""
+
+
+def synthesize_strategy(solution: Solution) -> SymbolicStrategy:
+    """Build the symbolic strategy of a realizable ``solution``."""
+    if not solution.realizable:
+        raise ValueError("no strategy: the specification is unrealizable")
+    t0 = time.perf_counter()
+    game = solution.game
+    mgr = game.mgr
+    z = solution.winning
+    z_next = game.prime(z)
+    relations, all_layers = [], []
+    for j, goal in enumerate(game.sys_live):
+        layers = goal_layers(solution, j)
+        rel = mgr.false
+        covered = mgr.false
+
+        def add(cand):
+            nonlocal rel, covered
+            rel = rel | (cand & ~covered)
+            covered = covered | mgr.exist(game.yp, cand)
+
+        add(game.sys_trans & goal & z_next)
+        prev_y = None
+        for y_r, xs in layers:
+            if prev_y is not None:
+                add(game.sys_trans & y_r & game.prime(prev_y))
+            for i, x_ri in enumerate(xs):
+                add(game.sys_trans & x_ri & ~game.env_live[i] & game.prime(x_ri))
+            prev_y = y_r
+        relations.append(rel & z)
+        all_layers.append(tuple((y, tuple(xs)) for y, xs in layers))
+    return SymbolicStrategy(solution, tuple(relations), tuple(all_layers),
+                            time.perf_counter() - t0)
+
+
+def variables_doc(spec) -> list:
+    out = []
+    for v in spec.variables:
+        d = {"name": v.name, "owner": v.owner, "type": "bool" if v.is_bool else "int"}
+        if not v.is_bool:
+            d.update(lo=v.lo, hi=v.hi)
+        out.append(d)
+    return out
+
+
+def _decode(game, assignment: dict, primed: bool = False) -> dict:
+    """Bits (a dict of BDD variable names) -> spec valuation."""
+    suffix = "'" if primed else ""
+    out = {}
+    for v in game.spec.variables:
+        if v.is_bool:
+            out[v.name] = bool(assignment[v.name + suffix])
+        else:
+            bits = [bool(assignment[b + suffix]) for b in game.layout.bits(v.name)]
+            out[v.name] = value_of_bits(bits, v.lo)
+    return out
+
+
+def extract_explicit(strategy: SymbolicStrategy, max_states: int = 100_000,
+                     progress=None) -> ExplicitStrategy:
+    """Enumerate the reachable part of ``strategy`` as a Mealy automaton.
+
+    Only states reachable from the initial states under the strategy are
+    built.  Stops (``complete=False``) once ``max_states`` is exceeded.
+    """
+    t0 = time.perf_counter()
+    game = strategy.game
+    sol = strategy.solution
+    mgr = game.mgr
+    bdd = mgr.bdd
+    cur_bits = game.x + game.y
+    to_cur = {b + "'": b for b in cur_bits}
+    n_goals = len(game.sys_live)
+
+    if sol.semantics == "robotics":
+        init = game.env_init & game.sys_init
+        n_init = bdd.count(init, nvars=len(cur_bits)) if init != mgr.false else 0
+        if n_init > max_states:
+            return ExplicitStrategy(None, False, int(n_init), time.perf_counter() - t0,
+                                    f"{int(n_init)} initial states exceed --max-states {max_states}")
+        initial = [dict(a) for a in bdd.pick_iter(init, care_vars=set(cur_bits))]
+    else:
+        env_only = mgr.exist(game.y, game.env_init)
+        n_init = bdd.count(env_only, nvars=len(game.x)) if env_only != mgr.false else 0
+        if n_init > max_states:
+            return ExplicitStrategy(None, False, int(n_init), time.perf_counter() - t0,
+                                    f"{int(n_init)} initial inputs exceed --max-states {max_states}")
+        initial = []
+        good = game.env_init & game.sys_init & sol.winning
+        for xa in bdd.pick_iter(env_only, care_vars=set(game.x)):
+            u = bdd.let(xa, good)
+            ya = bdd.pick(u, care_vars=set(game.y))
+            if ya is None:
+                raise AssertionError("realizable, yet an env init has no winning sys init")
+            a = dict(xa)
+            a.update(ya)
+            initial.append(a)
+
+    def key_of(a, j):
+        return tuple(bool(a[b]) for b in cur_bits) + (j,)
+
+    ids = {}
+    states = []
+    queue = []
+
+    def intern(a, j):
+        k = key_of(a, j)
+        sid = ids.get(k)
+        if sid is None:
+            sid = len(states)
+            ids[k] = sid
+            states.append({"id": sid, "valuation": _decode(game, a), "goal": j,
+                           "successors": []})
+            queue.append((sid, a, j))
+        return sid
+
+    init_ids = [intern(a, 0) for a in initial]
+    goal_rel = [r & g for r, g in zip(strategy.relations, game.sys_live)]
+    head = 0
+    while head < len(queue):
+        if len(states) > max_states:
+            return ExplicitStrategy(None, False, len(states), time.perf_counter() - t0,
+                                    f"more than {max_states} reachable states (--max-states)")
+        sid, a, j = queue[head]
+        head += 1
+        inputs = bdd.let(a, game.env_trans)
+        rel_s = bdd.let(a, strategy.relations[j])
+        goal_s = bdd.let(a, goal_rel[j])
+        succ = []
+        for xa in bdd.pick_iter(inputs, care_vars=set(game.xp)):
+            g = bdd.let(xa, goal_s)
+            if g != mgr.false:
+                ya = bdd.pick(g, care_vars=set(game.yp))
+                j2 = (j + 1) % n_goals
+            else:
+                r = bdd.let(xa, rel_s)
+                ya = bdd.pick(r, care_vars=set(game.yp))
+                j2 = j
+            if ya is None:
+                raise AssertionError(f"strategy incomplete at state {sid}, goal {j}")
+            nxt = {to_cur[k]: v for k, v in xa.items()}
+            nxt.update({to_cur[k]: v for k, v in ya.items()})
+            succ.append(intern(nxt, j2))
+        states[sid]["successors"] = succ
+        if progress is not None and head % 1000 == 0:
+            progress(f"{head} states expanded, {len(states)} found")
+    doc = {
+        "format": "gr1kit-strategy", "version": 1,
+        "spec": game.spec.name, "semantics": sol.semantics,
+        "variables": variables_doc(game.spec),
+        "goals": n_goals,
+        "initial": init_ids,
+        "states": states,
+    }
+    return ExplicitStrategy(doc, True, len(states), time.perf_counter() - t0)
+
+
+# -- certificates and the symbolic strategy file --------------------------
+
+def _split_prime(name):
+    return (name[:-1], True) if name.endswith("'") else (name, False)
+
+
+def _dag_doc(game, roots):
+    nodes, refs = export_dag(game.bdd, roots)
+    out = []
+    for name, lo, hi in nodes:
+        bit, primed = _split_prime(name)
+        out.append([bit, primed, lo, hi])
+    return out, refs
+
+
+def _bits_doc(game):
+    return {v.name: ([v.name] if v.is_bool else game.layout.bits(v.name))
+            for v in game.spec.variables}
+
+
+def certificate(strategy: SymbolicStrategy) -> dict:
+    """The ``gr1kit-certificate`` document (``docs/formats/certificate.md``)."""
+    game = strategy.game
+    roots = {"invariant": strategy.solution.winning}
+    skolems = []
+    for j, rel in enumerate(strategy.relations):
+        for r, (y, xs) in enumerate(strategy.layers[j]):
+            roots[f"g{j}.y{r}"] = y
+            for i, x in enumerate(xs):
+                roots[f"g{j}.y{r}.x{i}"] = x
+        funcs = _skolem_functions(game, rel)
+        skolems.append(funcs)
+        for b, f in funcs:
+            roots[f"g{j}.out.{b}"] = f
+    nodes, refs = _dag_doc(game, roots)
+    goals = []
+    for j in range(len(strategy.relations)):
+        layers = []
+        for r, (y, xs) in enumerate(strategy.layers[j]):
+            layers.append({"y": refs[f"g{j}.y{r}"],
+                           "x": [refs[f"g{j}.y{r}.x{i}"] for i in range(len(xs))]})
+        goals.append({"layers": layers,
+                      "outputs": [[b, refs[f"g{j}.out.{b}"]] for b, _ in skolems[j]]})
+    return {
+        "format": "gr1kit-certificate", "version": 1,
+        "spec": game.spec.name,
+        "semantics": strategy.solution.semantics,
+        "variables": variables_doc(game.spec),
+        "bits": _bits_doc(game),
+        "nodes": nodes,
+        "invariant": refs["invariant"],
+        "goals": goals,
+    }
+
+
+def _skolem_functions(game, rel):
+    """Output functions ``[(bit, f)]`` choosing one ``y'`` allowed by ``rel``.
+
+    The k-th function is over ``x, y, x'`` and the primed sys bits before
+    it; it picks 1 whenever some completion allows it.  Where ``rel``
+    allows nothing (outside the winning set) the choice is arbitrary.
+    """
+    bdd = game.bdd
+    yp = list(game.yp)
+    out = []
+    r = rel
+    for k, b in enumerate(yp):
+        rest = yp[k + 1:]
+        can_one = game.mgr.exist(rest, bdd.let({b: bdd.true}, r))
+        f = can_one
+        out.append((b[:-1], f))
+        r = bdd.let({b: f}, r)
+    return out
+
+
+def dump_symbolic_strategy(strategy: SymbolicStrategy) -> str:
+    """The symbolic strategy as JSON (``docs/formats/symbolic-strategy.md``)."""
+    game = strategy.game
+    n = len(strategy.relations)
+    roots = {"winning": strategy.solution.winning}
+    for j, rel in enumerate(strategy.relations):
+        roots[f"goal{j}"] = rel
+        roots[f"goal{j}.J"] = game.sys_live[j]
+    nodes, refs = _dag_doc(game, roots)
+    doc = {
+        "format": "gr1kit-symbolic-strategy", "version": 1,
+        "spec": game.spec.name, "semantics": strategy.solution.semantics,
+        "variables": variables_doc(game.spec),
+        "bits": _bits_doc(game),
+        "env_bits": list(game.x), "sys_bits": list(game.y),
+        "nodes": nodes,
+        "winning": refs["winning"],
+        "goals": [{"relation": refs[f"goal{j}"], "liveness": refs[f"goal{j}.J"]}
+                  for j in range(n)],
+    }
+    return json.dumps(doc, separators=(",", ":"))
+
+
+def load_symbolic_strategy(text: str, mgr, path: str = "<strategy>") -> dict:
+    """Read :func:`dump_symbolic_strategy` output into manager ``mgr``.
+
+    Returns ``{"winning": u, "relations": [u_j], "liveness": [u_j],
+    "doc": header}``; declares the bits (and primed copies) as needed.
+    """
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"malformed JSON: {exc.msg}", path, exc.lineno, exc.colno) from None
+    if not isinstance(doc, dict) or doc.get("format") != "gr1kit-symbolic-strategy":
+        raise InputError('not a gr1kit symbolic strategy ("format" must be'
+                         ' "gr1kit-symbolic-strategy")', path)
+    bdd = mgr.bdd
+    for b in doc["env_bits"] + doc["sys_bits"]:
+        if b not in bdd.vars:
+            bdd.declare(b, b + "'")
+    table = import_dag(bdd, [[bit + ("'" if primed else ""), lo, hi]
+                             for bit, primed, lo, hi in doc["nodes"]])
+    return {"winning": table[doc["winning"]],
+            "relations": [table[g["relation"]] for g in doc["goals"]],
+            "liveness": [table[g["liveness"]] for g in doc["goals"]],
+            "doc": {k: v for k, v in doc.items() if k != "nodes"}}
