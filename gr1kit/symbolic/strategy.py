@@ -254,7 +254,7 @@ def certificate(strategy: SymbolicStrategy) -> dict:
             layers.append({"y": refs[f"g{j}.y{r}"],
                            "x": [refs[f"g{j}.y{r}.x{i}"] for i in range(len(xs))]})
         goals.append({"layers": layers,
-                      "outputs": [[b, refs[f"g{j}.out.{b}"]] for b, _ in skolems[j]]})
+                      "outputs": {b: refs[f"g{j}.out.{b}"] for b, _ in skolems[j]}})
     return {
         "format": "gr1kit-certificate", "version": 1,
         "spec": game.spec.name,
@@ -270,9 +270,10 @@ def certificate(strategy: SymbolicStrategy) -> dict:
 def _skolem_functions(game, rel):
     """Output functions ``[(bit, f)]`` choosing one ``y'`` allowed by ``rel``.
 
-    The k-th function is over ``x, y, x'`` and the primed sys bits before
-    it; it picks 1 whenever some completion allows it.  Where ``rel``
-    allows nothing (outside the winning set) the choice is arbitrary.
+    Each function is over ``x, y, x'`` only: the choices made for earlier
+    bits are substituted into the relation before the next bit is chosen.
+    A bit is 1 whenever some completion allows it.  Where ``rel`` allows
+    nothing (outside the winning set) the choice is arbitrary.
     """
     bdd = game.bdd
     yp = list(game.yp)

@@ -1,0 +1,145 @@
+"""An explicit-state GR(1) solver, written apart from gr1kit.symbolic.
+
+It enumerates every state of a small specification (integers as
+integers, no bits), evaluates formulas with its own evaluator over the
+parsed syntax tree, and computes the same three nested fixpoints with
+Python sets.  It is the oracle the symbolic solver is tested against.
+"""
+from __future__ import annotations
+
+import itertools
+
+from gr1kit.logic.ast import (And, Arith, Compare, Const, Iff, Implies, Not, Num,
+                              Or, Var, Xor, postorder, children)
+
+__all__ = ["ExplicitGame", "evaluate"]
+
+
+def evaluate(f, cur: dict, nxt: dict | None = None):
+    """Value of formula/term ``f`` with ``cur`` (and ``nxt`` for primes)."""
+    memo = {}
+    for node in postorder(f):
+        k = [memo[id(c)] for c in children(node)]
+        if isinstance(node, Const):
+            v = node.value
+        elif isinstance(node, Num):
+            v = node.value
+        elif isinstance(node, Var):
+            v = (nxt if node.primed else cur)[node.name]
+        elif isinstance(node, Not):
+            v = not k[0]
+        elif isinstance(node, And):
+            v = all(k)
+        elif isinstance(node, Or):
+            v = any(k)
+        elif isinstance(node, Xor):
+            v = bool(k[0]) != bool(k[1])
+        elif isinstance(node, Implies):
+            v = (not k[0]) or bool(k[1])
+        elif isinstance(node, Iff):
+            v = bool(k[0]) == bool(k[1])
+        elif isinstance(node, Arith):
+            v = k[0] + k[1] if node.op == "+" else k[0] - k[1]
+        elif isinstance(node, Compare):
+            a, b = k
+            v = {"=": a == b, "!=": a != b, "<": a < b, "<=": a <= b,
+                 ">": a > b, ">=": a >= b}[node.op]
+        else:
+            raise TypeError(node)
+        memo[id(node)] = v
+    return memo[id(f)]
+
+
+def _valuations(variables):
+    names = [v.name for v in variables]
+    doms = [[False, True] if v.is_bool else list(range(v.lo, v.hi + 1)) for v in variables]
+    for combo in itertools.product(*doms):
+        yield dict(zip(names, combo))
+
+
+def _all(conjs, cur, nxt=None):
+    return all(evaluate(c.formula, cur, nxt) for c in conjs)
+
+
+class ExplicitGame:
+    """All states of ``spec`` and the GR(1) fixpoints over them."""
+
+    def __init__(self, spec):
+        self.spec = spec
+        self.xs = [tuple(sorted(d.items())) for d in _valuations(spec.env_vars)]
+        self.ys = [tuple(sorted(d.items())) for d in _valuations(spec.sys_vars)]
+        self.states = [(x, y) for x in self.xs for y in self.ys]
+        self.val = {s: dict(s[0] + s[1]) for s in self.states}
+        env_live = spec.env_liveness or None
+        sys_live = spec.sys_liveness or None
+        self.n_env = len(env_live) if env_live else 1
+        self.n_sys = len(sys_live) if sys_live else 1
+        # inputs allowed from s; moves (x', y') allowed after (s, x')
+        self.inputs = {}
+        self.moves = {}
+        for s in self.states:
+            cur = self.val[s]
+            # env safety never reads primed sys variables (validated), so
+            # any sys part may fill the next valuation here.
+            self.inputs[s] = [x for x in self.xs
+                              if _all(spec.env_safety, cur, dict(x + self.ys[0]))]
+            for x in self.xs:
+                self.moves[s, x] = [y for y in self.ys
+                                    if _all(spec.sys_safety, cur, self.val[(x, y)])]
+
+    def goal(self, j, s, t):
+        lv = self.spec.sys_liveness
+        return True if not lv else evaluate(lv[j].formula, self.val[s], self.val[t])
+
+    def env_goal(self, i, s, t):
+        lv = self.spec.env_liveness
+        return True if not lv else evaluate(lv[i].formula, self.val[s], self.val[t])
+
+    def cpre(self, target):
+        """States where for every allowed input some allowed move has
+        ``target(s, t)``."""
+        out = set()
+        for s in self.states:
+            if all(any(target(s, (x, y)) for y in self.moves[s, x]) for x in self.inputs[s]):
+                out.add(s)
+        return out
+
+    def winning(self):
+        z = set(self.states)
+        while True:
+            z_old = set(z)
+            for j in range(self.n_sys):
+                y = set()
+                while True:
+                    y_new = set(y)
+                    for i in range(self.n_env):
+                        x = set(z)
+                        while True:
+                            x_new = self.cpre(lambda s, t: (self.goal(j, s, t) and t in z)
+                                              or t in y
+                                              or (not self.env_goal(i, s, t) and t in x))
+                            if x_new == x:
+                                break
+                            x = x_new
+                        y_new |= x
+                    if y_new == y:
+                        break
+                    y = y_new
+                z = z & y
+            if z == z_old:
+                return z
+
+    def realizable(self, semantics, z=None):
+        spec = self.spec
+        z = self.winning() if z is None else z
+        if semantics == "robotics":
+            return all(s in z for s in self.states
+                       if _all(spec.env_init, self.val[s]) and _all(spec.sys_init, self.val[s]))
+        for x in self.xs:
+            states_x = [(x, y) for y in self.ys]
+            if not any(_all(spec.env_init, self.val[s]) for s in states_x):
+                continue
+            if not any(_all(spec.env_init, self.val[s]) and _all(spec.sys_init, self.val[s])
+                       and s in z for s in states_x):
+                return False
+        return True

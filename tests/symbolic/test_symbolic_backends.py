@@ -1,0 +1,60 @@
+"""One conformance suite for every BDD backend (dd.cudd, dd.autoref)."""
+import pytest
+
+from gr1kit.symbolic import available_backends, make_manager
+from gr1kit.symbolic.backend import export_dag, import_dag
+
+
+class BackendConformance:
+    backend = None
+
+    @pytest.fixture
+    def mgr(self):
+        if self.backend not in available_backends():
+            pytest.skip(f"{self.backend} not installed")
+        m = make_manager(self.backend)
+        m.bdd.declare("a", "a'", "b", "b'", "c", "c'")
+        return m
+
+    def test_and_exists_is_exists_of_and(self, mgr):
+        b = mgr.bdd
+        u = b.var("a") | b.var("b'")
+        v = ~b.var("b'") | b.var("c")
+        assert mgr.and_exists(u, v, ["b'"]) == mgr.exist(["b'"], u & v)
+
+    def test_or_forall_is_forall_of_or(self, mgr):
+        b = mgr.bdd
+        u = b.var("a") & b.var("b'")
+        v = ~b.var("b'") & b.var("c")
+        assert mgr.or_forall(u, v, ["b'"]) == mgr.forall(["b'"], u | v)
+
+    def test_rename_moves_support(self, mgr):
+        b = mgr.bdd
+        u = b.var("a") & ~b.var("b")
+        w = mgr.rename(u, {"a": "a'", "b": "b'"})
+        assert w == b.var("a'") & ~b.var("b'")
+
+    def test_dag_round_trip(self, mgr):
+        b = mgr.bdd
+        u = b.apply("xor", b.var("a"), b.var("b")) | (b.var("c") & ~b.var("a'"))
+        nodes, refs = export_dag(b, {"u": u, "t": b.true, "f": b.false, "n": ~u})
+        table = import_dag(b, nodes)
+        assert table[refs["u"]] == u
+        assert table[refs["n"]] == ~u
+        assert table[refs["t"]] == b.true and table[refs["f"]] == b.false
+        for name, lo, hi in nodes:  # children first, no complement edges
+            assert isinstance(name, str) and 0 <= lo < len(table) and 0 <= hi < len(table)
+
+    def test_pick_iter_enumerates_care_vars(self, mgr):
+        b = mgr.bdd
+        u = b.var("a") | b.var("b")
+        got = list(b.pick_iter(u, care_vars={"a", "b"}))
+        assert len(got) == 3 and all(set(d) == {"a", "b"} for d in got)
+
+
+class TestCudd(BackendConformance):
+    backend = "cudd"
+
+
+class TestAutoref(BackendConformance):
+    backend = "autoref"

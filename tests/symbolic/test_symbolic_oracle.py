@@ -1,0 +1,84 @@
+"""The symbolic solver against the explicit-state oracle on random games."""
+import random
+
+from hypothesis import example, given, settings, strategies as st
+
+from gr1kit.logic.bitblast import value_of_bits
+from gr1kit.symbolic import (extract_explicit, solve_gr1, synthesize_strategy)
+from gr1kit.testing import gr1_specs
+from sym_oracle import ExplicitGame, evaluate
+from zoo import zoo_spec
+
+
+def symbolic_winning_states(sol):
+    """Z as a set of oracle states (in-range valuations only)."""
+    game = sol.game
+    bdd = game.bdd
+    spec = game.spec
+    out = set()
+    for a in bdd.pick_iter(sol.winning, care_vars=set(game.x + game.y)):
+        val = {}
+        in_range = True
+        for v in spec.variables:
+            if v.is_bool:
+                val[v.name] = a[v.name]
+            else:
+                bits = [a[b] for b in game.layout.bits(v.name)]
+                val[v.name] = value_of_bits(bits, v.lo)
+                in_range &= v.lo <= val[v.name] <= v.hi
+        if in_range:
+            x = tuple(sorted((v.name, val[v.name]) for v in spec.env_vars))
+            y = tuple(sorted((v.name, val[v.name]) for v in spec.sys_vars))
+            out.add((x, y))
+    return out
+
+
+@settings(max_examples=80)
+@given(gr1_specs(max_bits=5), st.sampled_from(["standard", "robotics"]))
+@example(zoo_spec("integer_chase"), "standard")
+@example(zoo_spec("init_choice"), "robotics")
+def test_verdict_and_winning_set_match_oracle(spec, semantics):
+    oracle = ExplicitGame(spec)
+    z = oracle.winning()
+    sol = solve_gr1(spec, semantics)
+    assert symbolic_winning_states(sol) == z
+    assert sol.realizable == oracle.realizable(semantics, z)
+
+
+@settings(max_examples=40)
+@given(gr1_specs(max_bits=5), st.sampled_from(["standard", "robotics"]),
+       st.randoms(use_true_random=False))
+def test_explicit_strategy_never_violates_safety_nor_gets_stuck(spec, semantics, rnd):
+    sol = solve_gr1(spec, semantics)
+    if not sol.realizable:
+        return
+    ex = extract_explicit(synthesize_strategy(sol))
+    assert ex.complete
+    doc = ex.doc
+    oracle = ExplicitGame(spec)
+    states = doc["states"]
+    env_names = [v.name for v in spec.env_vars]
+    for _ in range(5):
+        if not doc["initial"]:
+            break
+        q = states[rnd.choice(doc["initial"])]
+        for _step in range(15):
+            cur = q["valuation"]
+            # Every admissible input has exactly one successor.
+            allowed = {tuple(sorted(dict(x).items()))
+                       for x in oracle.inputs[_state_key(spec, cur)]}
+            offered = [tuple(sorted((n, states[s]["valuation"][n]) for n in env_names))
+                       for s in q["successors"]]
+            assert sorted(offered) == sorted(allowed)
+            if not q["successors"]:
+                break
+            nxt = states[rnd.choice(q["successors"])]
+            for c in spec.sys_safety:
+                assert evaluate(c.formula, cur, nxt["valuation"]), c.id
+            q = nxt
+
+
+def _state_key(spec, val):
+    x = tuple(sorted((v.name, val[v.name]) for v in spec.env_vars))
+    y = tuple(sorted((v.name, val[v.name]) for v in spec.sys_vars))
+    return (x, y)

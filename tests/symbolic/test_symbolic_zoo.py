@@ -1,0 +1,78 @@
+"""Every operation against every zoo specification (tests/zoo.py)."""
+import json
+
+import pytest
+
+from gr1kit.check import verify_certificate, verify_strategy
+from gr1kit.formats.slugsin import dump_slugsin, parse_slugsin
+from gr1kit.symbolic import (available_backends, certificate, dump_symbolic_strategy,
+                             extract_explicit, load_symbolic_strategy, make_manager,
+                             solve_gr1, synthesize_strategy)
+from sym_oracle import ExplicitGame
+from zoo import ZOO, zoo_spec
+
+NAMES = sorted(ZOO)
+SEMANTICS = ("standard", "robotics")
+
+
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("backend", available_backends())
+def test_verdicts(name, backend):
+    spec = zoo_spec(name)
+    expected = ZOO[name][1]
+    got = tuple(solve_gr1(spec, sem, backend=backend).realizable for sem in SEMANTICS)
+    assert got == expected
+    oracle = ExplicitGame(spec)
+    assert tuple(oracle.realizable(sem) for sem in SEMANTICS) == expected
+
+
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("semantics", SEMANTICS)
+def test_strategies_verify(name, semantics):
+    spec = zoo_spec(name)
+    sol = solve_gr1(spec, semantics)
+    if not sol.realizable:
+        with pytest.raises(ValueError):
+            synthesize_strategy(sol)
+        return
+    strat = synthesize_strategy(sol)
+    ex = extract_explicit(strat)
+    assert ex.complete
+    res = verify_strategy(spec, ex.doc, semantics)
+    assert res.ok, res
+    cert = certificate(strat)
+    res = verify_certificate(spec, json.loads(json.dumps(cert)), semantics)
+    assert res.ok, res
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_slugsin_round_trip_keeps_verdicts(name):
+    spec = zoo_spec(name)
+    again = parse_slugsin(dump_slugsin(spec), "round-trip.slugsin")
+    for sem in SEMANTICS:
+        assert solve_gr1(again, sem).realizable == ZOO[name][1][SEMANTICS.index(sem)]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_symbolic_strategy_file_round_trip(name):
+    spec = zoo_spec(name)
+    sol = solve_gr1(spec)
+    if not sol.realizable:
+        return
+    strat = synthesize_strategy(sol)
+    text = dump_symbolic_strategy(strat)
+    # Load into the same manager: the BDDs must be the very same nodes.
+    loaded = load_symbolic_strategy(text, sol.game.mgr)
+    assert loaded["winning"] == sol.winning
+    assert loaded["relations"] == list(strat.relations)
+    # And into a fresh one: same number of satisfying assignments.
+    fresh = make_manager()
+    again = load_symbolic_strategy(text, fresh)
+    nbits = 2 * len(sol.game.x + sol.game.y)
+    for u, v in zip(again["relations"], strat.relations):
+        assert fresh.bdd.count(u, nvars=nbits) == sol.game.bdd.count(v, nvars=nbits)
+
+
+def test_vacuous_environments_are_flagged():
+    flagged = {n for n in NAMES if solve_gr1(zoo_spec(n)).env_vacuous}
+    assert flagged == {"env_init_false", "env_deadlock", "env_liveness_impossible"}

@@ -1,0 +1,185 @@
+"""A zoo of named GR(1) specifications with their verdicts, written by hand.
+
+Every operation of the toolkit is run against all of them
+(``tests/symbolic/test_symbolic_zoo.py``).  Each entry: structured-slugs
+text and the expected verdict under (standard, robotics) semantics.
+"""
+from gr1kit.formats.structuredslugs import parse_structuredslugs
+
+__all__ = ["ZOO", "zoo_spec"]
+
+ZOO = {
+    # Nothing asked of anyone.
+    "trivial": ("""
+[INPUT]
+a
+[OUTPUT]
+b
+""", (True, True)),
+    # No liveness on either side, a safety the system can keep.
+    "no_goals": ("""
+[INPUT]
+a
+[OUTPUT]
+b
+[SYS_TRANS]
+b' <-> a'
+""", (True, True)),
+    "sys_init_false": ("""
+[INPUT]
+a
+[OUTPUT]
+b
+[SYS_INIT]
+b & !b
+""", (False, True)),
+    # Env init unsatisfiable: realizable, vacuously.
+    "env_init_false": ("""
+[INPUT]
+a
+[OUTPUT]
+b
+[ENV_INIT]
+a & !a
+[SYS_INIT]
+b & !b
+""", (True, True)),
+    # From b the system has no legal move at all.
+    "sys_deadlock": ("""
+[INPUT]
+a
+[OUTPUT]
+b
+[SYS_INIT]
+b
+[SYS_TRANS]
+b -> false
+""", (False, False)),
+    # The environment cannot move from a: every play is finite, sys wins.
+    "env_deadlock": ("""
+[INPUT]
+a
+[OUTPUT]
+b
+[ENV_INIT]
+a
+[ENV_TRANS]
+!a
+[SYS_LIVENESS]
+b & !b
+""", (True, True)),
+    # The env can keep a false forever, so sys goal 'a & b' never holds.
+    "unrealizable_liveness": ("""
+[INPUT]
+a
+[OUTPUT]
+b
+[SYS_LIVENESS]
+a & b
+""", (False, False)),
+    # ... unless the env promises a infinitely often.
+    "realizable_with_assumption": ("""
+[INPUT]
+a
+[OUTPUT]
+b
+[ENV_LIVENESS]
+a
+[SYS_LIVENESS]
+a & b
+""", (True, True)),
+    # Mealy: the system sees the next input before it moves (copying works).
+    "mealy_copy": ("""
+[INPUT]
+a
+[OUTPUT]
+b
+[SYS_INIT]
+!b
+[ENV_INIT]
+!a
+[SYS_TRANS]
+b' <-> a'
+""", (True, True)),
+    # The system would have to predict the next input: impossible.
+    "moore_predict": ("""
+[INPUT]
+a
+[OUTPUT]
+b
+[SYS_TRANS]
+b <-> a'
+""", (False, False)),
+    # Standard lets the system choose its initial value; robotics does not.
+    "init_choice": ("""
+[INPUT]
+a
+[OUTPUT]
+b
+[SYS_TRANS]
+b -> b'
+[SYS_LIVENESS]
+!b
+""", (True, False)),
+    # A transition goal: infinitely often b changes.
+    "transition_goal": ("""
+[INPUT]
+a
+[OUTPUT]
+b
+[SYS_LIVENESS]
+b' <-> !b
+""", (True, True)),
+    # Integer counter with offset range; must reach the top and the bottom.
+    "integer_counter": ("""
+[INPUT]
+go
+[OUTPUT]
+n:2...6
+[ENV_LIVENESS]
+go
+[SYS_INIT]
+n = 2
+[SYS_TRANS]
+!go' -> n' = n
+go' -> (n' = n + 1 | n' = n - 1 | n' = n)
+[SYS_LIVENESS]
+n = 6
+n = 2
+""", (True, True)),
+    # Env integer with a non power-of-two range chases the system: with no
+    # env liveness the env may sit on 0 forever, so goal s = 0 is lost.
+    "integer_chase": ("""
+[INPUT]
+e:0...2
+[OUTPUT]
+s:0...2
+[ENV_TRANS]
+e' = e | e' = e + 1 | e' = e - 1
+[SYS_TRANS]
+s' != e'
+[SYS_LIVENESS]
+s = 0
+s = 2
+""", (False, False)),
+    # Env liveness that the env itself cannot meet (vacuous realizability).
+    "env_liveness_impossible": ("""
+[INPUT]
+a
+[OUTPUT]
+b
+[ENV_INIT]
+!a
+[ENV_TRANS]
+!a'
+[ENV_LIVENESS]
+a
+[SYS_LIVENESS]
+b & !b
+""", (True, True)),
+}
+
+
+def zoo_spec(name):
+    """The parsed :class:`GR1Spec` of zoo entry ``name``."""
+    return parse_structuredslugs(ZOO[name][0], f"zoo:{name}")
