@@ -1,0 +1,114 @@
+"""``gr1kit check``: exit codes, one-line errors, JSON report, outputs."""
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from gr1kit.check import verify_strategy
+from gr1kit.cli import main
+from gr1kit.formats import load_spec
+
+HERE = os.path.dirname(__file__)
+EXAMPLE = os.path.join(HERE, "..", "..", "docs", "examples", "robot_door.structuredslugs")
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def write(tmp_path, name, text):
+    p = tmp_path / name
+    p.write_text(text)
+    return str(p)
+
+
+def test_realizable_json_report(capsys, tmp_path):
+    strat = str(tmp_path / "s.json")
+    dot = str(tmp_path / "s.dot")
+    code, out, err = run(capsys, "check", EXAMPLE, "--json", "--strategy", strat, "--dot", dot)
+    assert code == 0
+    r = json.loads(out)
+    assert r["realizable"] is True and r["semantics"] == "standard"
+    assert r["verified"] is True
+    assert r["strategy_states"] > 0
+    assert {"encode", "fixpoint", "strategy", "explicit", "verify"} <= set(r["seconds"])
+    assert r["bdd"]["nodes"] > 0
+    doc = json.load(open(strat))
+    assert len(doc["states"]) == r["strategy_states"]
+    # The file written is itself checked independently once more.
+    assert verify_strategy(load_spec(EXAMPLE), doc, "standard").ok
+    assert open(dot).read().lstrip().startswith("digraph")
+
+
+def test_unrealizable_exit_1_and_pointer_to_explain(capsys, tmp_path):
+    f = write(tmp_path, "u.structuredslugs", "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\nb <-> a'\n")
+    code, out, err = run(capsys, "check", f)
+    assert code == 1
+    assert "UNREALIZABLE" in out and "gr1kit explain" in out
+
+
+def test_semantics_flag_changes_verdict(capsys, tmp_path):
+    f = write(tmp_path, "i.structuredslugs",
+              "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\nb -> b'\n[SYS_LIVENESS]\n!b\n")
+    assert run(capsys, "check", f, "--semantics", "standard")[0] == 0
+    assert run(capsys, "check", f, "--semantics", "robotics")[0] == 1
+
+
+@pytest.mark.parametrize("name,text,where,words", [
+    ("syn.structuredslugs", "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\nb & & a\n", ":6:5:", "unexpected"),
+    ("undeclared.structuredslugs", "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\nb -> c\n", ":6:",
+     "undeclared variable 'c'"),
+    ("frag.structuredslugs", "[INPUT]\na\n[OUTPUT]\nb\n[ENV_TRANS]\na' -> b'\n", ":6:",
+     "primed system variable"),
+    ("temporal.structuredslugs", "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\nG (a -> b)\n", ":6:",
+     "outside GR(1)"),
+    ("prefix.slugsin", "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\n& a\n", ":6:", "incomplete formula"),
+    ("section.slugsin", "[INPUTS]\na\n", ":1:", "unknown section"),
+    ("bad.json", "{\"format\": \"gr1kit-spec\",\n  \"version\": 1,,}", ":2:", "malformed JSON"),
+    ("what.txt", "hello", "what.txt", "unknown file kind"),
+])
+def test_bad_input_one_line_exit_2(capsys, tmp_path, name, text, where, words):
+    f = write(tmp_path, name, text)
+    code, out, err = run(capsys, "check", f)
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert where in lines[0] and words in lines[0], lines[0]
+    assert "Traceback" not in err
+
+
+def test_missing_file_and_bad_usage(capsys):
+    code, out, err = run(capsys, "check", "/no/such/file.slugsin")
+    assert code == 2 and "no such file" in err
+    with pytest.raises(SystemExit) as exc:
+        main(["check", EXAMPLE, "--semantics", "bogus"])
+    assert exc.value.code == 2
+
+
+def test_timeout_exit_3(capsys):
+    bench = os.path.join(HERE, "..", "..", "..", "shared", "benchmarks", "genbuf",
+                         "genbuf_20.slugsin")
+    if not os.path.exists(bench):
+        pytest.skip("benchmarks not present")
+    code, out, err = run(capsys, "check", bench, "--timeout", "0.01")
+    assert code == 3 and "time budget" in err
+
+
+def test_max_states_bound_falls_back_to_certificate(capsys):
+    code, out, err = run(capsys, "check", EXAMPLE, "--json", "--max-states", "3")
+    r = json.loads(out)
+    assert code == 0 and r["explicit_complete"] is False
+    assert "max-states" in r["explicit_stopped"]
+    assert r["verification"]["kind"] == "certificate" and r["verified"] is True
+
+
+def test_console_script_runs_without_traceback(tmp_path):
+    f = write(tmp_path, "x.structuredslugs", "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\nb' = 3\n")
+    p = subprocess.run([sys.executable, "-m", "gr1kit", "check", f],
+                       capture_output=True, text=True)
+    assert p.returncode == 2
+    assert "Traceback" not in p.stderr and p.stderr.count("\n") == 1
