@@ -19,6 +19,7 @@ __all__ = ["main", "COMMANDS"]
 # name -> module under gr1kit.commands
 COMMANDS = {
     "check": "check",
+    "compile": "compile",
     "verify": "verify",
 }
 

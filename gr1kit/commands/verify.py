@@ -1,0 +1,48 @@
+"""``gr1kit verify SPEC STRATEGY.json``: check a strategy or certificate with z3.
+
+Exit codes: 0 verified, 4 the strategy failed verification (a bug of
+gr1kit's solver, never a user error), 2 bad input (unreadable spec, or a
+document that is not a strategy/certificate for this spec).
+"""
+from __future__ import annotations
+
+import json
+import sys
+
+from ..check import verify_document
+from ..formats import load_spec
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(subparsers) -> None:
+    """Add the ``verify`` subcommand to ``subparsers``."""
+    p = subparsers.add_parser(
+        "verify", help="check a strategy or certificate against a specification with z3",
+        description="Check an explicit strategy (gr1kit-strategy JSON) or a symbolic"
+                    " certificate (gr1kit-certificate JSON) against SPEC, independently of"
+                    " the solver.  Exit 0 verified, 4 failed, 2 bad input.")
+    p.add_argument("spec", metavar="SPEC", help="the specification file")
+    p.add_argument("strategy", metavar="STRATEGY.json",
+                   help="a gr1kit-strategy or gr1kit-certificate document")
+    p.add_argument("--semantics", choices=("standard", "robotics"), default=None,
+                   help="initial-state semantics (default: the document's, else standard)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--max-failures", type=int, default=10, metavar="N",
+                   help="failures listed per obligation (default 10)")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    """Verify; print the verdict; return 0 (verified) or 4 (failed)."""
+    spec = load_spec(args.spec)
+    result = verify_document(spec, args.strategy, args.semantics,
+                             max_failures=args.max_failures)
+    if args.json:
+        sys.stdout.write(json.dumps(result.to_json(), indent=2) + "\n")
+    else:
+        sys.stdout.write(result.describe() + "\n")
+    if not result.ok:
+        sys.stderr.write(f"gr1kit: {result.summary()}\n")
+        return 4
+    return 0

@@ -1,0 +1,344 @@
+"""LTLMoP projects: ``.spec`` + ``.regions`` -> GR(1).
+
+Reads the project file (``==== SETTINGS ====`` / ``==== SPECIFICATION ====``
+with ``Key: # comment`` fields: Sensors and Actions with their enabled
+flags, Customs, RegionFile, CompileOptions, Spec) and the region file it
+names (the JSON ``Regions`` list of ``poly`` and ``rect`` regions, points
+relative to ``position``, or the older tab-separated list; Obstacles;
+Transitions), and compiles the text as LTLMoP does
+(``specCompiler._writeLTLFile``):
+
+* only enabled sensors and actions are propositions;
+* with ``decompose`` (LTLMoP's default) the ``boundary`` region is set
+  aside, the regions, the locative regions of the text ("between r1 and
+  r2", "near r1", "within 30 of r1") and the free rest of the boundary
+  (``others``) are overlaid into disjoint locations, cells inside obstacles
+  are dropped, and adjacency comes from shared faces of the locations;
+* without ``decompose`` the regions are the locations and adjacency comes
+  from ``Transitions`` (or shared edges when there are none);
+* ``use_region_bit_encoding`` picks the integer encoding, else one-hot;
+* ``parser: structured`` is the English of :mod:`gr1kit.lang`; ``parser: ltl``
+  is raw LTL, env and sys parts split by a line of dashes;
+* the initial-condition semantics is LTLMoP's: every initial state allowed
+  by both initial conditions must be winning (``robotics``).
+
+LTLMoP's ``convexify`` (splitting non-convex pieces into convex ones for its
+motion controllers) is not applied: it only refines locations, which
+changes neither what regions mean nor which are adjacent.
+"""
+from __future__ import annotations
+
+import json
+import os
+import re
+from dataclasses import dataclass, replace
+
+from shapely.geometry import Polygon
+
+from ..errors import InputError, SpecSemanticError, SpecSyntaxError
+from ..lang import (CompiledTask, CompileOptions, Topology, Vocabulary,
+                    compile_program, make_encoding, parse_program, var_name)
+from ..logic.ast import And, Temporal, Var, conj, disj, fold
+from ..logic.ast import _rebuild  # shared rebuild of a node from new children
+from ..logic.parser import parse_formula
+from ..logic.spec import Conjunct, GR1Spec, Source, validate_spec
+from ..maps.regions import Map, Region, adjacency_graph
+from . import read_text
+from .task import map_topology
+
+__all__ = ["LtlmopProject", "read_ltlmop_project", "parse_spec_file",
+           "parse_regions_file", "load_ltlmop_project", "compile_ltlmop_project",
+           "LTLMOP_DEFAULT_OPTIONS"]
+
+#: LTLMoP's ``project.py`` defaults for CompileOptions.
+LTLMOP_DEFAULT_OPTIONS = {"convexify": True, "fastslow": False, "decompose": True,
+                          "use_region_bit_encoding": True, "parser": "structured",
+                          "symbolic": False}
+
+_FIELD = re.compile(r"^([A-Za-z][A-Za-z0-9_ ]*?):\s*(#.*)?$")
+
+
+@dataclass(frozen=True)
+class LtlmopProject:
+    """The parts of an LTLMoP project that matter for synthesis."""
+
+    path: str
+    sensors: tuple          # enabled only
+    actions: tuple          # enabled only
+    customs: tuple
+    region_file: str | None
+    options: tuple          # (key, value) pairs, defaults filled in
+    spec_text: str
+    spec_first_line: int
+    region_mapping: tuple = ()
+
+    @property
+    def option(self) -> dict:
+        return dict(self.options)
+
+
+def _fields(text: str, path: str) -> dict:
+    """``{field: [(line_no, raw_line), ...]}`` of an LTLMoP key/value file."""
+    out, cur = {}, None
+    for no, raw in enumerate(text.splitlines(), start=1):
+        line = raw.rstrip("\n")
+        if re.match(r"^\s*=+.*=+\s*$", line):
+            cur = None
+            continue
+        m = _FIELD.match(line)
+        if m and not line.startswith((" ", "\t")) and (cur != "Spec" or m.group(1) in
+                                                        ("RegionMapping",)):
+            cur = m.group(1).strip()
+            out.setdefault(cur, [])
+            continue
+        if cur is None:
+            if line.strip() and not line.lstrip().startswith("#"):
+                raise SpecSyntaxError(f"text outside any field: {line.strip()!r}", path, no, 1)
+            continue
+        out[cur].append((no, line))
+    return out
+
+
+def _values(lines) -> list:
+    return [(no, l.strip()) for no, l in lines if l.strip() and not l.strip().startswith("#")]
+
+
+def _props(lines, path, field):
+    enabled = []
+    for no, l in _values(lines):
+        parts = [p.strip() for p in l.split(",")]
+        if len(parts) == 1:
+            enabled.append(parts[0])
+        elif len(parts) == 2 and parts[1] in ("0", "1"):
+            if parts[1] == "1":
+                enabled.append(parts[0])
+        else:
+            raise SpecSyntaxError(f"{field}: expected 'name, 0|1', got {l!r}", path, no, 1)
+    return tuple(enabled)
+
+
+def _bool(v: str):
+    if v.lower() in ("true", "1", "yes"):
+        return True
+    if v.lower() in ("false", "0", "no"):
+        return False
+    return v
+
+
+def parse_spec_file(path: str) -> LtlmopProject:
+    """Read an LTLMoP ``.spec`` file.
+
+    Raises
+    ------
+    SpecSyntaxError
+        A malformed field, with line and column.
+    """
+    text = read_text(path)
+    f = _fields(text, path)
+    opts = dict(LTLMOP_DEFAULT_OPTIONS)
+    for no, l in _values(f.get("CompileOptions", [])):
+        if ":" not in l:
+            raise SpecSyntaxError(f"CompileOptions: expected 'key: value', got {l!r}", path, no, 1)
+        k, v = (x.strip() for x in l.split(":", 1))
+        opts[k] = _bool(v)
+    rf = _values(f.get("RegionFile", []))
+    spec_lines = f.get("Spec", [])
+    first = spec_lines[0][0] if spec_lines else 1
+    # Keep line numbers: the text starts at the Spec field's first line.
+    body = "\n".join(l for _, l in spec_lines)
+    mapping = []
+    for no, l in _values(f.get("RegionMapping", [])):
+        if "=" in l:
+            k, v = l.split("=", 1)
+            mapping.append((k.strip(), tuple(x.strip() for x in v.split(",") if x.strip())))
+    return LtlmopProject(path, _props(f.get("Sensors", []), path, "Sensors"),
+                         _props(f.get("Actions", []), path, "Actions"),
+                         tuple(l for _, l in _values(f.get("Customs", []))),
+                         rf[0][1] if rf else None, tuple(sorted(opts.items())),
+                         body, first, tuple(mapping))
+
+
+def _region_polygon(d: dict, path: str) -> Polygon:
+    name = d.get("name", "?")
+    try:
+        px, py = (float(v) for v in d.get("position", (0, 0)))
+        if str(d.get("type", "poly")).lower() == "rect":
+            w, h = (float(v) for v in d["size"])
+            pts = [(0, 0), (w, 0), (w, h), (0, h)]
+            holes = []
+        else:
+            pts = [(float(x), float(y)) for x, y in d["points"]]
+            holes = [[(float(x), float(y)) for x, y in hole] for hole in d.get("holeList") or []]
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(f"region {name!r}: malformed ({exc})", path) from None
+    shift = lambda ps: [(x + px, y + py) for x, y in ps]  # noqa: E731
+    return Polygon(shift(pts), [shift(h) for h in holes])
+
+
+def parse_regions_file(path: str):
+    """Read an LTLMoP ``.regions`` file.
+
+    Returns
+    -------
+    (regions, obstacles, boundary, transitions)
+        ``regions``: tuple of Region (not the boundary, not obstacles);
+        ``boundary``: Region or None; ``transitions``: tuple of name pairs.
+    """
+    text = read_text(path)
+    f = _fields(text, path)
+    raw = "\n".join(l for _, l in f.get("Regions", []))
+    regs = []
+    try:
+        data = json.loads(raw)
+        for d in data:
+            regs.append(Region(str(d["name"]), _region_polygon(d, path)))
+    except json.JSONDecodeError:
+        # The older format: Name, Type, PosX, PosY, Width, Height, R, G, B, x1, y1, ...
+        for no, l in _values(f.get("Regions", [])):
+            cells = l.split("\t")
+            if len(cells) < 9:
+                raise SpecSyntaxError(f"Regions: expected tab-separated region data, got {l!r}",
+                                      path, no, 1)
+            d = {"name": cells[0], "type": cells[1], "position": cells[2:4],
+                 "size": cells[4:6],
+                 "points": list(zip(cells[9::2], cells[10::2]))}
+            regs.append(Region(cells[0], _region_polygon(d, path)))
+    obstacles = {l for _, l in _values(f.get("Obstacles", []))}
+    boundary = None
+    free, obst = [], []
+    for r in regs:
+        if r.name.lower() == "boundary":
+            boundary = r
+        elif r.name in obstacles:
+            obst.append(r)
+        else:
+            free.append(r)
+    missing = obstacles - {r.name for r in regs}
+    if missing:
+        raise InputError(f"Obstacles names unknown region(s) {sorted(missing)}", path)
+    trans = []
+    for no, l in _values(f.get("Transitions", [])):
+        cells = l.split("\t")
+        if len(cells) >= 2:
+            trans.append((cells[0], cells[1]))
+    return tuple(free), tuple(obst), boundary, tuple(trans)
+
+
+def _fix(poly: Polygon) -> Polygon:
+    """LTLMoP files hold slightly self-touching rings; repair them like Polygon.py does."""
+    if poly.is_valid:
+        return poly
+    from shapely import make_valid
+    fixed = make_valid(poly)
+    parts = [g for g in getattr(fixed, "geoms", [fixed]) if isinstance(g, Polygon)]
+    return max(parts, key=lambda g: g.area) if parts else poly
+
+
+def read_ltlmop_project(path: str, encoding: str | None = None) -> CompiledTask:
+    """Read and compile an LTLMoP project; return the :class:`CompiledTask`."""
+    proj = parse_spec_file(path)
+    opt = proj.option
+    if not proj.region_file:
+        raise InputError("the project names no RegionFile", path)
+    rpath = os.path.join(os.path.dirname(os.path.abspath(path)), proj.region_file)
+    regs, obst, boundary, trans = parse_regions_file(rpath)
+    regs = tuple(Region(r.name, _fix(r.polygon)) for r in regs)
+    obst = tuple(Region(r.name, _fix(r.polygon)) for r in obst)
+    m = Map(regs, obst, name=rpath)
+    parser = str(opt.get("parser", "structured"))
+    if parser not in ("structured", "ltl"):
+        raise InputError(f"CompileOptions parser {parser!r} is not supported; expected"
+                         " 'structured' or 'ltl'", path)
+    enc = encoding or ("int" if opt.get("use_region_bit_encoding", True) is True else "onehot")
+    vocab = Vocabulary(proj.sensors, proj.actions, proj.customs)
+    options = CompileOptions(encoding=enc, semantics="robotics")
+    if parser == "structured":
+        program = parse_program(proj.spec_text, path, proj.spec_first_line)
+    else:
+        program = parse_program("", path)
+    if opt.get("decompose", True) is True:
+        if boundary is None:
+            raise InputError("decompose needs a region named 'boundary' (as in LTLMoP)", rpath)
+        topo = map_topology(m, 0.0, program.locatives, _fix(boundary.polygon))
+    elif trans:
+        names = {r.name for r in regs}
+        edges = tuple((a, b) for a, b in trans if a in names and b in names and a != b)
+        topo = Topology(tuple(r.name for r in regs), edges, (), rpath)
+    else:
+        topo = Topology.from_graph(adjacency_graph(m), source=rpath)
+    task = compile_program(program, vocab, topo, options)
+    if parser == "ltl":
+        task = _add_raw_ltl(task, proj, path)
+    return task
+
+
+def _add_raw_ltl(task: CompiledTask, proj: LtlmopProject, path: str) -> CompiledTask:
+    """LTLMoP's ``parser: ltl``: formulas one a line, env part, dashes, sys part."""
+    enc = make_encoding(task.region_encoding, task.topology.locations,
+                        {var_name(w) for w in task.vocabulary.sensors + task.vocabulary.actions
+                         + task.vocabulary.customs})
+    cover = task.topology.covering()
+    lines = proj.spec_text.split("\n")
+    side = "env"
+    parts = {p: list(getattr(task.spec, p)) for p in ("env_init", "sys_init", "env_safety",
+                                                        "sys_safety", "env_liveness",
+                                                        "sys_liveness")}
+    seen_dash = False
+    for k, raw in enumerate(lines):
+        no = proj.spec_first_line + k
+        code = raw.split("#", 1)[0]
+        if re.match(r"^\s*-+\s*$", code):
+            if seen_dash:
+                raise SpecSyntaxError("a second line of dashes", path, no, 1)
+            side, seen_dash = "sys", True
+            continue
+        if not code.strip():
+            continue
+        text = re.sub(r"\b[es]\.(?=[A-Za-z_])", "", code)
+        f = parse_formula(text, path, no, 1)
+
+        def subst(node, kids):
+            if isinstance(node, Var) and node.name in cover:
+                return disj(*[enc.at(l, node.primed) for l in cover[node.name]])
+            if not kids:
+                return node
+            return _rebuild(node, kids)
+        f = fold(f, subst)
+        src = Source(path, no, 1, code.strip(), code.strip())
+        items = f.args if isinstance(f, And) else (f,)
+        for j, g in enumerate(items):
+            kind, body = _classify(g)
+            part = f"{side}_{kind}"
+            cid = f"L{no}" if len(items) == 1 else f"L{no}.{j + 1}"
+            parts[part].append(Conjunct(cid, body, src))
+    if not seen_dash:
+        raise SpecSyntaxError("parser 'ltl' needs a line of dashes between the"
+                              " environment and the system formulas", path, proj.spec_first_line, 1)
+    spec = validate_spec(task.spec.with_parts(**parts))
+    return replace(task, spec=spec)
+
+
+def _classify(f):
+    if isinstance(f, Temporal) and f.op in ("G", "GF") and f.op == "GF":
+        return "liveness", f.args[0]
+    if isinstance(f, Temporal) and f.op == "G":
+        inner = f.args[0]
+        if isinstance(inner, Temporal) and inner.op == "F":
+            return "liveness", inner.args[0]
+        return "safety", inner
+    return "init", f
+
+
+def load_ltlmop_project(path: str, encoding: str | None = None) -> GR1Spec:
+    """The GR(1) specification of the LTLMoP project ``path`` (a ``.spec`` file).
+
+    Raises
+    ------
+    InputError
+        Unreadable files, an unknown name in the text (file:line:col), a
+        map LTLMoP could not decompose either.
+    """
+    return read_ltlmop_project(path, encoding).spec
+
+
+compile_ltlmop_project = read_ltlmop_project

@@ -1,0 +1,132 @@
+"""LTLMoP projects: .spec/.regions reading, and every corpus project realizable."""
+import glob
+import os
+
+import pytest
+
+from gr1kit.cli import main
+from gr1kit.errors import InputError, SpecSemanticError
+from gr1kit.formats import load_spec
+from gr1kit.formats.ltlmop import (load_ltlmop_project, parse_regions_file,
+                                   parse_spec_file, read_ltlmop_project)
+from gr1kit.logic.printer import to_text
+from gr1kit.symbolic import solve_gr1
+
+CORPUS = "/work/shared/corpus/ltlmop"
+PROJECTS = sorted(glob.glob(os.path.join(CORPUS, "**", "*.spec"), recursive=True))
+needs_corpus = pytest.mark.skipif(not PROJECTS, reason="LTLMoP corpus not present")
+
+
+@needs_corpus
+@pytest.mark.parametrize("path", PROJECTS, ids=[os.path.basename(p) for p in PROJECTS])
+@pytest.mark.parametrize("encoding", ["int", "onehot"])
+def test_corpus_project_is_realizable(path, encoding):
+    t = read_ltlmop_project(path, encoding)
+    assert t.semantics == "robotics"
+    for sem in ("robotics", "standard"):
+        assert solve_gr1(t.spec, semantics=sem).realizable, (path, sem)
+
+
+@needs_corpus
+def test_spec_fields_and_enabled_flags():
+    p = parse_spec_file(os.path.join(CORPUS, "CleanRooms", "iRobotCreatewithpickup.spec"))
+    assert p.actions == ("pickup", "drop", "goToMarker")          # sing, blink disabled
+    assert p.sensors == ("markersNearBy", "hasArrived", "confirm", "abort")
+    assert p.customs == ("carrying_marker", "searchmode", "retrievemode", "confirmationmode")
+    assert p.region_file == "iRobotCreate.regions"
+    assert p.option["use_region_bit_encoding"] is True and p.option["decompose"] is True
+
+
+@needs_corpus
+def test_regions_rect_poly_position_obstacles():
+    regs, obst, boundary, trans = parse_regions_file(
+        os.path.join(CORPUS, "DeliverMeals", "meals.regions"))
+    r1 = [r for r in regs if r.name == "r1"][0]
+    assert r1.polygon.bounds == (104.0, 99.0, 275.0, 207.0)    # rect at position + size
+    assert boundary is not None and trans == ()
+    regs, obst, boundary, trans = parse_regions_file(
+        os.path.join(CORPUS, "grocery", "grocery.regions"))    # the older tab format
+    assert [o.name for o in obst] == ["shelf1", "shelf2", "shelf3"]
+    office = [r for r in regs if r.name == "office"][0]
+    assert office.polygon.bounds[:2] == (149.0, 387.0)
+    assert ("office", "r4") in trans
+
+
+@needs_corpus
+def test_no_transitions_means_geometry_and_others():
+    t = read_ltlmop_project(os.path.join(CORPUS, "DeliverMeals", "meals.spec"))
+    assert set(t.topology.locations) == {"kitchen", "r1", "r2", "others"}
+    assert {frozenset(e) for e in t.topology.edges} == {
+        frozenset(("kitchen", "others")), frozenset(("r1", "others")),
+        frozenset(("r2", "others"))}
+
+
+@needs_corpus
+def test_between_locative_in_grocery():
+    t = read_ltlmop_project(os.path.join(CORPUS, "grocery", "grocery.spec"))
+    cov = t.topology.covering()
+    assert cov["between_r1_and_r2"] == ("between_r1_and_r2",)
+    # shelves are obstacles: no location inside them
+    assert not any(l.startswith("shelf") for l in t.topology.locations)
+    c = [c for c in t.spec.sys_safety if c.source.line and "spill_top then always" in
+         (c.source.sentence or "")][0]
+    i = t.topology.locations.index("between_r1_and_r2")
+    from gr1kit.logic.parser import parse_formula
+    assert to_text(c.formula) == to_text(parse_formula(f"spill_top' -> !(region' = {i})"))
+
+
+@needs_corpus
+def test_raw_ltl_parser():
+    t = read_ltlmop_project(os.path.join(CORPUS, "ltlworkshop", "patrol.spec"))
+    deck = t.topology.locations.index("deck")
+    assert [to_text(c.formula) for c in t.spec.sys_liveness][0] == f"region = {deck}"
+    assert t.spec.sys_liveness[0].source.text == "[]<>(deck)"
+
+
+@needs_corpus
+def test_cli_check_and_compile(tmp_path):
+    p = os.path.join(CORPUS, "robotWaiter", "robotWaiter.spec")
+    assert main(["check", p]) == 0
+    out = tmp_path / "s.json"
+    assert main(["compile", p, "-o", str(out)]) == 0
+    assert load_spec(str(out)).variables == load_ltlmop_project(p).variables
+
+
+def write_project(tmp_path, spec_text, regions_json, transitions="", options=""):
+    (tmp_path / "m.regions").write_text(
+        "Regions: # Stored as JSON string\n" + regions_json + "\n\nTransitions: #\n"
+        + transitions + "\n")
+    (tmp_path / "p.spec").write_text(
+        "======== SETTINGS ========\n\nActions: # x\ngo, 1\nnope, 0\n\n"
+        "CompileOptions:\n" + options + "\n\nRegionFile: # x\nm.regions\n\n"
+        "Sensors: # x\nsee, 1\n\n======== SPECIFICATION ========\n\nSpec: # x\n"
+        + spec_text + "\n")
+    return str(tmp_path / "p.spec")
+
+
+REGS = ('[{"name": "a", "type": "rect", "position": [0, 0], "size": [10, 10]},'
+        ' {"name": "b", "type": "rect", "position": [20, 0], "size": [10, 10]}]')
+
+
+def test_no_decompose_uses_transitions(tmp_path):
+    p = write_project(tmp_path, "visit a\nvisit b", REGS, "a\tb\t10\t0\t20\t0",
+                      "decompose: False\nuse_region_bit_encoding: False")
+    t = read_ltlmop_project(p)
+    assert t.topology.edges == (("a", "b"),) and t.region_encoding == "onehot"
+    assert solve_gr1(t.spec, semantics="robotics").realizable
+    p = write_project(tmp_path, "visit a\nvisit b", REGS, "", "decompose: False")
+    t = read_ltlmop_project(p)          # no transitions: shared edges, none here
+    assert t.topology.edges == ()
+    assert not solve_gr1(t.spec, semantics="robotics").realizable
+
+
+def test_disabled_action_is_unknown(tmp_path):
+    p = write_project(tmp_path, "do nope", REGS, "", "decompose: False")
+    with pytest.raises(SpecSemanticError, match="'nope' is not a sensor"):
+        read_ltlmop_project(p)
+
+
+def test_decompose_needs_boundary(tmp_path):
+    p = write_project(tmp_path, "visit a", REGS)
+    with pytest.raises(InputError, match="boundary"):
+        read_ltlmop_project(p)

@@ -1,0 +1,127 @@
+"""The paper's examples: Sec. IV-A translation, realizability, re-synthesis (Alg. 1, 2)."""
+import os
+import random
+
+import pytest
+
+from gr1kit.formats.task import map_topology, read_task
+from gr1kit.lang import (CompileOptions, InitialState, Topology, Vocabulary,
+                         compile_english, order_goals, recompile)
+from gr1kit.logic.parser import parse_formula
+from gr1kit.logic.printer import to_text
+from gr1kit.maps import Region, add_region, random_convex_partition, adjacency_graph
+from gr1kit.symbolic import solve_gr1
+from shapely.geometry import Polygon
+
+EX = os.path.join(os.path.dirname(__file__), "..", "..", "docs", "examples")
+EX1 = os.path.join(EX, "example1_search_rescue.task.json")
+EX2 = os.path.join(EX, "example2_classroom.task.json")
+
+
+def norm(t):
+    return to_text(parse_formula(t))
+
+
+def test_example1_quantifiers_are_section_IV_A():
+    t = read_task(EX1).compiled
+    live = [to_text(c.formula) for c in t.spec.sys_liveness]
+    # /\_{i in {2,3}} []<>(!guide -> r_i)  /\  []<>(guide -> (r0 | r1))
+    assert live == [norm("!guide -> r2"), norm("!guide -> r3"), norm("guide -> r0 | r1")]
+    assert t.group_map == {"Safe": ("r0", "r1"), "Dangerous": ("r2", "r3")}
+    assert {(x.sensor, x.group) for x in t.resynthesis_triggers} == {
+        ("safeNewRegion", "Safe"), ("dangerousNewRegion", "Dangerous")}
+
+
+@pytest.mark.parametrize("path", [EX1, EX2])
+@pytest.mark.parametrize("encoding", ["onehot", "int"])
+def test_examples_realizable(path, encoding):
+    loaded = read_task(path)
+    t = recompile(loaded.compiled) if encoding == "onehot" else None
+    from dataclasses import replace
+    task = loaded.compiled
+    if encoding != task.region_encoding:
+        task = recompile(replace(task, options=replace(task.options, encoding=encoding)))
+    for sem in ("standard", "robotics"):
+        assert solve_gr1(task.spec, semantics=sem).realizable
+
+
+def test_example2_is_listing_1():
+    t = read_task(EX2).compiled
+    assert len(t.program.sentences) == 15
+    c = t.spec.conjunct("L7")
+    assert c.source.sentence == "Do flag if and only if you are sensing hazardous"
+    assert to_text(c.formula) == norm("hazardous' <-> flag'")
+    assert to_text(t.spec.conjunct("L15").formula) == norm("hazardous' -> !classroom2'")
+    assert {(x.sensor, x.group) for x in t.resynthesis_triggers} == {
+        ("newClassroom", "Classrooms"), ("newOffice", "Offices")}
+
+
+def test_example1_resynthesis_section_V():
+    """danger1 found next to r2: motion of Sec. V-B, goals of Alg. 2 (dfs and bfs)."""
+    loaded = read_task(EX1)
+    t = loaded.compiled
+    danger1 = Region("danger1", Polygon([(2, 4), (4, 4), (4, 6), (2, 6)]))
+    m = add_region(loaded.map, danger1, loaded.min_width, loaded.min_width)
+    group = t.group_of_sensor("dangerousNewRegion")
+    groups = {group: t.group_map[group] + ("danger1",)}
+    topo = map_topology(m, loaded.min_width)
+    new = recompile(t, topology=topo, groups=groups,
+                    initial_state=InitialState.of("r2", person=False, guide=False))
+    assert to_text(new.spec.conjunct("topology:r2").formula) == \
+        norm("r2 -> r2' | r0' | r1' | r3' | danger1'")
+    assert to_text(new.spec.conjunct("topology:danger1").formula) == \
+        norm("danger1 -> danger1' | r2'")
+    ids = dict(zip([to_text(c.formula) for c in new.spec.sys_liveness], new.goal_ids))
+    g_r2, g_r3 = ids[norm("!guide -> r2")], ids[norm("!guide -> r3")]
+    g_d1, g_safe = ids[norm("!guide -> danger1")], ids[norm("guide -> r0 | r1")]
+    done = {g_r2, g_safe}      # r2 visited; the guide goal holds while not guiding
+    old = [g for g in t.goal_ids]
+    dfs = recompile(new, goal_order=order_goals(old, done, [g_d1], "dfs"))
+    bfs = recompile(new, goal_order=order_goals(old, done, [g_d1], "bfs"))
+    fm = lambda task: [to_text(c.formula) for c in task.spec.sys_liveness]  # noqa: E731
+    assert fm(dfs) == [norm(x) for x in ("!guide -> danger1", "!guide -> r3",
+                                          "!guide -> r2", "guide -> r0 | r1")]
+    assert fm(bfs) == [norm(x) for x in ("!guide -> r3", "!guide -> danger1",
+                                          "!guide -> r2", "guide -> r0 | r1")]
+    assert solve_gr1(dfs.spec, semantics="robotics").realizable
+
+
+TEMPLATES = [
+    "visit {r}", "always not {r}", "if you are sensing s then go to {r}",
+    "if you are sensing s then always not {r}", "if you were in {r} then do a",
+    "if you are activating a then visit {r}", "do a if and only if you are in {r}",
+    "if you are sensing t then stay there", "infinitely often not s",
+    "go to {r} and stay there", "c is set on s and reset on {r}",
+    "if you are activating c then visit {r}", "always not s and t",
+    "if you are sensing s then visit {r} at least once",
+]
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_encodings_give_the_same_verdict(seed):
+    rng = random.Random(seed)
+    m = random_convex_partition(rng.randint(2, 6), rng)
+    topo = Topology.from_graph(adjacency_graph(m))
+    names = list(m.names)
+    lines = [rng.choice(TEMPLATES).format(r=rng.choice(names)) for _ in range(rng.randint(2, 6))]
+    text = "\n".join(lines)
+    vocab = Vocabulary(("s", "t"), ("a",), ("c",))
+    verdicts = set()
+    for enc in ("onehot", "int"):
+        task = compile_english(text, vocab, topo, CompileOptions(encoding=enc))
+        verdicts.add(solve_gr1(task.spec, semantics="robotics").realizable)
+    assert len(verdicts) == 1, text
+
+
+def test_random_tasks_cover_both_verdicts():
+    seen = set()
+    for seed in range(20):
+        rng = random.Random(seed)
+        m = random_convex_partition(rng.randint(2, 6), rng)
+        topo = Topology.from_graph(adjacency_graph(m))
+        names = list(m.names)
+        text = "\n".join(rng.choice(TEMPLATES).format(r=rng.choice(names))
+                         for _ in range(rng.randint(2, 6)))
+        task = compile_english(text, Vocabulary(("s", "t"), ("a",), ("c",)), topo)
+        seen.add(solve_gr1(task.spec, semantics="robotics").realizable)
+    assert seen == {True, False}
