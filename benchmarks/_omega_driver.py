@@ -64,6 +64,16 @@ def _primed(formulas):
     return any(re.search(r"[A-Za-z0-9_]'", f) for f in formulas)
 
 
+def _rename(formula, safe):
+    """Rename the variables of a prefix formula (tokens are blank-separated)."""
+    out = []
+    for tok in formula.split():
+        base = tok[:-1] if tok.endswith("'") else tok
+        new = safe.get(base)
+        out.append(tok if new is None else new + tok[len(base):])
+    return " ".join(out)
+
+
 def solve(path, realizability_only=False):
     import dd
     import omega
@@ -78,11 +88,17 @@ def solve(path, realizability_only=False):
     if _primed(sec["ENV_LIVENESS"]) or _primed(sec["SYS_LIVENESS"]):
         return {"status": "unsupported",
                 "reason": "liveness with primed variables (transition goals)"}
-    aut = trl.Automaton()
+    # slugs names integer bits like ``level@0.3.107``, which omega's lexer
+    # does not take: every variable gets a plain name ``v<i>``.
     names = sec["INPUT"] + sec["OUTPUT"]
+    safe = {v: f"v{i}" for i, v in enumerate(names)}
+    for k in SECTIONS[2:]:
+        sec[k] = [_rename(e, safe) for e in sec[k]]
+    aut = trl.Automaton()
     if names:
-        aut.declare_variables(**{v: "bool" for v in names})
-    aut.varlist = {"env": list(sec["INPUT"]), "sys": list(sec["OUTPUT"])}
+        aut.declare_variables(**{safe[v]: "bool" for v in names})
+    aut.varlist = {"env": [safe[v] for v in sec["INPUT"]],
+                   "sys": [safe[v] for v in sec["OUTPUT"]]}
     aut.moore = False
     aut.plus_one = False
     aut.qinit = r"\A \E"

@@ -21,6 +21,8 @@ COMMANDS = {
     "check": "check",
     "compile": "compile",
     "verify": "verify",
+    "explain": "explain",
+    "play": "play",
 }
 
 

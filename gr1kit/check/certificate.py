@@ -425,7 +425,11 @@ class _CertChecker:
         enc, cert, spec = self.enc, self.cert, self.spec
         goal = cert.goals[j]
         cur, nxt = self.cur, self.nxt
-        s = z3.Solver()
+        # One incremental solver per goal: the hypotheses are asserted once and
+        # each claim is refuted under its own assumption literal, so clauses
+        # learnt about the DAG carry over from claim to claim.  Everything is
+        # Boolean or bit-vector, so the finite-domain solver applies.
+        s = z3.SolverFor("QF_FD")
         s.add(enc.types(), cur[cert.invariant])
         s.add(enc.types("env", primed=True))
         env_safety = self.spec_exprs("env_safety")
@@ -434,15 +438,13 @@ class _CertChecker:
             s.add(enc.bit(b, True) == cur[u])
 
         def query(claim):
-            s.push()
-            s.add(z3.Not(claim))
             self.queries += 1
-            got = s.check()
-            m = s.model() if got == z3.sat else None
-            s.pop()
+            lit = z3.Bool(f"__claim_{j}_{self.queries}")
+            s.add(z3.Implies(lit, z3.Not(claim)))
+            got = s.check(lit)
             if got == z3.unknown:  # pragma: no cover
                 raise RuntimeError(f"z3 returned unknown: {s.reason_unknown()}")
-            return m
+            return s.model() if got == z3.sat else None
 
         def views(m):
             return [StateView(None, j, self.decode(m, False)),

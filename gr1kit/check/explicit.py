@@ -391,22 +391,22 @@ class _Checker:
             if key in done:
                 continue
             done.add(key)
-            solver.push()
-            for i in cur_idx:
-                solver.add(enc.var(self.names[i]) == enc.value(self.names[i], val[i]))
-            for inp in succ_inputs:
-                solver.add(z3.Not(_conj([enc.var(self.names[i], True)
-                                         == enc.value(self.names[i], x)
-                                         for i, x in zip(self.env_idx, inp)])))
+            # The state and the covered inputs are assumptions, not assertions,
+            # so the solver keeps what it learnt about env safety between states.
+            assume = [enc.var(self.names[i]) == enc.value(self.names[i], val[i])
+                      for i in cur_idx]
+            assume += [z3.Not(_conj([enc.var(self.names[i], True)
+                                     == enc.value(self.names[i], x)
+                                     for i, x in zip(self.env_idx, inp)]))
+                       for inp in succ_inputs]
             self.queries += 1
-            if solver.check() == z3.sat:
+            if solver.check(*assume) == z3.sat:
                 m = solver.model()
                 shown = tuple((self.names[i], _model_value(m, enc.var(self.names[i], True),
                                                            self.vars[i]))
                               for i in self.env_idx)
                 self.fail("completeness", "an env input allowed by env safety has no"
                           " successor", [self.view(q)], input=shown, conjuncts=safety)
-            solver.pop()
 
     def check_liveness(self, live, reach, edges) -> None:
         """Obligation 4: a fair SCC avoiding a sys goal is a counterexample."""

@@ -62,6 +62,13 @@ class Manager:
             return self._mod.or_forall(u, v, set(qvars))
         return self.bdd.forall(qvars, u | v)
 
+    def restrict(self, u, care):
+        """A small BDD equal to ``u`` wherever ``care`` holds (CUDD's
+        generalized cofactor ``Cudd_bddRestrict``; ``u`` itself elsewhere)."""
+        if self.name == "cudd":
+            return self._mod.restrict(u, care)
+        return u
+
     def exist(self, qvars, u):
         return self.bdd.exist(qvars, u) if qvars else u
 

@@ -171,6 +171,8 @@ def extract_explicit(strategy: SymbolicStrategy, max_states: int = 100_000,
             queue.append((sid, a, j))
         return sid
 
+    if len(game.x) <= _BATCH_MAX_INPUT_BITS:
+        return _extract_batched(strategy, initial, max_states, progress, t0)
     init_ids = [intern(a, 0) for a in initial]
     goal_rel = [r & g for r, g in zip(strategy.relations, game.sys_live)]
     head = 0
@@ -201,6 +203,131 @@ def extract_explicit(strategy: SymbolicStrategy, max_states: int = 100_000,
         states[sid]["successors"] = succ
         if progress is not None and head % 1000 == 0:
             progress(f"{head} states expanded, {len(states)} found")
+    doc = {
+        "format": "gr1kit-strategy", "version": 1,
+        "spec": game.spec.name, "semantics": sol.semantics,
+        "variables": variables_doc(game.spec),
+        "goals": n_goals,
+        "initial": init_ids,
+        "states": states,
+    }
+    return ExplicitStrategy(doc, True, len(states), time.perf_counter() - t0)
+
+
+_BATCH_MAX_INPUT_BITS = 16
+_BATCH_ROWS = 1 << 17
+
+
+def _extract_batched(strategy, initial, max_states, progress, t0):
+    """Breadth-first enumeration with numpy: each frontier batch x every
+    input is one matrix; env safety, the output functions and the goals
+    are evaluated on it node by node (:mod:`gr1kit.symbolic.batch`)."""
+    import numpy as np
+
+    from .batch import CompiledBDDs
+
+    game = strategy.game
+    sol = strategy.solution
+    bdd = game.bdd
+    nx, ny = len(game.x), len(game.y)
+    n_goals = len(game.sys_live)
+    cols3 = list(game.x) + list(game.y) + list(game.xp)
+    cols4 = cols3 + list(game.yp)
+    env_c = CompiledBDDs(bdd, {"env": game.env_trans}, cols3)
+    out_c, goal_c = [], []
+    for j, rel in enumerate(strategy.relations):
+        funcs = _skolem_functions(game, rel)
+        out_c.append((CompiledBDDs(bdd, dict(funcs), cols3), [b for b, _ in funcs]))
+        goal_c.append(CompiledBDDs(bdd, {"J": game.sys_live[j]}, cols4))
+    support = bdd.support(game.env_trans)
+    env_cols = [k for k, b in enumerate(game.x + game.y) if b in support]
+    n_in = 1 << nx
+    inputs_t = ((np.arange(n_in)[None, :] >> np.arange(nx)[:, None]) & 1).astype(bool)
+
+    width = nx + ny
+    ids = {}
+    bits_of = []       # list of bool rows (np arrays) per state
+    goal_of = []
+    for a in initial:
+        row = np.array([bool(a[b]) for b in game.x + game.y], dtype=bool)
+        key = np.packbits(row).tobytes() + b"\x00\x00"
+        if key not in ids:
+            ids[key] = len(bits_of)
+            bits_of.append(row)
+            goal_of.append(0)
+    init_ids = list(range(len(bits_of)))
+    successors = [None] * len(bits_of)
+    per_batch = max(1, _BATCH_ROWS // n_in)
+    head = 0
+    while head < len(bits_of):
+        if len(bits_of) > max_states:
+            return ExplicitStrategy(None, False, len(bits_of), time.perf_counter() - t0,
+                                    f"more than {max_states} reachable states (--max-states)")
+        batch = list(range(head, min(len(bits_of), head + per_batch)))
+        head = batch[-1] + 1
+        S = np.array([bits_of[i] for i in batch], dtype=bool).reshape(len(batch), width)
+        G = np.array([goal_of[i] for i in batch], dtype=np.int64)
+        # one column per (state, input); rows: x, y, then x'
+        # Admissible inputs depend on the state only through env safety's
+        # support: evaluate it once per distinct projection of the batch.
+        proj = S[:, env_cols] if env_cols else np.zeros((len(batch), 0), dtype=bool)
+        pkeys = np.packbits(proj, axis=1) if env_cols else np.zeros((len(batch), 1), np.uint8)
+        pview = np.ascontiguousarray(pkeys).view(np.dtype((np.void, pkeys.shape[1]))).ravel()
+        _, p_first, p_inv = np.unique(pview, return_index=True, return_inverse=True)
+        reps = S[p_first]
+        E = np.vstack([np.repeat(reps.T, n_in, axis=1), np.tile(inputs_t, (1, len(p_first)))])
+        ok_rep = env_c.evaluate(E)["env"].reshape(len(p_first), n_in)
+        ok = ok_rep[p_inv.ravel()].ravel()
+        state_idx = np.repeat(np.arange(len(batch)), n_in)[ok]
+        input_idx = np.tile(np.arange(n_in), len(batch))[ok]
+        M = np.ascontiguousarray(np.vstack([S.T[:, state_idx], inputs_t[:, input_idx]]))
+        src = np.repeat(np.array(batch, dtype=np.int64), n_in)[ok]
+        g = np.repeat(G, n_in)[ok]
+        Y = np.zeros((ny, M.shape[1]), dtype=bool)
+        g2 = g.copy()
+        for j in np.unique(g):
+            sel = g == j
+            comp, order = out_c[j]
+            Mj = np.ascontiguousarray(M[:, sel])
+            vals = comp.evaluate(Mj)
+            Yj = (np.stack([vals[b] for b in order]) if order
+                  else np.zeros((0, Mj.shape[1]), dtype=bool))
+            Y[:, sel] = Yj
+            reached = goal_c[j].evaluate(np.vstack([Mj, Yj]))["J"]
+            g2[sel] = np.where(reached, (j + 1) % n_goals, j)
+        nxt = np.vstack([M[width:width + nx], Y]).T
+        packed = np.packbits(nxt, axis=1)
+        gbytes = g2.astype(">u2").view(np.uint8).reshape(-1, 2)
+        keyrows = np.ascontiguousarray(np.hstack([packed, gbytes]))
+        view = keyrows.view(np.dtype((np.void, keyrows.shape[1]))).ravel()
+        uniq, first, inv = np.unique(view, return_index=True, return_inverse=True)
+        uid = np.empty(len(uniq), dtype=np.int64)
+        for k in range(len(uniq)):
+            key = uniq[k].tobytes()
+            sid = ids.get(key)
+            if sid is None:
+                sid = len(bits_of)
+                ids[key] = sid
+                bits_of.append(nxt[first[k]].copy())
+                goal_of.append(int(g2[first[k]]))
+                successors.append(None)
+            uid[k] = sid
+        dst = uid[inv.ravel()]
+        # rows are grouped by source state, in batch order
+        bounds = np.searchsorted(src, np.array(batch + [batch[-1] + 1]))
+        for k, sid in enumerate(batch):
+            successors[sid] = dst[bounds[k]:bounds[k + 1]].tolist()
+        if progress is not None:
+            progress(f"{head} states expanded, {len(bits_of)} found")
+    if len(bits_of) > max_states:
+        return ExplicitStrategy(None, False, len(bits_of), time.perf_counter() - t0,
+                                f"more than {max_states} reachable states (--max-states)")
+    states = []
+    names = list(game.x + game.y)
+    for sid, row in enumerate(bits_of):
+        a = dict(zip(names, row.tolist()))
+        states.append({"id": sid, "valuation": _decode(game, a), "goal": goal_of[sid],
+                       "successors": successors[sid]})
     doc = {
         "format": "gr1kit-strategy", "version": 1,
         "spec": game.spec.name, "semantics": sol.semantics,
@@ -267,25 +394,37 @@ def certificate(strategy: SymbolicStrategy) -> dict:
     }
 
 
-def _skolem_functions(game, rel):
+def _skolem_functions(game, rel, care=None):
     """Output functions ``[(bit, f)]`` choosing one ``y'`` allowed by ``rel``.
 
-    Each function is over ``x, y, x'`` only: the choices made for earlier
-    bits are substituted into the relation before the next bit is chosen.
-    A bit is 1 whenever some completion allows it.  Where ``rel`` allows
-    nothing (outside the winning set) the choice is arbitrary.
+    Each function is over ``x, y, x'`` only: the choice made for a bit is
+    substituted into the relation (``exists b. rel & (b <-> f)``, one
+    relational product) before the next bit is chosen.  A bit is 0
+    whenever some completion allows it (the controller does nothing it
+    need not).  Where ``rel`` allows nothing the choice is arbitrary, so
+    each function is simplified (CUDD's restrict) against ``care``, by
+    default the winning states with an admissible input.
     """
     bdd = game.bdd
+    mgr = game.mgr
+    if care is None:
+        care = strategy_care_set(game, rel)
     yp = list(game.yp)
     out = []
     r = rel
     for k, b in enumerate(yp):
-        rest = yp[k + 1:]
-        can_one = game.mgr.exist(rest, bdd.let({b: bdd.true}, r))
-        f = can_one
+        v = bdd.var(b)
+        f = ~mgr.and_exists(r, ~v, [b] + yp[k + 1:])
+        f = mgr.restrict(f, care)
         out.append((b[:-1], f))
-        r = bdd.let({b: f}, r)
+        r = mgr.and_exists(r, bdd.apply("equiv", v, f), [b])
     return out
+
+
+def strategy_care_set(game, rel):
+    """Pairs (state, input) where the choice matters: ``rel`` offers a move
+    and env safety allows the input."""
+    return game.mgr.exist(game.yp, rel) & game.env_trans
 
 
 def dump_symbolic_strategy(strategy: SymbolicStrategy) -> str:

@@ -1,0 +1,153 @@
+"""The benchmark runners on tiny instances: CSV rows, statuses, exit codes.
+
+No timing is asserted: speed lives in ``benchmarks/`` as measured ratios.
+The instances are written here (small slugsin games), so the test needs
+neither ``shared/benchmarks`` nor a peer tool.
+"""
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+RUNNER = REPO / "benchmarks" / "run_benchmarks.py"
+PEERS = REPO / "benchmarks" / "compare_peers.py"
+
+# Realizable: the system copies the input, with a goal it can meet.
+COPY = """[INPUT]
+a
+[OUTPUT]
+b
+[SYS_TRANS]
+| & b' a' & ! b' ! a'
+[ENV_LIVENESS]
+a
+[SYS_LIVENESS]
+b
+"""
+# Unrealizable: the system must keep b equal to the next input, yet also
+# visit !b infinitely often while the environment may keep a true forever
+# (no environment liveness).
+NEVER = """[INPUT]
+a
+[OUTPUT]
+b
+[SYS_TRANS]
+| & b' a' & ! b' ! a'
+[SYS_LIVENESS]
+! b
+"""
+
+
+def _bench(tmp_path):
+    root = tmp_path / "bench"
+    (root / "toy").mkdir(parents=True)
+    (root / "toy" / "copy_1.slugsin").write_text(COPY)
+    (root / "toy" / "copy_2.slugsin").write_text(COPY)
+    (root / "slugs_examples").mkdir()
+    # named like the README's known-unrealizable example, so the built-in
+    # expectation applies to it
+    (root / "slugs_examples" / "unrealizable1.slugsin").write_text(NEVER)
+    return root
+
+
+def _run(script, *args):
+    return subprocess.run([sys.executable, str(script), *map(str, args)],
+                          capture_output=True, text=True, timeout=120)
+
+
+def _rows(path):
+    with open(path, newline="", encoding="utf-8") as fh:
+        return {r["file"]: r for r in csv.DictReader(fh)}
+
+
+def test_runner_records_each_instance(tmp_path):
+    root = _bench(tmp_path)
+    out = tmp_path / "out"
+    r = _run(RUNNER, "--benchmarks", root, "--out", out, "--tag", "t", "--timeout", 60,
+             "--no-plot")
+    assert r.returncode == 0, r.stderr
+    rows = _rows(out / "t.csv")
+    assert set(rows) == {"toy/copy_1.slugsin", "toy/copy_2.slugsin",
+                         "slugs_examples/unrealizable1.slugsin"}
+    copy1 = rows["toy/copy_1.slugsin"]
+    assert (copy1["family"], copy1["series"], copy1["param"]) == ("toy", "copy", "1")
+    assert copy1["verdict"] == copy1["expected"] == "realizable"
+    assert copy1["status"] == "ok"
+    assert copy1["verified"] == "True"
+    assert int(copy1["strategy_states"]) >= 1
+    assert float(copy1["peak_rss_mb"]) > 0
+    for col in ("wall_s", "synthesis_s", "verify_s", "fixpoint_s"):
+        assert float(copy1[col]) >= 0
+    unreal = rows["slugs_examples/unrealizable1.slugsin"]
+    assert unreal["param"] == ""
+    assert unreal["verdict"] == unreal["expected"] == "unrealizable"
+    assert unreal["status"] == "ok"
+    assert unreal["verify_s"] == ""  # nothing to verify
+
+
+def test_runner_flags_a_wrong_verdict(tmp_path):
+    root = _bench(tmp_path)
+    out = tmp_path / "out"
+    r = _run(RUNNER, "--benchmarks", root, "--out", out, "--tag", "w", "--timeout", 60,
+             "--no-plot", "--no-verify", "--families", "toy",
+             "--expect", "copy_2=unrealizable")
+    assert r.returncode == 1
+    assert "WRONG VERDICT: toy/copy_2.slugsin" in r.stderr
+    rows = _rows(out / "w.csv")
+    assert rows["toy/copy_2.slugsin"]["status"] == "WRONG VERDICT"
+    assert rows["toy/copy_1.slugsin"]["status"] == "ok"
+    assert rows["toy/copy_1.slugsin"]["verified"] == ""  # --no-verify
+
+
+def test_runner_refuses_bad_options(tmp_path):
+    root = _bench(tmp_path)
+    r = _run(RUNNER, "--benchmarks", root, "--families", "nosuch", "--out", tmp_path)
+    assert r.returncode != 0 and "unknown families" in r.stderr
+    r = _run(RUNNER, "--benchmarks", root, "--expect", "copy_1=maybe", "--out", tmp_path)
+    assert r.returncode != 0 and "realizable|unrealizable|unknown" in r.stderr
+
+
+def test_compare_peers_times_gr1kit_alone(tmp_path):
+    root = _bench(tmp_path)
+    out = tmp_path / "out"
+    doc = tmp_path / "performance.md"
+    r = _run(PEERS, "--benchmarks", root, "--families", "toy", "--tools", "gr1kit",
+             "--repeats", 2, "--timeout", 60, "--out", out, "--tag", "p", "--docs", doc)
+    assert r.returncode == 0, r.stderr
+    with open(out / "p-runs.csv", newline="", encoding="utf-8") as fh:
+        runs = list(csv.DictReader(fh))
+    # 2 files x 2 modes x 2 repeats
+    assert len(runs) == 8
+    assert {r["status"] for r in runs} == {"ok"}
+    assert {r["verdict"] for r in runs} == {"realizable"}
+    with open(out / "p-summary.csv", newline="", encoding="utf-8") as fh:
+        summary = list(csv.DictReader(fh))
+    assert len(summary) == 4
+    for s in summary:
+        assert float(s["min_s"]) <= float(s["median_s"]) <= float(s["max_s"])
+        assert s["ratio_vs_fastest_peer"] == ""  # no peer ran
+    text = doc.read_text()
+    assert "## Measured here" in text and "Reference numbers quoted in the issue" in text
+    # a second run keeps what was pasted between the reference markers
+    marker = "<!-- reference-numbers:end -->"
+    doc.write_text(text.replace(marker, "PASTED TABLE\n" + marker))
+    r = _run(PEERS, "--benchmarks", root, "--families", "toy", "--tools", "gr1kit",
+             "--repeats", 1, "--match", "copy_1", "--out", out, "--tag", "q", "--docs", doc)
+    assert r.returncode == 0, r.stderr
+    assert "PASTED TABLE" in doc.read_text()
+
+
+def test_omega_driver_reads_slugsin():
+    """The omega driver's own slugsin reading, without omega installed."""
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    try:
+        import _omega_driver as drv
+    finally:
+        sys.path.pop(0)
+    sec = drv.read_slugsin(COPY + "# a comment\n")
+    assert sec["INPUT"] == ["a"] and sec["OUTPUT"] == ["b"]
+    assert drv._rename("| & b' a' x", {"a": "v0", "b": "v1"}) == "| & v1' v0' x"
+    assert drv._primed(sec["SYS_TRANS"]) and not drv._primed(sec["SYS_LIVENESS"])

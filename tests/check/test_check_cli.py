@@ -1,0 +1,72 @@
+"""``gr1kit verify``: exit codes 0 (verified), 4 (failed), 2 (bad input)."""
+from __future__ import annotations
+
+import json
+
+from explicit_game import Game
+from gr1kit.cli import main
+
+SPEC = """[INPUT]
+a
+[OUTPUT]
+b
+[SYS_TRANS]
+b' <-> a'
+[ENV_LIVENESS]
+a
+[SYS_LIVENESS]
+b
+"""
+
+
+def _files(tmp_path, broken=False):
+    from gr1kit.formats import load_spec
+    spec_path = tmp_path / "follow.structuredslugs"
+    spec_path.write_text(SPEC)
+    spec = load_spec(str(spec_path))
+    doc = Game(spec).strategy("standard")
+    if broken:
+        for s in doc["states"]:
+            s["valuation"]["b"] = not s["valuation"]["a"]
+    strat = tmp_path / "s.json"
+    strat.write_text(json.dumps(doc))
+    return str(spec_path), str(strat), spec
+
+
+def test_verify_ok(tmp_path, capsys):
+    spec, strat, _ = _files(tmp_path)
+    assert main(["verify", spec, strat]) == 0
+    assert capsys.readouterr().out.startswith("verified (strategy, standard)")
+
+
+def test_verify_failed_exit_4(tmp_path, capsys):
+    spec, strat, _ = _files(tmp_path, broken=True)
+    assert main(["verify", spec, strat]) == 4
+    out = capsys.readouterr()
+    assert "[safety]" in out.out and "SYS_TRANS:1" in out.out
+    assert out.err.startswith("gr1kit: FAILED verification")
+
+
+def test_verify_json(tmp_path, capsys):
+    spec, strat, _ = _files(tmp_path, broken=True)
+    assert main(["verify", "--json", spec, strat]) == 4
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["ok"] is False and doc["failures"][0]["obligation"]
+
+
+def test_verify_certificate(tmp_path, capsys):
+    spec, _, parsed = _files(tmp_path)
+    cert = tmp_path / "c.json"
+    cert.write_text(json.dumps(Game(parsed).certificate("robotics")))
+    assert main(["verify", spec, str(cert)]) == 0
+    assert "certificate, robotics" in capsys.readouterr().out
+
+
+def test_verify_bad_input_exit_2(tmp_path, capsys):
+    spec, strat, _ = _files(tmp_path)
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"format": "gr1kit-strategy", "version": 1}')
+    assert main(["verify", spec, str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "$: missing key 'variables'" in err
+    assert main(["verify", spec, str(tmp_path / "none.json")]) == 2

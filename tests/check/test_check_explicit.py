@@ -1,0 +1,253 @@
+"""The explicit checker on hand-made cases: each obligation, its message, bad input."""
+from __future__ import annotations
+
+import copy
+import json
+
+import pytest
+
+from explicit_game import Game
+from gr1kit.check import ExtraObligations, verify_document, verify_strategy
+from gr1kit.errors import SchemaError, VerificationFailed
+from gr1kit.logic import GR1Spec, Source, Variable, make_conjuncts, parse_formula
+
+
+def spec_of(variables, **parts):
+    """A spec whose conjuncts carry a source line (to check messages)."""
+    out = {}
+    for part, texts in parts.items():
+        fs = [parse_formula(t) for t in texts]
+        srcs = [Source("t.spec", 10 + k, 1, t) for k, t in enumerate(texts)]
+        out[part] = make_conjuncts(part, fs, srcs)
+    return GR1Spec(variables=tuple(variables), name="t.spec", **out)
+
+
+A, B, C = Variable("a", "env"), Variable("b", "sys"), Variable("c", "sys")
+N = Variable("n", "sys", 0, 2)
+
+
+def follow_spec():
+    return spec_of([A, B], sys_safety=["b' <-> a'"], env_liveness=["a"],
+                   sys_liveness=["b"])
+
+
+def good(spec, semantics="standard"):
+    doc = Game(spec).strategy(semantics)
+    assert doc is not None
+    return doc
+
+
+def state_of(doc, **val):
+    return next(s for s in doc["states"] if all(s["valuation"][k] == v for k, v in val.items()))
+
+
+def test_correct_strategy_passes_every_obligation():
+    spec = follow_spec()
+    res = verify_strategy(spec, good(spec))
+    assert res.ok and not res.failures
+    assert res.checked == ("initial", "safety", "completeness", "liveness", "well-formed")
+    assert dict(res.stats)["reachable"] == len(good(spec)["states"])
+    assert res.summary().startswith("verified (strategy, standard)")
+    assert res.raise_if_failed() is res
+
+
+def test_safety_failure_names_transition_and_conjunct():
+    spec = follow_spec()
+    doc = good(spec)
+    for s in doc["states"]:
+        s["valuation"]["b"] = not s["valuation"]["a"]  # answers the opposite
+    res = verify_strategy(spec, doc)
+    assert not res.ok
+    f = next(f for f in res.failures if f.obligation == "safety")
+    assert [c.id for c in f.conjuncts] == ["SYS_TRANS:1"]
+    assert f.conjuncts[0].where == "t.spec:10"
+    text = f.describe()
+    assert "[safety] transition violates sys safety" in text
+    assert "SYS_TRANS:1 (t.spec:10): b' <-> a'" in text
+    assert "env input: a'=" in text
+    with pytest.raises(VerificationFailed) as err:
+        res.raise_if_failed()
+    assert err.value.exit_code == 4
+
+
+def test_completeness_failure_gives_the_missing_input():
+    spec = follow_spec()
+    doc = good(spec)
+    st = doc["states"][0]
+    keep = [t for t in st["successors"]
+            if doc["states"][t]["valuation"]["a"] is True]
+    st["successors"] = keep
+    res = verify_strategy(spec, doc)
+    f = next(f for f in res.failures if f.obligation == "completeness")
+    assert dict(f.input) == {"a": False}
+    assert f.states[0].id == st["id"]
+
+
+def test_liveness_failure_is_a_lasso():
+    # The system may keep b low forever while a is high infinitely often.
+    spec = spec_of([A, B], env_liveness=["a"], sys_liveness=["b"])
+    states = [{"id": i, "valuation": {"a": bool(i), "b": False}, "goal": 0,
+               "successors": [0, 1]} for i in (0, 1)]
+    doc = {"format": "gr1kit-strategy", "version": 1, "goals": 1, "initial": [0, 1],
+           "variables": [{"name": "a", "owner": "env", "type": "bool"},
+                         {"name": "b", "owner": "sys", "type": "bool"}],
+           "states": states}
+    res = verify_strategy(spec, doc)
+    [f] = res.failures
+    assert f.obligation == "liveness"
+    assert [c.id for c in f.conjuncts] == ["SYS_LIVENESS:1", "ENV_LIVENESS:1"]
+    cycle = [dict(s.valuation) for s in f.lasso.cycle]
+    assert any(v["a"] for v in cycle) and not any(v["b"] for v in cycle)
+    assert "cycle (repeats forever)" in f.describe()
+
+
+def test_liveness_needs_env_fairness():
+    # Same strategy, but the env assumption (a) is never met on the b-less
+    # cycle when the environment keeps a low: with []<>a assumed and only an
+    # a-low cycle available, there is no fair violating run.
+    spec = spec_of([A, B], env_safety=["!a'"], env_init=["!a"], env_liveness=["a"],
+                   sys_liveness=["b"])
+    states = [{"id": 0, "valuation": {"a": False, "b": False}, "goal": 0, "successors": [0]}]
+    doc = {"format": "gr1kit-strategy", "version": 1, "goals": 1, "initial": [0],
+           "variables": [{"name": "a", "owner": "env", "type": "bool"},
+                         {"name": "b", "owner": "sys", "type": "bool"}],
+           "states": states}
+    assert verify_strategy(spec, doc).ok
+
+
+def test_transition_goal_is_read_on_the_transition():
+    # Goal "b & !b'": the strategy toggles b, meeting it every other step.
+    spec = spec_of([A, B], sys_liveness=["b & !b'"])
+    states = []
+    for i, (a, b) in enumerate([(x, y) for x in (False, True) for y in (False, True)]):
+        states.append({"id": i, "valuation": {"a": a, "b": b}, "goal": 0, "successors": []})
+    for s in states:
+        s["successors"] = [t["id"] for t in states
+                           if t["valuation"]["b"] != s["valuation"]["b"]]
+    doc = {"format": "gr1kit-strategy", "version": 1, "goals": 1, "initial": [0, 2],
+           "variables": [{"name": "a", "owner": "env", "type": "bool"},
+                         {"name": "b", "owner": "sys", "type": "bool"}],
+           "states": states}
+    assert verify_strategy(spec, doc).ok
+    for s in states:  # now b never changes: the goal is never met
+        s["successors"] = [t["id"] for t in states
+                           if t["valuation"]["b"] == s["valuation"]["b"]]
+    res = verify_strategy(spec, doc)
+    assert {f.obligation for f in res.failures} == {"liveness"}
+
+
+@pytest.mark.parametrize("semantics", ["standard", "robotics"])
+def test_initial_coverage_per_semantics(semantics):
+    spec = spec_of([A, B], sys_safety=["b' <-> a'"])
+    doc = good(spec, semantics)
+    # Drop an initial state: standard needs one per x, robotics one per (x, y).
+    doc["initial"] = doc["initial"][1:]
+    res = verify_strategy(spec, doc, semantics)
+    [f] = [f for f in res.failures if f.obligation == "initial"]
+    assert semantics in f.message
+
+
+def test_standard_accepts_one_initial_state_per_input():
+    spec = spec_of([A, B], sys_safety=["b' <-> a'"])
+    std = good(spec, "standard")
+    assert len(std["initial"]) == 2
+    assert verify_strategy(spec, std, "standard").ok
+    assert not verify_strategy(spec, std, "robotics").ok  # (a, !b) etc. missing
+
+
+def test_initial_state_violating_sys_init():
+    spec = spec_of([A, B], sys_init=["!b"])
+    doc = good(spec)
+    doc["states"][doc["initial"][0]]["valuation"]["b"] = True
+    res = verify_strategy(spec, doc)
+    f = next(f for f in res.failures if f.obligation == "initial")
+    assert f.conjuncts[0].id == "SYS_INIT:1"
+
+
+def test_integer_out_of_range_is_reported():
+    spec = spec_of([A, N], sys_safety=["n' <= 2"])
+    doc = good(spec)
+    st = doc["states"][-1]
+    st["valuation"]["n"] = 3
+    res = verify_strategy(spec, doc)
+    msgs = " ".join(f.message for f in res.failures)
+    assert "n=3 is outside 0..2" in msgs
+
+
+def test_goal_counter_is_checked():
+    spec = spec_of([A, B, C], sys_liveness=["b", "c"])
+    doc = good(spec)
+    assert verify_strategy(spec, doc).ok
+    bad = copy.deepcopy(doc)
+    s = next(s for s in bad["states"] if s["id"] not in bad["initial"])
+    s["goal"] = 1 - s["goal"]
+    res = verify_strategy(spec, bad)
+    assert any("goal counter" in f.message for f in res.failures)
+
+
+def test_goal_order_extra_obligation():
+    spec = spec_of([A, B, C], sys_liveness=["b", "c"])
+    doc = good(spec)
+    assert verify_strategy(spec, doc, extra=ExtraObligations(goal_order=(0, 1))).ok
+    res = verify_strategy(spec, doc, extra=ExtraObligations(goal_order=(1, 0)))
+    # Swapping the goals makes the counters wrong unless both goals are met together.
+    met_together = all(s["valuation"]["b"] == s["valuation"]["c"] for s in doc["states"])
+    assert res.ok == met_together
+
+
+def test_extra_initial_state():
+    spec = follow_spec()
+    doc = good(spec)
+    have = doc["states"][doc["initial"][0]]["valuation"]
+    assert verify_strategy(spec, doc, extra=ExtraObligations(initial=(have,))).ok
+    missing = {"a": have["a"], "b": not have["b"]}
+    res = verify_strategy(spec, doc, extra=ExtraObligations(initial=(missing,)))
+    assert any("extra obligation 0" in f.message for f in res.failures)
+
+
+def test_env_deadlock_is_won():
+    spec = spec_of([A, B], env_safety=["false"], sys_liveness=["b"])
+    doc = good(spec)
+    assert all(not s["successors"] for s in doc["states"])
+    assert verify_strategy(spec, doc).ok
+
+
+@pytest.mark.parametrize("mutate,path", [
+    (lambda d: d.pop("states"), "$: missing key 'states'"),
+    (lambda d: d.update(format="x"), "$.format"),
+    (lambda d: d["states"][0]["valuation"].pop("b"), "$.states[0].valuation: missing"),
+    (lambda d: d["states"][0]["valuation"].update(b=1), "$.states[0].valuation.b: expected a Boolean"),
+    (lambda d: d["states"][0]["successors"].append(99), "$.states[0].successors[2]: no state"),
+    (lambda d: d["initial"].append("zz"), "$.initial[2]"),
+    (lambda d: d["variables"].pop(), "$.variables: missing b"),
+    (lambda d: d["variables"][0].update(owner="sys"), "$.variables[0].owner"),
+    (lambda d: d.update(goals="1"), "$.goals: expected an integer"),
+    (lambda d: d.update(semantics="weird"), "$.semantics"),
+])
+def test_malformed_strategy_is_a_schema_error(mutate, path):
+    spec = follow_spec()
+    doc = good(spec)
+    doc["states"][0]["successors"] = doc["states"][0]["successors"][:2]
+    mutate(doc)
+    with pytest.raises(SchemaError) as err:
+        verify_strategy(spec, doc)
+    assert str(err.value).startswith(path) or path in str(err.value)
+    assert err.value.exit_code == 2
+    assert "\n" not in str(err.value)
+
+
+def test_not_json_is_a_schema_error(tmp_path):
+    p = tmp_path / "s.json"
+    p.write_text("{ not json")
+    with pytest.raises(SchemaError) as err:
+        verify_document(follow_spec(), str(p))
+    assert "not JSON" in str(err.value) and str(p) in str(err.value)
+
+
+def test_document_dispatch_and_json_roundtrip(tmp_path):
+    spec = follow_spec()
+    p = tmp_path / "s.json"
+    p.write_text(json.dumps(good(spec)))
+    res = verify_document(spec, str(p))
+    assert res.ok and res.kind == "strategy"
+    json.dumps(res.to_json())

@@ -1,0 +1,81 @@
+"""The checker on what gr1kit's own solver emits (the solver is not trusted).
+
+Random small specifications (both semantics): the solver's realizability
+verdict equals the explicit oracle's, and every explicit strategy and
+certificate it produces passes the z3 checker.  Then the realizable slugs
+examples of ``../shared/benchmarks`` and small AMBA/GenBuf instances.
+"""
+from __future__ import annotations
+
+import os
+
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from explicit_game import Game
+from gr1kit.check import verify_certificate, verify_strategy
+from gr1kit.formats import load_spec
+from gr1kit.symbolic import certificate, extract_explicit, solve_gr1, synthesize_strategy
+from specgen import specs
+
+BENCH = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "benchmarks")
+
+
+def _check_both(spec, semantics, max_states=100_000):
+    sol = solve_gr1(spec, semantics)
+    if not sol.realizable:
+        return sol, None, None
+    strat = synthesize_strategy(sol)
+    explicit = extract_explicit(strat, max_states)
+    res_e = verify_strategy(spec, explicit.doc, semantics) if explicit.complete else None
+    res_c = verify_certificate(spec, certificate(strat), semantics)
+    return sol, res_e, res_c
+
+
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(specs(), st.sampled_from(["standard", "robotics"]))
+def test_solver_output_verifies_on_random_specs(spec, semantics):
+    sol, res_e, res_c = _check_both(spec, semantics)
+    assert sol.realizable == Game(spec).is_realizable(semantics)
+    if sol.realizable:
+        assert res_e is not None and res_e.ok, res_e.describe()
+        assert res_c.ok, res_c.describe()
+
+
+SLUGS = ["firefighting.slugsin", "multi_robot_scenario.slugsin",
+         "simple_safety_example.slugsin", "single_robot_scenario.slugsin",
+         "water_reservoir.slugsin", "water_reservoir.structuredslugs",
+         "single_robot_scenario.structuredslugs"]
+
+
+@pytest.mark.parametrize("name", SLUGS)
+def test_slugs_examples_verify(name):
+    path = os.path.join(BENCH, "slugs_examples", name)
+    if not os.path.exists(path):
+        pytest.skip("benchmarks not present")
+    sol, res_e, res_c = _check_both(load_spec(path), "standard")
+    assert sol.realizable
+    assert res_e.ok, res_e.describe()
+    assert res_c.ok, res_c.describe()
+
+
+@pytest.mark.parametrize("name", ["amba_synt15/synt15_2.slugsin", "amba_jcss12/jcss12_2.slugsin",
+                                  "genbuf/genbuf_2.slugsin", "grid_robot/grid_int_4.slugsin"])
+def test_small_amba_genbuf_certificates_verify(name):
+    path = os.path.join(BENCH, name)
+    if not os.path.exists(path):
+        pytest.skip("benchmarks not present")
+    sol, res_e, res_c = _check_both(load_spec(path), "standard", max_states=2000)
+    assert sol.realizable
+    assert res_e is None or res_e.ok
+    assert res_c.ok, res_c.describe()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["amba_synt15/synt15_5.slugsin", "genbuf/genbuf_5.slugsin",
+                                  "amba_jcss12/jcss12_3.slugsin"])
+def test_larger_certificates_verify(name):
+    path = os.path.join(BENCH, name)
+    sol, res_e, res_c = _check_both(load_spec(path), "standard", max_states=2000)
+    assert sol.realizable and res_c.ok, res_c.describe()
