@@ -434,7 +434,7 @@ def write_plot(summary, png):
     plt.close(fig)
 
 
-def machine_info(omega_tool):
+def machine_info(omega_tool, with_load=True):
     info = {"nproc": os.cpu_count()}
     try:
         with open("/proc/cpuinfo", encoding="utf-8") as fh:
@@ -467,6 +467,8 @@ def machine_info(omega_tool):
         om, _, odd = omega_tool.version().partition(" ")
         info["omega"] = f"{om} (with dd {odd}, in {omega_tool.python.parent.parent})"
     try:
+        if not with_load:
+            raise OSError
         la = os.getloadavg()
         info["load"] = f"{la[0]:.2f} {la[1]:.2f} {la[2]:.2f} (1, 5, 15 min, at the end of the run)"
     except OSError:
@@ -552,7 +554,17 @@ def write_docs(path, summary, tools, info, command, skipped_tools, args, started
         ratio_line = (f"Over the {len(rs)} instance-mode pairs where both finished, "
                       f"gr1kit / fastest peer ranged from {rs[0]:.2f} to {rs[-1]:.2f} "
                       f"(median {statistics.median(rs):.2f}); below 1 means gr1kit was "
-                      "faster.\n")
+                      "faster.")
+        med = {(r["file"], r["mode"], r["tool"]): float(r["median_s"])
+               for r in summary if r.get("median_s")}
+        big = sorted(float(r["ratio_vs_fastest_peer"]) for r in gr
+                     if med.get((r["file"], r["mode"], r["fastest_peer"]), 0.0) >= 1.0)
+        if big:
+            ratio_line += (f"  Where the fastest peer needed at least 1 s ({len(big)} pairs; "
+                           "below that gr1kit's fixed start-up cost of a few tenths of a "
+                           "second dominates), the ratio ranged from "
+                           f"{big[0]:.2f} to {big[-1]:.2f} (median {statistics.median(big):.2f}).")
+        ratio_line += "\n"
     not_run = "".join(f"- {n}: {why}\n" for n, why in skipped_tools)
     text = f"""# Performance: gr1kit and peer GR(1) solvers
 
@@ -687,7 +699,8 @@ def _finish(args, argv, tools, skipped, runs, tag, started, omega):
         command = ".venv/bin/python benchmarks/compare_peers.py " + " ".join(shown)
         if args.from_runs and args.command:
             command = "\n".join(args.command)
-        write_docs(args.docs, summary, tools, machine_info(omega), command.strip(),
+        info = machine_info(omega, with_load=not args.from_runs)
+        write_docs(args.docs, summary, tools, info, command.strip(),
                    skipped, args, started)
         print(f"docs: {args.docs}", file=sys.stderr)
     print(f"csv: {args.out / (tag + '-summary.csv')}", file=sys.stderr)

@@ -4,7 +4,7 @@ Implements the three nested fixpoints of Piterman, Pnueli and Sa'ar (VMCAI
 2006) and Bloem et al. (JCSS 2012), in slugs' transition-based form so that
 liveness formulas may use primes (transition goals)::
 
-    Z = nu Z. /\\_j mu Y. \\/_i nu X. Cpre( (J_j & Z') | Y' | (!J^e_i & X') )
+    Z = nu Z. /\\_j mu Y. \\/_i nu X. Z & Cpre( (J_j & Z') | Y' | (!J^e_i & X') )
 
 with the controllable predecessor (the system moves after seeing the
 environment's next input, slugs' default)::
@@ -52,6 +52,9 @@ class Solution:
     winning : BDD
         ``Z``, over unprimed bits.
     realizable : bool
+    layers : tuple or None
+        Per sys goal, the iterates ``(Y_r, (X_r_i, ...))`` at the final
+        ``Z`` (see :func:`goal_layers`), when the solve kept them.
     env_vacuous : bool
         No initial state satisfies env init, or the environment has no
         infinite admissible play from any initial state: the specification
@@ -69,6 +72,7 @@ class Solution:
     env_vacuous: bool
     seconds: dict = field(default_factory=dict)
     iterations: dict = field(default_factory=dict)
+    layers: tuple | None = None
 
 
 def cpre(game: Game, target):
@@ -99,62 +103,101 @@ def initial_ok(game: Game, winning, semantics: str) -> bool:
 
 
 def solve_game(game: Game, semantics: str = "standard",
-               progress: Callable[[str], None] | None = None) -> Solution:
-    """Compute the winning set ``Z`` of ``game`` and decide realizability."""
+               progress: Callable[[str], None] | None = None,
+               recycle: bool = True, keep_layers: bool = True) -> Solution:
+    """Compute the winning set ``Z`` of ``game`` and decide realizability.
+
+    Parameters
+    ----------
+    recycle : bool
+        Start each ``X`` iteration from the same iterate of the previous
+        ``Z`` round instead of from ``Z`` (fixpoint recycling; sound
+        because the iterates only shrink as ``Z`` shrinks, see
+        ``proofs/gr1-fixpoint.md``).
+    keep_layers : bool
+        Keep the iterates of the last ``Z`` round (computed at the final
+        ``Z``) in :attr:`Solution.layers`, so that strategy extraction need
+        not recompute them.
+    """
     _check_semantics(semantics)
     mgr = game.mgr
     t0 = time.perf_counter()
     z = mgr.true
     iters = {"Z": 0, "Y": 0, "X": 0}
+    hints = [None] * len(game.sys_live)
     while True:
         iters["Z"] += 1
         z_old = z
+        round_layers = []
+        round_hints = []
         for j, goal in enumerate(game.sys_live):
-            y = _mu_y(game, z, goal, iters)
+            layers = [] if (recycle or keep_layers) else None
+            final_xs = [] if recycle else None
+            y = _mu_y(game, z, goal, iters, layers, hints[j] if recycle else None, final_xs)
             z = z & y
+            round_layers.append(layers)
+            round_hints.append((layers, final_xs))
             if progress is not None:
                 progress(f"Z iteration {iters['Z']}, goal {j + 1}/{len(game.sys_live)}")
+        if recycle:
+            hints = round_hints
         if z == z_old:
             break
     t1 = time.perf_counter()
     realizable = initial_ok(game, z, semantics)
     vacuous = _env_vacuous(game)
     t2 = time.perf_counter()
+    kept = tuple(tuple(ls) for ls in round_layers) if keep_layers else None
     return Solution(game=game, semantics=semantics, winning=z, realizable=realizable,
                     env_vacuous=vacuous,
                     seconds={"fixpoint": t1 - t0, "initial": t2 - t1},
-                    iterations=iters)
+                    iterations=iters, layers=kept)
 
 
-def _mu_y(game, z, goal, iters, layers=None):
+def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
     """``mu Y. \\/_i nu X. Cpre((J & Z') | Y' | (!J^e_i & X'))``.
 
     With ``layers`` a list, append ``(Y_r, [X_r_i ...])`` for r = 1, 2, ...
+    With ``hint = (layers, final_xs)`` of the previous, larger ``Z``, start
+    the ``X`` iteration of step ``r`` from ``Z & X_i`` of that round's step
+    ``r`` (or of its last step, computed with its final ``Y``, beyond its
+    length): an upper bound of the greatest fixpoint.  ``final_xs``, when a
+    list, receives the ``X`` sets of the last (unchanging) step.
     """
     mgr = game.mgr
     reach = goal & game.prime(z)
     y = mgr.false
+    step = 0
     while True:
         iters["Y"] += 1
         start = reach | game.prime(y)
         y_new = y
         xs = []
-        for env_goal in game.env_live:
+        for i, env_goal in enumerate(game.env_live):
             not_env = ~env_goal
-            x = z
+            if hint is not None:
+                old_layers, old_final = hint
+                x = z & (old_layers[step][1][i] if step < len(old_layers) else old_final[i])
+            else:
+                x = z
             while True:
                 iters["X"] += 1
-                x_new = cpre(game, start | (not_env & game.prime(x)))
+                # Intersected with Z so that the iteration decreases from
+                # its start (proofs/gr1-fixpoint.md, section 1).
+                x_new = z & cpre(game, start | (not_env & game.prime(x)))
                 if x_new == x:
                     break
                 x = x_new
             xs.append(x)
             y_new = y_new | x
         if y_new == y:
+            if final_xs is not None:
+                final_xs.extend(xs)
             return y
         if layers is not None:
             layers.append((y_new, xs))
         y = y_new
+        step += 1
 
 
 def goal_layers(solution: Solution, j: int) -> list:
@@ -164,6 +207,8 @@ def goal_layers(solution: Solution, j: int) -> list:
     states that reach goal ``j`` within rank ``r``; the last ``Y`` is ``Z``
     (for a winning set that is a fixpoint).
     """
+    if solution.layers is not None:
+        return list(solution.layers[j])
     game = solution.game
     layers = []
     iters = {"Y": 0, "X": 0}
@@ -201,7 +246,8 @@ def _env_vacuous(game: Game) -> bool:
 
 def solve_gr1(spec: GR1Spec, semantics: str = "standard", backend: str = "auto",
               reordering: bool = True,
-              progress: Callable[[str], None] | None = None) -> Solution:
+              progress: Callable[[str], None] | None = None,
+              recycle: bool = True, keep_layers: bool = True) -> Solution:
     """Decide realizability of ``spec``.
 
     Parameters
@@ -227,6 +273,6 @@ def solve_gr1(spec: GR1Spec, semantics: str = "standard", backend: str = "auto",
     t0 = time.perf_counter()
     game = encode_spec(spec, backend=backend, reordering=reordering)
     t1 = time.perf_counter()
-    sol = solve_game(game, semantics, progress)
+    sol = solve_game(game, semantics, progress, recycle=recycle, keep_layers=keep_layers)
     sol.seconds["encode"] = t1 - t0
     return sol

@@ -82,3 +82,20 @@ def _state_key(spec, val):
     x = tuple(sorted((v.name, val[v.name]) for v in spec.env_vars))
     y = tuple(sorted((v.name, val[v.name]) for v in spec.sys_vars))
     return (x, y)
+
+
+@settings(max_examples=40)
+@given(gr1_specs(max_bits=5))
+@example(zoo_spec("integer_counter"))
+def test_fixpoint_recycling_changes_nothing(spec):
+    """Warm-started X iterations and kept layers give the same Z and the
+    same iterates as the textbook iteration (and as the oracle)."""
+    from gr1kit.symbolic import encode_spec, goal_layers, solve_game
+    game = encode_spec(spec)
+    plain = solve_game(game, recycle=False, keep_layers=False)
+    warm = solve_game(game, recycle=True, keep_layers=True)
+    assert plain.winning == warm.winning
+    assert warm.iterations["X"] <= plain.iterations["X"]
+    for j in range(len(game.sys_live)):
+        assert goal_layers(warm, j) == goal_layers(plain, j)
+    assert symbolic_winning_states(warm) == ExplicitGame(spec).winning()
