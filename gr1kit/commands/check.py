@@ -7,13 +7,11 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import sys
-import threading
 import time
-from contextlib import contextmanager
 
-from ..errors import BudgetExceeded, InputError, VerificationFailed
+from ..errors import VerificationFailed
+from ._common import deadline, write_output
 
 __all__ = ["add_parser", "run"]
 
@@ -47,27 +45,6 @@ def add_parser(sub):
     p.set_defaults(run=run)
 
 
-@contextmanager
-def _deadline(seconds):
-    if not seconds:
-        yield
-        return
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def on_alarm(signum, frame):
-        raise BudgetExceeded(f"over the time budget of {seconds:g} s")
-
-    old = signal.signal(signal.SIGALRM, on_alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, old)
-
-
 def _progress(args):
     if args.quiet or args.json or not sys.stderr.isatty():
         return None
@@ -79,14 +56,6 @@ def _progress(args):
     return say
 
 
-def _write(path, text):
-    try:
-        with open(path, "w", encoding="utf-8") as fh:
-            fh.write(text)
-    except OSError as exc:
-        raise InputError(f"cannot write: {exc.strerror}", path) from None
-
-
 def run(args) -> int:
     from ..formats import load_spec, spec_semantics
     from ..symbolic import (certificate, dump_symbolic_strategy, extract_explicit,
@@ -94,7 +63,7 @@ def run(args) -> int:
     report = {"file": args.file}
     seconds = {}
     say = _progress(args)
-    with _deadline(args.timeout):
+    with deadline(args.timeout):
         t = time.perf_counter()
         spec = load_spec(args.file)
         seconds["load"] = time.perf_counter() - t
@@ -113,7 +82,7 @@ def run(args) -> int:
             strat = synthesize_strategy(sol)
             seconds["strategy"] = time.perf_counter() - t
             if args.symbolic_strategy:
-                _write(args.symbolic_strategy, dump_symbolic_strategy(strat))
+                write_output(args.symbolic_strategy, dump_symbolic_strategy(strat))
             t = time.perf_counter()
             explicit = extract_explicit(strat, args.max_states, progress=say)
             seconds["explicit"] = time.perf_counter() - t
@@ -121,10 +90,10 @@ def run(args) -> int:
             if explicit.complete:
                 strategy_states = explicit.states
                 if args.strategy:
-                    _write(args.strategy, json.dumps(explicit.doc, indent=1))
+                    write_output(args.strategy, json.dumps(explicit.doc, indent=1))
                 if args.dot:
                     from ..formats.dot import strategy_to_dot
-                    _write(args.dot, strategy_to_dot(explicit.doc))
+                    write_output(args.dot, strategy_to_dot(explicit.doc))
             else:
                 report["explicit_stopped"] = explicit.reason
                 if args.strategy or args.dot:
@@ -136,7 +105,7 @@ def run(args) -> int:
                 cert = certificate(strat)
                 seconds["certificate"] = time.perf_counter() - t
                 if args.certificate:
-                    _write(args.certificate, json.dumps(cert, separators=(",", ":")))
+                    write_output(args.certificate, json.dumps(cert, separators=(",", ":")))
             if not args.no_verify:
                 t = time.perf_counter()
                 verified, vreport = _verify(spec, semantics, explicit, cert)

@@ -11,13 +11,13 @@ rather than deciding one (``check`` decides).
 """
 from __future__ import annotations
 
-import gc
 import json
 import os
 import time
 from dataclasses import dataclass, field
 
 from ..errors import InputError
+from ._common import run_releasing_games, write_output
 from ..logic.printer import to_text
 
 __all__ = ["add_parser", "run", "Explanation", "explain_spec", "render",
@@ -340,27 +340,9 @@ def _line_list(ex, ids) -> list:
     return out
 
 
-def _write(path, text):
-    try:
-        with open(path, "w", encoding="utf-8") as fh:
-            fh.write(text)
-    except OSError as exc:
-        raise InputError(f"cannot write: {exc.strerror}", path) from None
-
-
 def run(args) -> int:
     """Run the command; see the module docstring for exit codes."""
-    keep = []
-    try:
-        return _run(args, keep)
-    finally:
-        # Some BDDs of a game sit in reference cycles; collect them while their
-        # manager is still alive, else dd.cudd's manager asserts "nodes still
-        # referenced" when it is freed first.
-        managers = [ex.game.mgr for ex in keep if ex.game is not None]
-        keep.clear()
-        gc.collect()
-        del managers
+    return run_releasing_games(_run, args)
 
 
 def _run(args, keep: list) -> int:
@@ -382,10 +364,10 @@ def _run(args, keep: list) -> int:
                 notes.append("no counter-strategy written: " + explicit.reason)
             else:
                 if args.counterstrategy:
-                    _write(args.counterstrategy, json.dumps(explicit.doc, indent=1))
+                    write_output(args.counterstrategy, json.dumps(explicit.doc, indent=1))
                 if args.dot:
                     from ..formats.dot import counterstrategy_to_dot
-                    _write(args.dot, counterstrategy_to_dot(explicit.doc))
+                    write_output(args.dot, counterstrategy_to_dot(explicit.doc))
     if args.json:
         doc = ex.to_json()
         doc["file"] = args.file

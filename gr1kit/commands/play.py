@@ -19,11 +19,11 @@ play against, and a message says so), 2 bad input or an unusable move in
 """
 from __future__ import annotations
 
-import gc
 import os
 import sys
 
 from ..errors import InputError
+from ._common import run_releasing_games
 
 __all__ = ["add_parser", "run", "parse_move"]
 
@@ -135,17 +135,7 @@ class _Moves:
 
 def run(args) -> int:
     """Run the command; see the module docstring for exit codes."""
-    keep = []
-    try:
-        return _run(args, keep)
-    finally:
-        # Some BDDs of a game sit in reference cycles; collect them while their
-        # manager is still alive, else dd.cudd's manager asserts "nodes still
-        # referenced" when it is freed first.
-        managers = [ex.game.mgr for ex in keep if ex.game is not None]
-        keep.clear()
-        gc.collect()
-        del managers
+    return run_releasing_games(_run, args)
 
 
 def _run(args, keep: list) -> int:

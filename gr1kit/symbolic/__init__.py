@@ -2,6 +2,9 @@
 from .backend import available_backends, make_manager
 from .encoding import Game, encode_spec
 from .fixpoint import SEMANTICS, Solution, cpre, goal_layers, solve_game, solve_gr1
+from .core import Diagnosis, diagnose, quickxplain, subgame
+from .counter import (CounterRun, CounterStrategy, counter_run, counter_strategy,
+                      extract_counter)
 from .strategy import (ExplicitStrategy, SymbolicStrategy, certificate,
                        dump_symbolic_strategy, extract_explicit,
                        load_symbolic_strategy, synthesize_strategy)
@@ -10,4 +13,6 @@ __all__ = ["available_backends", "make_manager", "Game", "encode_spec", "SEMANTI
            "Solution", "cpre", "goal_layers", "solve_game", "solve_gr1",
            "ExplicitStrategy", "SymbolicStrategy", "certificate",
            "dump_symbolic_strategy", "extract_explicit", "load_symbolic_strategy",
-           "synthesize_strategy"]
+           "synthesize_strategy", "Diagnosis", "diagnose", "quickxplain", "subgame",
+           "CounterRun", "CounterStrategy", "counter_run", "counter_strategy",
+           "extract_counter"]

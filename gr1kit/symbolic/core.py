@@ -53,7 +53,7 @@ import time
 from dataclasses import dataclass, field
 
 from .encoding import Game
-from .fixpoint import SEMANTICS, cpre, initial_ok
+from .fixpoint import SEMANTICS, cpre, env_vacuous, initial_ok
 
 __all__ = ["CLASSES", "SYS_PARTS", "ENV_PARTS", "Diagnosis", "RealizabilityOracle",
            "subgame", "winning_set", "env_vacuous", "quickxplain", "diagnose"]
@@ -163,39 +163,6 @@ def _mu_y(game, z, goal):
         if y_new == y:
             return y
         y = y_new
-
-
-def env_vacuous(game: Game) -> bool:
-    """Whether the environment assumptions cannot be met from any initial state.
-
-    True when env init is empty, or no initial state lets the environment
-    keep moving within its safety forever while meeting each of its
-    liveness goals infinitely often (even with a cooperating system).  Then
-    every system wins by default: the specification holds vacuously.
-    """
-    mgr = game.mgr
-    if game.env_init == mgr.false:
-        return True
-    qvars = game.xp + game.yp
-
-    def pre(t):
-        return mgr.and_exists(game.env_trans, t, qvars)
-
-    w = mgr.true
-    while True:
-        w_old = w
-        for goal in game.env_live:
-            target = goal & game.prime(w)
-            y = mgr.false
-            while True:
-                y_new = pre(target | game.prime(y))
-                if y_new == y:
-                    break
-                y = y_new
-            w = w & y
-        if w == w_old:
-            break
-    return (game.env_init & w) == mgr.false
 
 
 def quickxplain(background: tuple, candidates: tuple, fails) -> tuple:

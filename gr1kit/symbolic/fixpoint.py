@@ -36,7 +36,7 @@ from ..logic.spec import GR1Spec
 from .encoding import Game, encode_spec
 
 __all__ = ["Solution", "solve_gr1", "solve_game", "cpre", "goal_layers",
-           "initial_ok", "SEMANTICS"]
+           "initial_ok", "env_vacuous", "SEMANTICS"]
 
 SEMANTICS = ("standard", "robotics")
 
@@ -145,7 +145,7 @@ def solve_game(game: Game, semantics: str = "standard",
             break
     t1 = time.perf_counter()
     realizable = initial_ok(game, z, semantics)
-    vacuous = _env_vacuous(game)
+    vacuous = env_vacuous(game)
     t2 = time.perf_counter()
     kept = tuple(tuple(ls) for ls in round_layers) if keep_layers else None
     return Solution(game=game, semantics=semantics, winning=z, realizable=realizable,
@@ -216,25 +216,30 @@ def goal_layers(solution: Solution, j: int) -> list:
     return layers
 
 
-def _env_vacuous(game: Game) -> bool:
-    """No initial state, or the environment cannot keep playing forever
-    while meeting its liveness: every spec is realizable by default there."""
+def env_vacuous(game: Game) -> bool:
+    """Whether the environment assumptions cannot be met from any initial state.
+
+    True when env init is empty, or no initial state lets the environment
+    keep moving within its safety forever while meeting each of its
+    liveness goals infinitely often (even with a cooperating system).  Then
+    every system wins by default: the specification holds vacuously.
+    """
     mgr = game.mgr
     if game.env_init == mgr.false:
         return True
-    # States from which the env can keep making admissible moves forever
-    # and satisfy each env liveness infinitely often (the env's own
-    # Buechi game, with the system cooperating).
-    pre = lambda t: mgr.exist(game.xp + game.yp, game.env_trans & t)  # noqa: E731
+    qvars = game.xp + game.yp
+
+    def pre(t):
+        return mgr.and_exists(game.env_trans, t, qvars)
+
     w = mgr.true
     while True:
         w_old = w
         for goal in game.env_live:
-            # mu Y. pre((goal & w') | Y')
+            target = goal & game.prime(w)
             y = mgr.false
-            target_w = goal & game.prime(w)
             while True:
-                y_new = pre(target_w | game.prime(y))
+                y_new = pre(target | game.prime(y))
                 if y_new == y:
                     break
                 y = y_new

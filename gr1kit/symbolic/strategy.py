@@ -113,6 +113,17 @@ def _decode(game, assignment: dict, primed: bool = False) -> dict:
     return out
 
 
+def _strategy_doc(game, sol, init_ids, states) -> dict:
+    return {
+        "format": "gr1kit-strategy", "version": 1,
+        "spec": game.spec.name, "semantics": sol.semantics,
+        "variables": variables_doc(game.spec),
+        "goals": len(game.sys_live),
+        "initial": init_ids,
+        "states": states,
+    }
+
+
 def extract_explicit(strategy: SymbolicStrategy, max_states: int = 100_000,
                      progress=None) -> ExplicitStrategy:
     """Enumerate the reachable part of ``strategy`` as a Mealy automaton.
@@ -203,15 +214,8 @@ def extract_explicit(strategy: SymbolicStrategy, max_states: int = 100_000,
         states[sid]["successors"] = succ
         if progress is not None and head % 1000 == 0:
             progress(f"{head} states expanded, {len(states)} found")
-    doc = {
-        "format": "gr1kit-strategy", "version": 1,
-        "spec": game.spec.name, "semantics": sol.semantics,
-        "variables": variables_doc(game.spec),
-        "goals": n_goals,
-        "initial": init_ids,
-        "states": states,
-    }
-    return ExplicitStrategy(doc, True, len(states), time.perf_counter() - t0)
+    return ExplicitStrategy(_strategy_doc(game, sol, init_ids, states), True, len(states),
+                            time.perf_counter() - t0)
 
 
 _BATCH_MAX_INPUT_BITS = 16
@@ -328,15 +332,8 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
         a = dict(zip(names, row.tolist()))
         states.append({"id": sid, "valuation": _decode(game, a), "goal": goal_of[sid],
                        "successors": successors[sid]})
-    doc = {
-        "format": "gr1kit-strategy", "version": 1,
-        "spec": game.spec.name, "semantics": sol.semantics,
-        "variables": variables_doc(game.spec),
-        "goals": n_goals,
-        "initial": init_ids,
-        "states": states,
-    }
-    return ExplicitStrategy(doc, True, len(states), time.perf_counter() - t0)
+    return ExplicitStrategy(_strategy_doc(game, sol, init_ids, states), True, len(states),
+                            time.perf_counter() - t0)
 
 
 # -- certificates and the symbolic strategy file --------------------------
