@@ -10,7 +10,7 @@ import os
 import sys
 import time
 
-from ..errors import VerificationFailed
+from ..errors import BudgetExceeded, VerificationFailed
 from ._common import deadline, write_output
 
 __all__ = ["add_parser", "run"]
@@ -57,66 +57,86 @@ def _progress(args):
 
 
 def run(args) -> int:
-    from ..formats import load_spec, spec_semantics
-    from ..symbolic import (certificate, dump_symbolic_strategy, extract_explicit,
-                            solve_gr1, synthesize_strategy)
     report = {"file": args.file}
     seconds = {}
     say = _progress(args)
-    with deadline(args.timeout):
+    try:
+        with deadline(args.timeout):
+            return _run(args, report, seconds, say)
+    except BudgetExceeded:
+        # Say how far it got: the phase it was in and the phases done.
+        if args.json:
+            print(json.dumps({"file": args.file, "over_budget": True,
+                              "phase": report.get("phase"),
+                              "seconds": {k: round(v, 4) for k, v in seconds.items()}},
+                             indent=1))
+        raise
+
+
+def _run(args, report, seconds, say) -> int:
+    from ..formats import load_spec, spec_semantics
+    from ..symbolic import (certificate, dump_symbolic_strategy, extract_explicit,
+                            solve_gr1, synthesize_strategy)
+    report["phase"] = "load"
+    t = time.perf_counter()
+    spec = load_spec(args.file)
+    seconds["load"] = time.perf_counter() - t
+    semantics = args.semantics or spec_semantics(args.file) or "standard"
+    report["phase"] = "solve"
+    sol = solve_gr1(spec, semantics, backend=args.backend, progress=say)
+    seconds.update(sol.seconds)
+    report.update(realizable=sol.realizable, semantics=semantics,
+                  env_vacuous=sol.env_vacuous,
+                  variables={"env": len(spec.env_vars), "sys": len(spec.sys_vars)},
+                  iterations=sol.iterations)
+    strategy_states = None
+    verified = None
+    explicit = None
+    if sol.realizable:
+        report["phase"] = "strategy"
         t = time.perf_counter()
-        spec = load_spec(args.file)
-        seconds["load"] = time.perf_counter() - t
-        semantics = args.semantics or spec_semantics(args.file) or "standard"
-        sol = solve_gr1(spec, semantics, backend=args.backend, progress=say)
-        seconds.update(sol.seconds)
-        report.update(realizable=sol.realizable, semantics=semantics,
-                      env_vacuous=sol.env_vacuous,
-                      variables={"env": len(spec.env_vars), "sys": len(spec.sys_vars)},
-                      iterations=sol.iterations)
-        strategy_states = None
-        verified = None
-        explicit = None
-        if sol.realizable:
+        strat = synthesize_strategy(sol)
+        seconds["strategy"] = time.perf_counter() - t
+        if args.symbolic_strategy:
+            write_output(args.symbolic_strategy, dump_symbolic_strategy(strat))
+        report["phase"] = "explicit"
+        t = time.perf_counter()
+        explicit = extract_explicit(strat, args.max_states, progress=say)
+        seconds["explicit"] = time.perf_counter() - t
+        report["explicit_complete"] = explicit.complete
+        if explicit.complete:
+            strategy_states = explicit.states
+            if args.strategy:
+                write_output(args.strategy, json.dumps(explicit.doc, indent=1))
+            if args.dot:
+                from ..formats.dot import strategy_to_dot
+                write_output(args.dot, strategy_to_dot(explicit.doc))
+        else:
+            report["explicit_stopped"] = explicit.reason
+            if args.strategy or args.dot:
+                report["explicit_note"] = ("no explicit file written: " + explicit.reason
+                                           + "; use --symbolic-strategy")
+        cert = None
+        if args.certificate or (not args.no_verify and not explicit.complete):
+            report["phase"] = "certificate"
             t = time.perf_counter()
-            strat = synthesize_strategy(sol)
-            seconds["strategy"] = time.perf_counter() - t
-            if args.symbolic_strategy:
-                write_output(args.symbolic_strategy, dump_symbolic_strategy(strat))
+            cert = certificate(strat)
+            seconds["certificate"] = time.perf_counter() - t
+            if args.certificate:
+                write_output(args.certificate, json.dumps(cert, separators=(",", ":")))
+        if not args.no_verify:
+            report["phase"] = "verify"
             t = time.perf_counter()
-            explicit = extract_explicit(strat, args.max_states, progress=say)
-            seconds["explicit"] = time.perf_counter() - t
-            report["explicit_complete"] = explicit.complete
-            if explicit.complete:
-                strategy_states = explicit.states
-                if args.strategy:
-                    write_output(args.strategy, json.dumps(explicit.doc, indent=1))
-                if args.dot:
-                    from ..formats.dot import strategy_to_dot
-                    write_output(args.dot, strategy_to_dot(explicit.doc))
-            else:
-                report["explicit_stopped"] = explicit.reason
-                if args.strategy or args.dot:
-                    report["explicit_note"] = ("no explicit file written: " + explicit.reason
-                                               + "; use --symbolic-strategy")
-            cert = None
-            if args.certificate or (not args.no_verify and not explicit.complete):
-                t = time.perf_counter()
-                cert = certificate(strat)
-                seconds["certificate"] = time.perf_counter() - t
-                if args.certificate:
-                    write_output(args.certificate, json.dumps(cert, separators=(",", ":")))
-            if not args.no_verify:
-                t = time.perf_counter()
-                verified, vreport = _verify(spec, semantics, explicit, cert)
-                seconds["verify"] = time.perf_counter() - t
-                report["verification"] = vreport
-        if say:
-            sys.stderr.write("\r\x1b[K")
-        report["strategy_states"] = strategy_states
-        report["verified"] = verified
-        report["seconds"] = {k: round(v, 4) for k, v in seconds.items()}
-        report["bdd"] = sol.game.mgr.statistics()
+            verified, vreport = _verify(spec, semantics, explicit, cert)
+            seconds["verify"] = time.perf_counter() - t
+            report["verification"] = vreport
+    if say:
+        sys.stderr.write("\r\x1b[K")
+    report["strategy_states"] = strategy_states
+    report["verified"] = verified
+    report["seconds"] = {k: round(v, 4) for k, v in seconds.items()}
+    report["bdd"] = sol.game.mgr.statistics()
+    report.pop("phase", None)
     if args.json:
         print(json.dumps(report, indent=1))
     else:
