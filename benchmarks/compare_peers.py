@@ -463,6 +463,11 @@ def machine_info(omega_tool, with_load=True):
         info["cudd"] = _cudd_version(make_manager)
     except Exception as exc:  # the page says what it could not find
         info["cudd"] = f"unknown ({type(exc).__name__})"
+    if with_load:  # measuring now: say which gr1kit tree was measured
+        r = subprocess.run(["git", "-C", str(REPO), "describe", "--always", "--dirty"],
+                           capture_output=True, text=True)
+        if r.returncode == 0:
+            info["gr1kit tree"] = r.stdout.strip() + " (git describe at the end of the run)"
     if omega_tool is not None and omega_tool.available():
         om, _, odd = omega_tool.version().partition(" ")
         info["omega"] = f"{om} (with dd {odd}, in {omega_tool.python.parent.parent})"

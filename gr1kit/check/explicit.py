@@ -147,6 +147,9 @@ class _Checker:
                 k += 1
             self.parts[part] = infos
         self._cache = {}
+        self._proj = {}      # conjunct key -> (ids of cur projections, of nxt projections)
+        self._pair = {}      # conjunct key -> {(cur id, nxt id): truth}
+        self._env_key = None
         self.failures = {o: [] for o in ("initial", "safety", "completeness",
                                          "liveness", "well-formed")}
         self.omitted = 0
@@ -175,6 +178,38 @@ class _Checker:
                 raise AssertionError(f"{info.conj.id} not closed: {e}")
             self._cache[key] = got
         return got
+
+    def _ids(self, positions):
+        """Per state, a small int naming its values at ``positions``."""
+        table, out = {}, []
+        for val in self.s.valuations:
+            k = tuple(val[i] for i in positions)
+            got = table.get(k)
+            if got is None:
+                got = table[k] = len(table)
+            out.append(got)
+        return out
+
+    def holds_qt(self, info, q, t) -> bool:
+        """:meth:`holds` on the transition from state ``q`` to state ``t`` (memoised).
+
+        States with equal values on the variables the conjunct reads share
+        one entry, so each distinct pair is decided by z3 once.
+        """
+        proj = self._proj.get(info.key)
+        if proj is None:
+            proj = self._proj[info.key] = (self._ids(info.cur), self._ids(info.nxt))
+            self._pair[info.key] = {}
+        memo = self._pair[info.key]
+        k = (proj[0][q], proj[1][t])
+        got = memo.get(k)
+        if got is None:
+            vals = self.s.valuations
+            got = memo[k] = self.holds(info, vals[q], vals[t])
+        return got
+
+    def violated_qt(self, part, q, t) -> list:
+        return [i for i in self.parts[part] if not self.holds_qt(i, q, t)]
 
     def violated(self, part, cur, nxt=None) -> list:
         return [i for i in self.parts[part] if not self.holds(i, cur, nxt)]
@@ -300,14 +335,17 @@ class _Checker:
         seen = set(live)
         todo = deque(live)
         edges = {}
+        env_bad = [None] * len(s.valuations)
         while todo:
             q = todo.popleft()
             val = s.valuations[q]
             ok = []
             for t in s.successors[q]:
                 nval = s.valuations[t]
-                bad = self.out_of_range(nval, self.env_idx)
-                viol = [] if bad else self.violated("env_safety", val, nval)
+                bad = env_bad[t]
+                if bad is None:
+                    bad = env_bad[t] = self.out_of_range(nval, self.env_idx)
+                viol = [] if bad else self.violated_qt("env_safety", q, t)
                 if bad or viol:
                     why = "; ".join(bad) if bad else "env safety forbids this input"
                     self.fail("well-formed", f"successor for an input the environment cannot"
@@ -333,6 +371,8 @@ class _Checker:
         if not counters:
             self.fail("well-formed", f"strategy has {s.goals} goals, the specification"
                       f" {n_goals} (max(1, number of sys liveness conjuncts))")
+        sys_bad = [None] * len(s.valuations)
+        env_key = self.env_keys()
         for q in sorted(reach):
             val = s.valuations[q]
             bad = self.out_of_range(val, range(len(self.names)))
@@ -346,26 +386,28 @@ class _Checker:
             inputs = {}
             for t in edges[q]:
                 nval = s.valuations[t]
-                key = tuple(nval[i] for i in self.env_idx)
+                key = env_key[t]
                 if key in inputs:
                     self.fail("well-formed", "two successors for the same env input",
                               [self.view(q), self.view(inputs[key]), self.view(t)],
                               input=self.env_input(nval))
                 else:
                     inputs[key] = t
-                bad = self.out_of_range(nval, self.sys_idx)
+                bad = sys_bad[t]
+                if bad is None:
+                    bad = sys_bad[t] = self.out_of_range(nval, self.sys_idx)
                 if bad:
                     self.fail("safety", "the system answers with a value out of range: "
                               + "; ".join(bad), [self.view(q), self.view(t)],
                               input=self.env_input(nval))
-                viol = self.violated("sys_safety", val, nval)
+                viol = self.violated_qt("sys_safety", q, t)
                 if viol:
                     self.fail("safety", "transition violates sys safety",
                               [self.view(q), self.view(t)], input=self.env_input(nval),
                               conjuncts=viol)
                 if goal_ok:
                     info = self.goal_formula(g)
-                    met = info is None or self.holds(info, val, nval)
+                    met = info is None or self.holds_qt(info, q, t)
                     want = (g + 1) % n_goals if met else g
                     if s.goal[t] != want:
                         what = (f"goal {g} is met" if met else f"goal {g} is not met")
@@ -373,6 +415,12 @@ class _Checker:
                                   f" so the successor's goal must be {want}, not {s.goal[t]}",
                                   [self.view(q), self.view(t)],
                                   conjuncts=[info] if info is not None else [])
+
+    def env_keys(self) -> list:
+        """Per state, the tuple of its env values (its input)."""
+        if self._env_key is None:
+            self._env_key = [tuple(val[i] for i in self.env_idx) for val in self.s.valuations]
+        return self._env_key
 
     def check_completeness(self, reach) -> None:
         """Obligation 3: z3 looks for an allowed env input without successor."""
@@ -382,11 +430,11 @@ class _Checker:
         solver.add(enc.types("env", primed=True))
         solver.add(*[i.expr for i in safety])
         cur_idx = sorted({i for info in safety for i in info.cur})
+        env_key = self.env_keys()
         done = set()
         for q in sorted(reach):
             val = s.valuations[q]
-            succ_inputs = frozenset(tuple(s.valuations[t][i] for i in self.env_idx)
-                                    for t in s.successors[q])
+            succ_inputs = frozenset([env_key[t] for t in s.successors[q]])
             key = (tuple(val[i] for i in cur_idx), succ_inputs)
             if key in done:
                 continue
@@ -421,7 +469,7 @@ class _Checker:
         for goal in goals:
             bad = nx.DiGraph()
             bad.add_edges_from((u, v) for u, v in graph.edges
-                               if not self.holds(goal, s.valuations[u], s.valuations[v]))
+                               if not self.holds_qt(goal, u, v))
             comp_of = {}
             comps = list(nx.strongly_connected_components(bad))
             for k, comp in enumerate(comps):
@@ -434,8 +482,7 @@ class _Checker:
             for k, es in inner.items():
                 chosen = []
                 for a in assumptions:
-                    hit = next((e for e in es if self.holds(a, s.valuations[e[0]],
-                                                            s.valuations[e[1]])), None)
+                    hit = next((e for e in es if self.holds_qt(a, e[0], e[1])), None)
                     if hit is None:
                         break
                     chosen.append(hit)
