@@ -9,45 +9,9 @@ from __future__ import annotations
 
 import itertools
 
-from gr1kit.logic.ast import (And, Arith, Compare, Const, Iff, Implies, Not, Num,
-                              Or, Var, Xor, postorder, children)
+from formula_eval import evaluate
 
 __all__ = ["ExplicitGame", "evaluate"]
-
-
-def evaluate(f, cur: dict, nxt: dict | None = None):
-    """Value of formula/term ``f`` with ``cur`` (and ``nxt`` for primes)."""
-    memo = {}
-    for node in postorder(f):
-        k = [memo[id(c)] for c in children(node)]
-        if isinstance(node, Const):
-            v = node.value
-        elif isinstance(node, Num):
-            v = node.value
-        elif isinstance(node, Var):
-            v = (nxt if node.primed else cur)[node.name]
-        elif isinstance(node, Not):
-            v = not k[0]
-        elif isinstance(node, And):
-            v = all(k)
-        elif isinstance(node, Or):
-            v = any(k)
-        elif isinstance(node, Xor):
-            v = bool(k[0]) != bool(k[1])
-        elif isinstance(node, Implies):
-            v = (not k[0]) or bool(k[1])
-        elif isinstance(node, Iff):
-            v = bool(k[0]) == bool(k[1])
-        elif isinstance(node, Arith):
-            v = k[0] + k[1] if node.op == "+" else k[0] - k[1]
-        elif isinstance(node, Compare):
-            a, b = k
-            v = {"=": a == b, "!=": a != b, "<": a < b, "<=": a <= b,
-                 ">": a > b, ">=": a >= b}[node.op]
-        else:
-            raise TypeError(node)
-        memo[id(node)] = v
-    return memo[id(f)]
 
 
 def _valuations(variables):

@@ -16,52 +16,9 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass
 
-from gr1kit.logic.ast import (And, Arith, Compare, Const, Iff, Implies, Not, Num, Or,
-                              Var, Xor, fold)
+from formula_eval import domain as _domain, evaluate, holds as _all
 
 __all__ = ["evaluate", "Game", "judge_strategy", "Judgement", "strategy_from_certificate"]
-
-
-def evaluate(f, cur: dict, nxt: dict | None = None):
-    """Value of formula/term ``f``; ``cur``/``nxt`` map names to values."""
-    nxt = nxt or {}
-
-    def combine(node, kids):
-        if isinstance(node, Const):
-            return node.value
-        if isinstance(node, Var):
-            return (nxt if node.primed else cur)[node.name]
-        if isinstance(node, Num):
-            return node.value
-        if isinstance(node, Not):
-            return not kids[0]
-        if isinstance(node, And):
-            return all(kids)
-        if isinstance(node, Or):
-            return any(kids)
-        if isinstance(node, Xor):
-            return bool(kids[0]) != bool(kids[1])
-        if isinstance(node, Implies):
-            return (not kids[0]) or bool(kids[1])
-        if isinstance(node, Iff):
-            return bool(kids[0]) == bool(kids[1])
-        if isinstance(node, Arith):
-            return kids[0] + kids[1] if node.op == "+" else kids[0] - kids[1]
-        if isinstance(node, Compare):
-            a, b = kids
-            return {"=": a == b, "!=": a != b, "<": a < b, "<=": a <= b,
-                    ">": a > b, ">=": a >= b}[node.op]
-        raise TypeError(node)
-
-    return fold(f, combine)
-
-
-def _domain(v):
-    return [False, True] if v.is_bool else list(range(v.lo, v.hi + 1))
-
-
-def _all(f_list, cur, nxt=None):
-    return all(evaluate(c.formula, cur, nxt) for c in f_list)
 
 
 class Game:

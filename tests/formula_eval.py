@@ -1,0 +1,54 @@
+"""The test oracles' formula evaluator: a fold over the syntax tree with
+integers as integers (no bits, no BDDs, no z3).  Shared by every
+explicit-state oracle in tests/ so that all of them mean the same by a
+formula, and none of them shares code with the solver or the checker."""
+from __future__ import annotations
+
+from gr1kit.logic.ast import (And, Arith, Compare, Const, Iff, Implies, Not, Num, Or,
+                              Var, Xor, fold)
+
+__all__ = ["evaluate", "domain", "holds"]
+
+
+def evaluate(f, cur: dict, nxt: dict | None = None):
+    """Value of formula/term ``f``; ``cur``/``nxt`` map names to values."""
+    nxt = nxt or {}
+
+    def combine(node, kids):
+        if isinstance(node, Const):
+            return node.value
+        if isinstance(node, Var):
+            return (nxt if node.primed else cur)[node.name]
+        if isinstance(node, Num):
+            return node.value
+        if isinstance(node, Not):
+            return not kids[0]
+        if isinstance(node, And):
+            return all(kids)
+        if isinstance(node, Or):
+            return any(kids)
+        if isinstance(node, Xor):
+            return bool(kids[0]) != bool(kids[1])
+        if isinstance(node, Implies):
+            return (not kids[0]) or bool(kids[1])
+        if isinstance(node, Iff):
+            return bool(kids[0]) == bool(kids[1])
+        if isinstance(node, Arith):
+            return kids[0] + kids[1] if node.op == "+" else kids[0] - kids[1]
+        if isinstance(node, Compare):
+            a, b = kids
+            return {"=": a == b, "!=": a != b, "<": a < b, "<=": a <= b,
+                    ">": a > b, ">=": a >= b}[node.op]
+        raise TypeError(node)
+
+    return fold(f, combine)
+
+
+def domain(v) -> list:
+    """The values of variable ``v``."""
+    return [False, True] if v.is_bool else list(range(v.lo, v.hi + 1))
+
+
+def holds(conjuncts, cur, nxt=None) -> bool:
+    """Whether every conjunct holds on ``cur`` (and ``nxt``)."""
+    return all(evaluate(c.formula, cur, nxt) for c in conjuncts)
