@@ -6,6 +6,7 @@ suite against each.  This package is the only place that imports ``dd``.
 """
 from __future__ import annotations
 
+import contextlib
 from typing import Iterable, Protocol
 
 __all__ = ["BDDManager", "make_manager", "available_backends", "export_dag",
@@ -71,6 +72,26 @@ class Manager:
 
     def exist(self, qvars, u):
         return self.bdd.exist(qvars, u) if qvars else u
+
+    @contextlib.contextmanager
+    def reordering_paused(self):
+        """Dynamic reordering off inside the block, restored after.
+
+        Sifting during strategy construction costs more than it saves
+        (measured in ``docs/performance.md``, "Solver techniques measured").
+        """
+        if self.name != "cudd":
+            yield
+            return
+        import warnings
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            was = self.bdd.configure().get("reordering", True)
+        self.bdd.configure(reordering=False)
+        try:
+            yield
+        finally:
+            self.bdd.configure(reordering=was)
 
     def forall(self, qvars, u):
         return self.bdd.forall(qvars, u) if qvars else u

@@ -2,7 +2,8 @@
 
 Variable order: each bit is followed by its primed copy (``b``, ``b'``),
 variables in declaration order; CUDD's dynamic reordering (sifting) then
-moves them.  Integers use the ``offset`` bit layout of
+moves them, each pair ``b``, ``b'`` as one group (``group_pairs``, on by
+default: measured in ``docs/performance.md``, "Solver techniques measured").  Integers use the ``offset`` bit layout of
 :mod:`gr1kit.logic.bitblast`; their range constraint joins env init and env
 safety (both copies) for env variables and sys init and sys safety for sys
 variables, so out-of-range patterns are never reachable.
@@ -130,8 +131,13 @@ def formula_to_bdd(mgr: Manager, formula, layout: IntLayout):
 
 
 def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto",
-                reordering: bool = True) -> Game:
-    """Build the :class:`Game` of ``spec`` (which must be validated)."""
+                reordering: bool = True, group_pairs: bool = True) -> Game:
+    """Build the :class:`Game` of ``spec`` (which must be validated).
+
+    With ``group_pairs`` (CUDD only) each bit and its primed copy form a
+    group that dynamic reordering moves as one block, so they stay
+    adjacent.
+    """
     if mgr is None:
         mgr = make_manager(backend, reordering)
     bdd = mgr.bdd
@@ -141,6 +147,9 @@ def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto"
         bits = [v.name] if v.is_bool else layout.bits(v.name)
         for b in bits:
             bdd.declare(b, b + "'")
+            if group_pairs and mgr.name == "cudd" \
+                    and bdd.level_of_var(b + "'") == bdd.level_of_var(b) + 1:
+                bdd.group({b: 2})
         (env_bits if v.owner == "env" else sys_bits).extend(bits)
     env_type, sys_type = bdd.true, bdd.true
     env_type_p, sys_type_p = bdd.true, bdd.true

@@ -66,6 +66,14 @@ def synthesize_strategy(solution: Solution) -> SymbolicStrategy:
     z = solution.winning
     z_next = game.prime(z)
     relations, all_layers = [], []
+    with mgr.reordering_paused():
+        _strategy_relations(game, solution, z, z_next, relations, all_layers)
+    return SymbolicStrategy(solution, tuple(relations), tuple(all_layers),
+                            time.perf_counter() - t0)
+
+
+def _strategy_relations(game, solution, z, z_next, relations, all_layers):
+    mgr = game.mgr
     for j, goal in enumerate(game.sys_live):
         layers = goal_layers(solution, j)
         rel = mgr.false
@@ -86,8 +94,6 @@ def synthesize_strategy(solution: Solution) -> SymbolicStrategy:
             prev_y = y_r
         relations.append(rel & z)
         all_layers.append(tuple((y, tuple(xs)) for y, xs in layers))
-    return SymbolicStrategy(solution, tuple(relations), tuple(all_layers),
-                            time.perf_counter() - t0)
 
 
 def variables_doc(spec) -> list:

@@ -99,3 +99,26 @@ def test_fixpoint_recycling_changes_nothing(spec):
     for j in range(len(game.sys_live)):
         assert goal_layers(warm, j) == goal_layers(plain, j)
     assert symbolic_winning_states(warm) == ExplicitGame(spec).winning()
+
+
+@settings(max_examples=40)
+@given(gr1_specs(max_bits=5), st.sampled_from(["standard", "robotics"]))
+@example(zoo_spec("integer_counter"), "standard")
+def test_grouped_bit_pairs_and_paused_reordering_change_nothing(spec, semantics):
+    """Grouping each bit with its primed copy for reordering (the default)
+    gives the same verdict and Z as ungrouped bits, and as the oracle; the
+    strategy relations built with reordering paused are the same functions
+    as with dynamic reordering left on."""
+    from gr1kit.symbolic import encode_spec, solve_game
+    grouped = solve_game(encode_spec(spec, group_pairs=True), semantics)
+    plain = solve_game(encode_spec(spec, group_pairs=False), semantics)
+    assert grouped.realizable == plain.realizable
+    z = symbolic_winning_states(grouped)
+    assert z == symbolic_winning_states(plain) == ExplicitGame(spec).winning()
+    if grouped.realizable:
+        game = grouped.game
+        paused = synthesize_strategy(grouped)
+        import contextlib
+        game.mgr.reordering_paused = contextlib.nullcontext
+        live = synthesize_strategy(grouped)
+        assert paused.relations == live.relations

@@ -1,0 +1,175 @@
+"""Back-to-back comparison of solver variants (issue 6).
+
+Each measurement is a fresh child process (one BDD manager each); for every
+instance the variants are run alternately, ``--repeats`` rounds, and the
+median (with min-max) of each phase is printed.  Phases: ``encode``,
+``fixpoint`` (+ initial check), ``strategy`` (``synthesize_strategy``),
+and with ``--skolem`` the output functions of the explicit / certificate
+path (``_skolem_functions`` of every goal).
+
+Variants (``--variants a,b,...``):
+
+``base``
+    the current code.
+``old_strategy``
+    ``synthesize_strategy`` as it was before issue 6 (every candidate
+    conjoined with the monolithic ``sys_trans``, then ``exists y'``); kept
+    here only for comparison.
+``nogroup``
+    ``encode_spec(group_pairs=False)``: bit and bit' not grouped for
+    reordering (before issue 6; ``base`` groups them).
+``reorder_strategy``
+    dynamic reordering left on during ``synthesize_strategy`` (before
+    issue 6; ``base`` pauses it there).
+``static_order``
+    one explicit sifting after encoding, then no dynamic reordering in the
+    fixpoints.
+``norecycle``
+    ``solve_game(recycle=False)``.
+
+Usage::
+
+    .venv/bin/python benchmarks/speed_variants.py --variants base,old_strategy \\
+        amba_jcss12/jcss12_3 amba_synt15/synt15_10 genbuf/genbuf_20
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+BENCH = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "benchmarks"))
+VARIANTS = ("base", "old_strategy", "nogroup", "reorder_strategy", "static_order", "norecycle")
+
+
+def _old_synthesize_strategy(solution):
+    from gr1kit.symbolic.fixpoint import goal_layers
+    from gr1kit.symbolic.strategy import SymbolicStrategy
+    t0 = time.perf_counter()
+    game = solution.game
+    mgr = game.mgr
+    z = solution.winning
+    z_next = game.prime(z)
+    relations, all_layers = [], []
+    for j, goal in enumerate(game.sys_live):
+        layers = goal_layers(solution, j)
+        rel = mgr.false
+        covered = mgr.false
+
+        def add(cand):
+            nonlocal rel, covered
+            rel = rel | (cand & ~covered)
+            covered = covered | mgr.exist(game.yp, cand)
+
+        add(game.sys_trans & goal & z_next)
+        prev_y = None
+        for y_r, xs in layers:
+            if prev_y is not None:
+                add(game.sys_trans & y_r & game.prime(prev_y))
+            for i, x_ri in enumerate(xs):
+                add(game.sys_trans & x_ri & ~game.env_live[i] & game.prime(x_ri))
+            prev_y = y_r
+        relations.append(rel & z)
+        all_layers.append(tuple((y, tuple(xs)) for y, xs in layers))
+    return SymbolicStrategy(solution, tuple(relations), tuple(all_layers),
+                            time.perf_counter() - t0)
+
+
+def child(path, variant, skolem):
+    from gr1kit.formats import load_spec, spec_semantics
+    from gr1kit.symbolic import encode_spec, solve_game, synthesize_strategy
+    from gr1kit.symbolic.strategy import _skolem_functions
+    out = {"variant": variant}
+    spec = load_spec(path)
+    semantics = spec_semantics(path) or "standard"
+    t = time.perf_counter()
+    game = encode_spec(spec, group_pairs=(variant != "nogroup"))
+    out["encode"] = time.perf_counter() - t
+    t = time.perf_counter()
+    if variant == "static_order":
+        game.bdd.reorder()
+        game.bdd.configure(reordering=False)
+    sol = solve_game(game, semantics, recycle=(variant != "norecycle"))
+    if variant == "static_order":
+        game.bdd.configure(reordering=True)
+    out["fixpoint"] = time.perf_counter() - t
+    out["realizable"] = bool(sol.realizable)
+    out["z_nodes"] = len(sol.winning)
+    if sol.realizable:
+        t = time.perf_counter()
+        if variant == "old_strategy":
+            strat = _old_synthesize_strategy(sol)
+        elif variant == "reorder_strategy":
+            import contextlib
+            game.mgr.reordering_paused = contextlib.nullcontext
+            strat = synthesize_strategy(sol)
+        else:
+            strat = synthesize_strategy(sol)
+        out["strategy"] = time.perf_counter() - t
+        out["rel_nodes"] = sum(len(r) for r in strat.relations)
+        if skolem:
+            t = time.perf_counter()
+            for rel in strat.relations:
+                _skolem_functions(game, rel)
+            out["skolem"] = time.perf_counter() - t
+    out["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
+    print(json.dumps(out))
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("instances", nargs="*", help="family/stem under the benchmark folder")
+    p.add_argument("--variants", default="base,old_strategy")
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--timeout", type=float, default=600)
+    p.add_argument("--skolem", action="store_true")
+    p.add_argument("--benchmarks", default=BENCH)
+    p.add_argument("--child", nargs=2, metavar=("FILE", "VARIANT"), help=argparse.SUPPRESS)
+    a = p.parse_args(argv)
+    if a.child:
+        child(a.child[0], a.child[1], a.skolem)
+        return 0
+    variants = a.variants.split(",")
+    for v in variants:
+        if v not in VARIANTS:
+            p.error(f"unknown variant {v!r}; choose from {', '.join(VARIANTS)}")
+    for inst in a.instances:
+        path = os.path.join(a.benchmarks, inst + ".slugsin")
+        runs = {v: [] for v in variants}
+        for _ in range(a.repeats):
+            for v in variants:
+                cmd = [sys.executable, __file__, "--child", path, v]
+                if a.skolem:
+                    cmd.append("--skolem")
+                try:
+                    r = subprocess.run(cmd, capture_output=True, text=True, timeout=a.timeout)
+                    runs[v].append(json.loads(r.stdout.strip().splitlines()[-1]))
+                except (subprocess.TimeoutExpired, IndexError, json.JSONDecodeError) as exc:
+                    runs[v].append({"error": type(exc).__name__})
+        for v in variants:
+            ok = [r for r in runs[v] if "error" not in r]
+            cells = []
+            for ph in ("encode", "fixpoint", "strategy", "skolem"):
+                vals = [r[ph] for r in ok if ph in r]
+                if vals:
+                    cells.append(f"{ph} {statistics.median(vals):.2f} "
+                                 f"[{min(vals):.2f}-{max(vals):.2f}]")
+            extra = ""
+            if ok:
+                extra = (f" real={ok[0]['realizable']} z_nodes={ok[0]['z_nodes']}"
+                         f" rel_nodes={ok[0].get('rel_nodes')}"
+                         f" MiB={max(r['peak_rss_mb'] for r in ok)}")
+            errs = len(runs[v]) - len(ok)
+            print(f"{inst:28s} {v:20s} " + "; ".join(cells) + extra
+                  + (f" errors={errs}" if errs else ""), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
