@@ -156,7 +156,6 @@ def _prefix(f) -> str:
     order = [n for n in postorder(f)
              if parents.get(id(n), 0) > 1 and not isinstance(n, (Var, Const))]
     index = {}
-    text = {}
 
     def emit(node, top):
         # Builds the text of `node`, referring to buffer entries made so far.

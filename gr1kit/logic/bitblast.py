@@ -22,8 +22,8 @@ from __future__ import annotations
 
 import math
 
-from .ast import (And, Arith, Compare, Const, FALSE, Iff, Implies, Not, Num,
-                  Or, TRUE, Temporal, Var, Xor, fold)
+from .ast import (And, Arith, Compare, Const, FALSE, Not, Num, Or, TRUE, Temporal,
+                  Var, Xor, fold)
 
 __all__ = ["IntLayout", "layout_of", "width", "bit_names", "blast_formula",
            "range_constraint", "value_of_bits"]

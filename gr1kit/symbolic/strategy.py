@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-from ..errors import BudgetExceeded, InputError
+from ..errors import InputError
 from ..logic.bitblast import value_of_bits
 from .backend import export_dag, import_dag
 from .fixpoint import Solution, goal_layers
@@ -135,7 +135,8 @@ def extract_explicit(strategy: SymbolicStrategy, max_states: int = 100_000,
     """Enumerate the reachable part of ``strategy`` as a Mealy automaton.
 
     Only states reachable from the initial states under the strategy are
-    built.  Stops (``complete=False``) once ``max_states`` is exceeded.
+    built.  Stops (``complete=False``, with the reason) once more than
+    ``max_states`` states or ``50 * max_states`` transitions are found.
     """
     t0 = time.perf_counter()
     game = strategy.game
@@ -143,8 +144,6 @@ def extract_explicit(strategy: SymbolicStrategy, max_states: int = 100_000,
     mgr = game.mgr
     bdd = mgr.bdd
     cur_bits = game.x + game.y
-    to_cur = {b + "'": b for b in cur_bits}
-    n_goals = len(game.sys_live)
 
     if sol.semantics == "robotics":
         init = game.env_init & game.sys_init
@@ -170,68 +169,22 @@ def extract_explicit(strategy: SymbolicStrategy, max_states: int = 100_000,
             a.update(ya)
             initial.append(a)
 
-    def key_of(a, j):
-        return tuple(bool(a[b]) for b in cur_bits) + (j,)
-
-    ids = {}
-    states = []
-    queue = []
-
-    def intern(a, j):
-        k = key_of(a, j)
-        sid = ids.get(k)
-        if sid is None:
-            sid = len(states)
-            ids[k] = sid
-            states.append({"id": sid, "valuation": _decode(game, a), "goal": j,
-                           "successors": []})
-            queue.append((sid, a, j))
-        return sid
-
-    if len(game.x) <= _BATCH_MAX_INPUT_BITS:
-        return _extract_batched(strategy, initial, max_states, progress, t0)
-    init_ids = [intern(a, 0) for a in initial]
-    goal_rel = [r & g for r, g in zip(strategy.relations, game.sys_live)]
-    head = 0
-    while head < len(queue):
-        if len(states) > max_states:
-            return ExplicitStrategy(None, False, len(states), time.perf_counter() - t0,
-                                    f"more than {max_states} reachable states (--max-states)")
-        sid, a, j = queue[head]
-        head += 1
-        inputs = bdd.let(a, game.env_trans)
-        rel_s = bdd.let(a, strategy.relations[j])
-        goal_s = bdd.let(a, goal_rel[j])
-        succ = []
-        for xa in bdd.pick_iter(inputs, care_vars=set(game.xp)):
-            g = bdd.let(xa, goal_s)
-            if g != mgr.false:
-                ya = bdd.pick(g, care_vars=set(game.yp))
-                j2 = (j + 1) % n_goals
-            else:
-                r = bdd.let(xa, rel_s)
-                ya = bdd.pick(r, care_vars=set(game.yp))
-                j2 = j
-            if ya is None:
-                raise AssertionError(f"strategy incomplete at state {sid}, goal {j}")
-            nxt = {to_cur[k]: v for k, v in xa.items()}
-            nxt.update({to_cur[k]: v for k, v in ya.items()})
-            succ.append(intern(nxt, j2))
-        states[sid]["successors"] = succ
-        if progress is not None and head % 1000 == 0:
-            progress(f"{head} states expanded, {len(states)} found")
-    return ExplicitStrategy(_strategy_doc(game, sol, init_ids, states), True, len(states),
-                            time.perf_counter() - t0)
+    return _extract_batched(strategy, initial, max_states, progress, t0)
 
 
 _BATCH_MAX_INPUT_BITS = 16
+_TRANSITIONS_PER_STATE = 50
 _BATCH_ROWS = 1 << 17
 
 
 def _extract_batched(strategy, initial, max_states, progress, t0):
-    """Breadth-first enumeration with numpy: each frontier batch x every
-    input is one matrix; env safety, the output functions and the goals
-    are evaluated on it node by node (:mod:`gr1kit.symbolic.batch`)."""
+    """Breadth-first enumeration with numpy: a frontier batch's (state,
+    admissible input) pairs form one matrix on which the output functions
+    and the goals are evaluated node by node (:mod:`gr1kit.symbolic.batch`).
+    Admissible inputs come from evaluating env safety on every input (at
+    most 2^16) or, for more input bits, from its BDD; either way once per
+    distinct projection of the state onto env safety's support.  Stops
+    beyond ``max_states`` states or ``50 * max_states`` transitions."""
     import numpy as np
 
     from .batch import CompiledBDDs
@@ -251,8 +204,13 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
         goal_c.append(CompiledBDDs(bdd, {"J": game.sys_live[j]}, cols4))
     support = bdd.support(game.env_trans)
     env_cols = [k for k, b in enumerate(game.x + game.y) if b in support]
-    n_in = 1 << nx
-    inputs_t = ((np.arange(n_in)[None, :] >> np.arange(nx)[:, None]) & 1).astype(bool)
+    small_inputs = nx <= _BATCH_MAX_INPUT_BITS
+    n_in = (1 << nx) if small_inputs else 64
+    inputs_t = (((np.arange(n_in)[None, :] >> np.arange(nx)[:, None]) & 1).astype(bool)
+                if small_inputs else None)
+    input_cache = {}
+    n_transitions = 0
+    max_transitions = _TRANSITIONS_PER_STATE * max_states
 
     width = nx + ny
     ids = {}
@@ -277,22 +235,51 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
         head = batch[-1] + 1
         S = np.array([bits_of[i] for i in batch], dtype=bool).reshape(len(batch), width)
         G = np.array([goal_of[i] for i in batch], dtype=np.int64)
-        # one column per (state, input); rows: x, y, then x'
+        # One column per (state, admissible input); rows x, y, then x'.
         # Admissible inputs depend on the state only through env safety's
-        # support: evaluate it once per distinct projection of the batch.
+        # support: find them once per distinct projection of the state.
         proj = S[:, env_cols] if env_cols else np.zeros((len(batch), 0), dtype=bool)
         pkeys = np.packbits(proj, axis=1) if env_cols else np.zeros((len(batch), 1), np.uint8)
         pview = np.ascontiguousarray(pkeys).view(np.dtype((np.void, pkeys.shape[1]))).ravel()
-        _, p_first, p_inv = np.unique(pview, return_index=True, return_inverse=True)
-        reps = S[p_first]
-        E = np.vstack([np.repeat(reps.T, n_in, axis=1), np.tile(inputs_t, (1, len(p_first)))])
-        ok_rep = env_c.evaluate(E)["env"].reshape(len(p_first), n_in)
-        ok = ok_rep[p_inv.ravel()].ravel()
-        state_idx = np.repeat(np.arange(len(batch)), n_in)[ok]
-        input_idx = np.tile(np.arange(n_in), len(batch))[ok]
-        M = np.ascontiguousarray(np.vstack([S.T[:, state_idx], inputs_t[:, input_idx]]))
-        src = np.repeat(np.array(batch, dtype=np.int64), n_in)[ok]
-        g = np.repeat(G, n_in)[ok]
+        uniq, p_first, p_inv = np.unique(pview, return_index=True, return_inverse=True)
+        if small_inputs:
+            reps = S[p_first]
+            E = np.vstack([np.repeat(reps.T, n_in, axis=1),
+                           np.tile(inputs_t, (1, len(p_first)))])
+            ok_rep = env_c.evaluate(E)["env"].reshape(len(p_first), n_in)
+            per_proj = [inputs_t[:, ok_rep[k]] for k in range(len(p_first))]
+        else:
+            per_proj = []
+            for k in range(len(uniq)):
+                key = uniq[k].tobytes()
+                xs = input_cache.get(key)
+                if xs is None:
+                    row = S[p_first[k]]
+                    a = {game.x[c] if c < nx else game.y[c - nx]: bool(row[c]) for c in env_cols}
+                    u = bdd.let(a, game.env_trans) if a else game.env_trans
+                    n_u = bdd.count(u, nvars=nx) if u != bdd.false else 0
+                    if n_transitions + n_u > max_transitions:
+                        return ExplicitStrategy(
+                            None, False, len(bits_of), time.perf_counter() - t0,
+                            f"more than {max_transitions} transitions"
+                            f" ({_TRANSITIONS_PER_STATE} x --max-states)")
+                    cubes = list(bdd.pick_iter(u, care_vars=set(game.xp)))
+                    xs = np.array([[cube[b] for cube in cubes] for b in game.xp],
+                                  dtype=bool).reshape(nx, len(cubes))
+                    input_cache[key] = xs
+                per_proj.append(xs)
+        counts = np.array([per_proj[p].shape[1] for p in p_inv.ravel()], dtype=np.int64)
+        n_transitions += int(counts.sum())
+        if n_transitions > max_transitions:
+            return ExplicitStrategy(None, False, len(bits_of), time.perf_counter() - t0,
+                                    f"more than {max_transitions} transitions"
+                                    f" ({_TRANSITIONS_PER_STATE} x --max-states)")
+        state_idx = np.repeat(np.arange(len(batch)), counts)
+        X = (np.hstack([per_proj[p] for p in p_inv.ravel()]) if len(batch)
+             else np.zeros((nx, 0), dtype=bool))
+        M = np.ascontiguousarray(np.vstack([S.T[:, state_idx], X]))
+        src = np.array(batch, dtype=np.int64)[state_idx]
+        g = G[state_idx]
         Y = np.zeros((ny, M.shape[1]), dtype=bool)
         g2 = g.copy()
         for j in np.unique(g):
@@ -317,6 +304,10 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
             sid = ids.get(key)
             if sid is None:
                 sid = len(bits_of)
+                if sid >= max_states:
+                    return ExplicitStrategy(None, False, sid + 1, time.perf_counter() - t0,
+                                            f"more than {max_states} reachable states"
+                                            " (--max-states)")
                 ids[key] = sid
                 bits_of.append(nxt[first[k]].copy())
                 goal_of.append(int(g2[first[k]]))
