@@ -89,13 +89,19 @@ def test_missing_file_and_bad_usage(capsys):
     assert exc.value.code == 2
 
 
-def test_timeout_exit_3(capsys):
+def test_timeout_exit_3():
+    # In a fresh interpreter: inside pytest, hypothesis's gc callbacks can
+    # swallow the alarm's exception.
     bench = os.path.join(HERE, "..", "..", "..", "shared", "benchmarks", "genbuf",
                          "genbuf_20.slugsin")
     if not os.path.exists(bench):
         pytest.skip("benchmarks not present")
-    code, out, err = run(capsys, "check", bench, "--timeout", "0.01")
-    assert code == 3 and "time budget" in err
+    p = subprocess.run([sys.executable, "-m", "gr1kit", "check", bench, "--timeout", "0.2",
+                        "--json"], capture_output=True, text=True)
+    assert p.returncode == 3 and "time budget" in p.stderr
+    report = json.loads(p.stdout)
+    assert report["over_budget"] is True
+    assert report["phase"] in ("load", "solve", "strategy", "explicit", "certificate", "verify")
 
 
 def test_max_states_bound_falls_back_to_certificate(capsys):
