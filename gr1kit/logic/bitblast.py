@@ -22,8 +22,8 @@ from __future__ import annotations
 
 import math
 
-from .ast import (And, Arith, Compare, Const, FALSE, Not, Num, Or, TRUE, Temporal,
-                  Var, Xor, fold)
+from .ast import (And, Arith, Compare, Const, FALSE, Not, Num, Or, TRUE, Var, Xor,
+                  _rebuild, fold)
 
 __all__ = ["IntLayout", "layout_of", "width", "bit_names", "blast_formula",
            "range_constraint", "value_of_bits"]
@@ -224,15 +224,7 @@ def blast_formula(f, layout: IntLayout):
             return _compare(node.op, kids[0], kids[1])
         if isinstance(node, Const):
             return node
-        if isinstance(node, Not):
-            return Not(kids[0])
-        if isinstance(node, And):
-            return And(tuple(kids))
-        if isinstance(node, Or):
-            return Or(tuple(kids))
-        if isinstance(node, Temporal):
-            return Temporal(node.op, tuple(kids))
-        return type(node)(kids[0], kids[1])
+        return _rebuild(node, kids)
 
     if not layout.ints:
         return f
