@@ -7,7 +7,8 @@ from contextlib import contextmanager
 
 from ..errors import BudgetExceeded, InputError
 
-__all__ = ["write_output", "deadline", "run_releasing_games"]
+__all__ = ["write_output", "deadline", "run_releasing_games", "add_spec_arguments",
+           "positive_int", "positive_float"]
 
 
 def write_output(path: str, text: str) -> None:
@@ -58,3 +59,40 @@ def run_releasing_games(body, args) -> int:
         keep.clear()
         gc.collect()
         del managers
+
+
+def add_spec_arguments(p, json_output: bool = True) -> None:
+    """The arguments every command on one specification file takes:
+    ``FILE``, ``--semantics`` and (optionally) ``--json``."""
+    p.add_argument("file", help=".slugsin, .structuredslugs, gr1kit .json spec or task,"
+                   " or LTLMoP .spec")
+    p.add_argument("--semantics", choices=("standard", "robotics"), default=None,
+                   help="initial-condition semantics (default: standard; LTLMoP and task"
+                   " files default to what they say)")
+    if json_output:
+        p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def positive_int(text: str) -> int:
+    """argparse type: a whole number >= 1 (else a one-line usage error)."""
+    import argparse
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """argparse type: a number > 0 (else a one-line usage error)."""
+    import argparse
+    import math
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not value > 0 or math.isinf(value):
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text}")
+    return value

@@ -11,7 +11,8 @@ import sys
 import time
 
 from ..errors import BudgetExceeded, VerificationFailed
-from ._common import deadline, write_output
+from ._common import (add_spec_arguments, deadline, positive_float, positive_int,
+                      write_output)
 
 __all__ = ["add_parser", "run"]
 
@@ -20,12 +21,7 @@ def add_parser(sub):
     p = sub.add_parser("check", help="decide realizability and extract a verified controller",
                        description="Decide whether FILE's GR(1) specification is realizable;"
                        " if it is, extract a strategy and verify it independently with z3.")
-    p.add_argument("file", help=".slugsin, .structuredslugs, gr1kit .json spec or task,"
-                   " or LTLMoP .spec")
-    p.add_argument("--semantics", choices=("standard", "robotics"), default=None,
-                   help="initial-condition semantics (default: standard; LTLMoP and task"
-                   " files default to what they say)")
-    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_spec_arguments(p)
     p.add_argument("--strategy", metavar="OUT.json",
                    help="write the explicit strategy (docs/formats/strategy.md)")
     p.add_argument("--symbolic-strategy", metavar="OUT.json",
@@ -33,11 +29,11 @@ def add_parser(sub):
     p.add_argument("--certificate", metavar="OUT.json",
                    help="write the symbolic certificate (docs/formats/certificate.md)")
     p.add_argument("--dot", metavar="OUT.dot", help="write the explicit strategy as DOT")
-    p.add_argument("--max-states", type=int, default=100_000,
+    p.add_argument("--max-states", type=positive_int, default=100_000,
                    help="bound on the explicit automaton (default 100000)")
     p.add_argument("--no-verify", action="store_true",
                    help="skip the independent z3 verification")
-    p.add_argument("--timeout", type=float, default=None, metavar="S",
+    p.add_argument("--timeout", type=positive_float, default=None, metavar="S",
                    help="give up after S seconds (exit 3)")
     p.add_argument("--backend", choices=("auto", "cudd", "autoref"), default="auto",
                    help="BDD package (default: dd.cudd, else dd.autoref)")

@@ -17,7 +17,7 @@ import time
 from dataclasses import dataclass, field
 
 from ..errors import InputError
-from ._common import run_releasing_games, write_output
+from ._common import add_spec_arguments, run_releasing_games, write_output
 from ..logic.printer import to_text
 
 __all__ = ["add_parser", "run", "Explanation", "explain_spec", "render",
@@ -38,12 +38,7 @@ def add_parser(sub):
                        description="Explain why FILE's specification cannot be met: the"
                        " class of the failure, a minimal core of your lines that already"
                        " conflict, and a counter-run of the environment.")
-    p.add_argument("file", help=".slugsin, .structuredslugs, gr1kit .json spec or task,"
-                   " or LTLMoP .spec")
-    p.add_argument("--semantics", choices=("standard", "robotics"), default=None,
-                   help="initial-condition semantics (default: standard; LTLMoP and task"
-                   " files default to what they say)")
-    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_spec_arguments(p)
     p.add_argument("--counterstrategy", metavar="OUT.json",
                    help="write the explicit counter-strategy (docs/explain.md)")
     p.add_argument("--dot", metavar="OUT.dot", help="write the explicit counter-strategy as DOT")

@@ -23,7 +23,7 @@ import os
 import sys
 
 from ..errors import InputError
-from ._common import run_releasing_games
+from ._common import add_spec_arguments, run_releasing_games
 
 __all__ = ["add_parser", "run", "parse_move"]
 
@@ -35,11 +35,7 @@ def add_parser(sub):
     p = sub.add_parser("play", help="play the system against the environment's counter-strategy",
                        description="Play the system of FILE's unrealizable specification"
                        " against the environment's winning counter-strategy.")
-    p.add_argument("file", help=".slugsin, .structuredslugs, gr1kit .json spec or task,"
-                   " or LTLMoP .spec")
-    p.add_argument("--semantics", choices=("standard", "robotics"), default=None,
-                   help="initial-condition semantics (default: standard; LTLMoP and task"
-                   " files default to what they say)")
+    add_spec_arguments(p, json_output=False)
     p.add_argument("--moves", metavar="MOVES",
                    help="the system's moves, separated by ';' (numbers or values), instead"
                    " of reading them from the terminal or standard input")

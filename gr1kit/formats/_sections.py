@@ -2,8 +2,9 @@
 from __future__ import annotations
 
 from ..errors import SpecSyntaxError
+from ..logic.spec import PART_OF_SECTION, Conjunct, Source
 
-__all__ = ["split_sections", "SLUGS_SECTIONS"]
+__all__ = ["split_sections", "read_parts", "SLUGS_SECTIONS"]
 
 SLUGS_SECTIONS = ("INPUT", "OUTPUT", "ENV_INIT", "SYS_INIT", "ENV_TRANS",
                   "SYS_TRANS", "ENV_LIVENESS", "SYS_LIVENESS")
@@ -42,3 +43,16 @@ def split_sections(text: str, path: str):
             raise SpecSyntaxError("text before the first [SECTION] header", path, no, col)
         sections[current].append((no, col, stripped))
     return sections
+
+
+def read_parts(sections: dict, path: str, parse_line) -> dict:
+    """The six parts from :func:`split_sections` output: each line of a
+    formula section is one conjunct, id ``SECTION:N`` (N from 1), parsed by
+    ``parse_line(text, path, line, column)``."""
+    parts = {}
+    for section, part in PART_OF_SECTION.items():
+        parts[part] = tuple(
+            Conjunct(f"{section}:{k}", parse_line(line, path, no, col),
+                     Source(path, no, col, line))
+            for k, (no, col, line) in enumerate(sections.get(section, []), start=1))
+    return parts

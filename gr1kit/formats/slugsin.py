@@ -18,9 +18,8 @@ from ..errors import SpecSyntaxError
 from ..logic.ast import (And, Const, FALSE, Iff, Implies, Not, Or, TRUE,
                          Temporal, Var, Xor, children, postorder)
 from ..logic.bitblast import IntLayout, bit_names, blast_formula, range_constraint
-from ..logic.spec import (Conjunct, GR1Spec, PART_OF_SECTION, SECTION_OF_PART,
-                          Source, Variable, validate_spec)
-from ._sections import split_sections
+from ..logic.spec import GR1Spec, SECTION_OF_PART, Variable, validate_spec
+from ._sections import read_parts, split_sections
 
 __all__ = ["parse_slugsin", "parse_prefix", "dump_slugsin"]
 
@@ -134,13 +133,7 @@ def parse_slugsin(text: str, path: str = "<slugsin>") -> GR1Spec:
             if len(line.split()) != 1 or name.endswith("'"):
                 raise SpecSyntaxError(f"a variable name, got {line!r}", path, no, col)
             variables.append(Variable(name, owner))
-    parts = {}
-    for section, part in PART_OF_SECTION.items():
-        conjs = []
-        for k, (no, col, line) in enumerate(sections.get(section, []), start=1):
-            f = parse_prefix(line, path, no, col)
-            conjs.append(Conjunct(f"{section}:{k}", f, Source(path, no, col, line)))
-        parts[part] = tuple(conjs)
+    parts = read_parts(sections, path, parse_prefix)
     spec = GR1Spec(variables=tuple(variables), name=path, **parts)
     return validate_spec(spec)
 

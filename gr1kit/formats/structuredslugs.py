@@ -11,8 +11,8 @@ import re
 
 from ..errors import SpecSyntaxError
 from ..logic.parser import parse_formula
-from ..logic.spec import Conjunct, GR1Spec, PART_OF_SECTION, Source, Variable, validate_spec
-from ._sections import split_sections
+from ..logic.spec import GR1Spec, Variable, validate_spec
+from ._sections import read_parts, split_sections
 
 __all__ = ["parse_structuredslugs", "looks_structured"]
 
@@ -59,11 +59,5 @@ def parse_structuredslugs(text: str, path: str = "<structuredslugs>") -> GR1Spec
             else:
                 raise SpecSyntaxError(f"expected a variable 'name' or 'name:lo...hi', got"
                                       f" {line!r}", path, no, col)
-    parts = {}
-    for section, part in PART_OF_SECTION.items():
-        conjs = []
-        for k, (no, col, line) in enumerate(sections.get(section, []), start=1):
-            f = _parse_line(line, path, no, col)
-            conjs.append(Conjunct(f"{section}:{k}", f, Source(path, no, col, line)))
-        parts[part] = tuple(conjs)
+    parts = read_parts(sections, path, _parse_line)
     return validate_spec(GR1Spec(variables=tuple(variables), name=path, **parts))

@@ -118,3 +118,14 @@ def test_console_script_runs_without_traceback(tmp_path):
                        capture_output=True, text=True)
     assert p.returncode == 2
     assert "Traceback" not in p.stderr and p.stderr.count("\n") == 1
+
+
+@pytest.mark.parametrize("flag,value", [("--max-states", "0"), ("--max-states", "-5"),
+                                        ("--max-states", "many"), ("--timeout", "-1"),
+                                        ("--timeout", "0"), ("--timeout", "soon")])
+def test_bad_numeric_options_are_usage_errors(capsys, flag, value):
+    with pytest.raises(SystemExit) as exc:
+        main(["check", EXAMPLE, flag, value])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and flag in err
