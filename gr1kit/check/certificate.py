@@ -33,11 +33,15 @@ conjunct to name every violated conjunct.
 """
 from __future__ import annotations
 
+import multiprocessing
+import os
 import time
 
 import z3
 
 from ..errors import SchemaError
+from ..logic.ast import And
+from ..logic.printer import to_text
 from .encode import BitEncoding, int_width
 from .explicit import resolve_semantics
 from .result import CheckResult, ConjunctRef, Failure, StateView, conjunct_ref
@@ -175,12 +179,17 @@ def read_certificate(source, spec) -> Certificate:
     return Certificate(sem, bits, owner, nodes, invariant, initial, goals)
 
 
+def _clip(text: str, width: int = 80) -> str:
+    return text if len(text) <= width else text[:width - 3] + "..."
+
+
 def _is_ref(v) -> bool:
     return isinstance(v, int) and not isinstance(v, bool) and v >= 0
 
 
 def verify_certificate(spec, certificate, semantics: str | None = None, *,
-                       max_failures: int = 10, extra=None) -> CheckResult:
+                       max_failures: int = 10, extra=None, jobs: int | None = None,
+                       progress=None) -> CheckResult:
     """Prove with z3 that a certificate's strategy wins ``spec``.
 
     Parameters
@@ -194,6 +203,13 @@ def verify_certificate(spec, certificate, semantics: str | None = None, *,
     extra : ExtraObligations, optional
         Its ``initial`` valuations must lie in the invariant (the goal
         order is not used: a certificate's goals are the spec's order).
+    jobs : int, optional
+        Goals checked in this many processes at once (each goal's queries
+        are independent of the others').  Default: one per CPU when the
+        certificate has at least ``PARALLEL_NODES`` nodes and more than one
+        goal, else 1.  Needs the ``fork`` start method; without it, 1.
+    progress : callable, optional
+        Called as ``progress(message)`` after each goal.
 
     Returns
     -------
@@ -208,11 +224,35 @@ def verify_certificate(spec, certificate, semantics: str | None = None, *,
     cert = certificate if isinstance(certificate, Certificate) \
         else read_certificate(certificate, spec)
     sem = resolve_semantics(semantics, cert.semantics)
-    return _CertChecker(spec, cert, sem, max_failures, extra).run()
+    if jobs is None:
+        jobs = (os.cpu_count() or 1) if len(cert.nodes) >= PARALLEL_NODES else 1
+    if "fork" not in multiprocessing.get_all_start_methods():  # pragma: no cover
+        jobs = 1
+    jobs = max(1, min(int(jobs), len(cert.goals)))
+    return _CertChecker(spec, cert, sem, max_failures, extra, jobs, progress).run()
+
+
+PARALLEL_NODES = 20_000
+"""Certificates with fewer nodes are checked in one process by default
+(a process costs more than the few seconds such a check takes)."""
+
+_FORKED = None  # the checker a forked worker inherits (see _CertChecker.run_goals)
+
+
+def _goal_in_worker(j):
+    chk = _FORKED
+    chk.failures = {o: [] for o in chk.failures}
+    chk.omitted = chk.queries = 0
+    chk.z3_seconds = {}
+    chk.check_goal(j)
+    return j, chk.failures, chk.omitted, chk.queries, chk.z3_seconds
 
 
 class _CertChecker:
-    def __init__(self, spec, cert, semantics, max_failures, extra):
+    def __init__(self, spec, cert, semantics, max_failures, extra, jobs=1, progress=None):
+        self.jobs = jobs
+        self.progress = progress
+        self.z3_seconds = {}
         self.spec = spec
         self.cert = cert
         self.semantics = semantics
@@ -295,18 +335,52 @@ class _CertChecker:
         ok_shape = self.timed("shape", lambda: self.check_shape(max(1, n_sys), max(1, n_env)))
         if ok_shape:
             self.timed("initial", self.check_initial)
-            for j in range(len(self.cert.goals)):
-                self.timed(f"goal {j}", lambda: self.check_goal(j))
+            self.timed("goals", self.run_goals)
         failures = tuple(f for o in self.failures.values() for f in o)
         layers = sum(len(g["layers"]) for g in self.cert.goals)
         stats = (("nodes", len(self.cert.nodes)), ("goals", len(self.cert.goals)),
-                 ("layers", layers), ("z3 queries", self.queries))
+                 ("layers", layers), ("z3 queries", self.queries), ("jobs", self.jobs))
         return CheckResult(ok=not failures and not self.omitted, kind="certificate",
                            semantics=self.semantics, failures=failures,
                            omitted=self.omitted,
                            checked=("initial", "safety", "completeness", "liveness",
                                     "well-formed"),
-                           stats=stats, timings=tuple(self.timings))
+                           stats=stats, timings=tuple(self.timings),
+                           z3_seconds=tuple(sorted(self.z3_seconds.items())))
+
+    def run_goals(self) -> None:
+        """Obligations 2-4 of every goal, in ``self.jobs`` processes."""
+        n = len(self.cert.goals)
+        say = self.progress or (lambda msg: None)
+        if self.jobs <= 1:
+            for j in range(n):
+                self.check_goal(j)
+                say(f"certificate: goal {j + 1}/{n} checked")
+            return
+        global _FORKED
+        # Workers are forked with this checker (its z3 DAG included) as
+        # their state; nothing is pickled but goal numbers and failures.
+        _FORKED = self
+        try:
+            ctx = multiprocessing.get_context("fork")
+            with ctx.Pool(self.jobs) as pool:
+                got = []
+                for k, res in enumerate(pool.imap_unordered(_goal_in_worker, range(n))):
+                    got.append(res)
+                    say(f"certificate: goal {k + 1}/{n} checked ({self.jobs} processes)")
+        finally:
+            _FORKED = None
+        for j, failures, omitted, queries, z3s in sorted(got, key=lambda t: t[0]):
+            self.omitted += omitted
+            self.queries += queries
+            for name, secs in z3s.items():
+                self.z3_seconds[name] = self.z3_seconds.get(name, 0.0) + secs
+            for o, fs in failures.items():
+                for f in fs:
+                    if len(self.failures[o]) >= self.max_failures:
+                        self.omitted += 1
+                    else:
+                        self.failures[o].append(f)
 
     def check_shape(self, n_goals, n_just) -> bool:
         cert = self.cert
@@ -340,6 +414,24 @@ class _CertChecker:
                     self.fail("well-formed", f"initial.{b} must read unprimed env bits only")
                     ok = False
         return ok
+
+    def safety_claims(self):
+        """``(conjunct, part, z3 expression)`` per top-level conjunct ``part``
+        of each sys safety conjunct (a slugsin section is often one big
+        conjunction); ``part`` is None when the conjunct is not one."""
+        out = []
+        for c in self.spec.sys_safety:
+            if not isinstance(c.formula, And):
+                out.append((c, None, self.enc.formula(c.formula)))
+                continue
+            stack = [c.formula]
+            while stack:
+                f = stack.pop()
+                if isinstance(f, And):
+                    stack.extend(reversed(f.args))
+                else:
+                    out.append((c, f, self.enc.formula(f)))
+        return out
 
     def spec_exprs(self, part):
         return [(c, self.enc.formula(c.formula)) for c in self.spec.part(part)]
@@ -425,8 +517,8 @@ class _CertChecker:
         enc, cert, spec = self.enc, self.cert, self.spec
         goal = cert.goals[j]
         cur, nxt = self.cur, self.nxt
-        # One incremental solver per goal: the hypotheses are asserted once and
-        # each claim is refuted under its own assumption literal, so clauses
+        # One incremental solver per goal: the hypotheses H_j are asserted once
+        # and each claim is refuted under its own assumption literal, so clauses
         # learnt about the DAG carry over from claim to claim.  Everything is
         # Boolean or bit-vector, so the finite-domain solver applies.
         s = z3.SolverFor("QF_FD")
@@ -437,11 +529,14 @@ class _CertChecker:
         for b, u in goal["outputs"].items():
             s.add(enc.bit(b, True) == cur[u])
 
-        def query(claim):
+        def query(claim, obligation):
             self.queries += 1
             lit = z3.Bool(f"__claim_{j}_{self.queries}")
             s.add(z3.Implies(lit, z3.Not(claim)))
+            t = time.perf_counter()
             got = s.check(lit)
+            self.z3_seconds[obligation] = (self.z3_seconds.get(obligation, 0.0)
+                                           + time.perf_counter() - t)
             if got == z3.unknown:  # pragma: no cover
                 raise RuntimeError(f"z3 returned unknown: {s.reason_unknown()}")
             return s.model() if got == z3.sat else None
@@ -450,24 +545,30 @@ class _CertChecker:
             return [StateView(None, j, self.decode(m, False)),
                     StateView(None, None, self.decode(m, True))]
 
-        m = query(enc.types("sys", primed=True))
+        m = query(enc.types("sys", primed=True), "well-formed")
         if m is not None:
             self.fail("well-formed", f"goal {j}: the strategy answers with a value out of range",
                       views(m), input=self.decode(m, True, ("env",)))
-        sys_safety = self.spec_exprs("sys_safety")
-        if sys_safety:
-            m = query(z3.And(*[e for _, e in sys_safety]))
+        # Sys safety conjunct by conjunct: one small claim at a time is faster
+        # than their conjunction (measured: genbuf_30 2.8x, jcss12_3 equal),
+        # and each violated conjunct is found and named with its own step.
+        for c, part, e in self.safety_claims():
+            m = query(e, "safety")
             if m is not None:
-                viol = [c for c, e in sys_safety
-                        if z3.is_false(m.eval(e, model_completion=True))]
+                what = c.id if part is None else f"{c.id} (its part {_clip(to_text(part))})"
                 self.fail("safety", f"goal {j}: a step of the strategy from the invariant"
-                          " violates sys safety", views(m),
-                          input=self.decode(m, True, ("env",)), conjuncts=viol)
-        m = query(nxt[cert.invariant])
+                          f" violates sys safety {what}", views(m),
+                          input=self.decode(m, True, ("env",)), conjuncts=[c])
+        m = query(nxt[cert.invariant], "completeness")
         if m is not None:
             self.fail("completeness", f"goal {j}: a step of the strategy leaves the invariant"
                       " (the invariant is not closed)", views(m),
                       input=self.decode(m, True, ("env",)))
+        else:
+            # (C) holds for this goal, so H_j implies Z(s'): the progress claim
+            # may assume it (proofs/certificate.md), which lets the solver give
+            # the layers simplified against Z.
+            s.add(nxt[cert.invariant])
         # Progress.
         sys_live = spec.sys_liveness
         j_conj = sys_live[j] if sys_live else None
@@ -487,7 +588,7 @@ class _CertChecker:
                 none_lower = z3.And(none_lower, z3.Not(cur[x]))
             cases.append(z3.And(rank_r, z3.Or(*stay)) if stay else z3.BoolVal(False))
             none_before = z3.And(none_before, z3.Not(cur[y]))
-        m = query(z3.Or(*cases))
+        m = query(z3.Or(*cases), "liveness")
         if m is not None:
             rank = next((r for r, (y, _) in enumerate(goal["layers"])
                          if z3.is_true(m.eval(cur[y], model_completion=True))), None)

@@ -19,7 +19,7 @@ def verify_document(spec, source, semantics: str | None = None, **options):
     semantics : {"standard", "robotics"}, optional
     **options
         Passed to :func:`~gr1kit.check.verify_strategy` or
-        :func:`~gr1kit.check.verify_certificate`.
+        :func:`~gr1kit.check.verify_certificate` (``jobs`` to the latter only).
 
     Returns
     -------
@@ -33,6 +33,7 @@ def verify_document(spec, source, semantics: str | None = None, **options):
     doc, path = load_json_document(source, "strategy or certificate")
     fmt = doc.get("format")
     if fmt == "gr1kit-strategy":
+        options.pop("jobs", None)       # an explicit check runs in one process
         return verify_strategy(spec, doc, semantics, **options)
     if fmt == "gr1kit-certificate":
         return verify_certificate(spec, doc, semantics, **options)

@@ -25,18 +25,24 @@ every admissible run of the strategy satisfies the specification):
 another one is won vacuously), along transitions whose input env safety
 allows (others never happen).  Every truth value of a formula on a state
 or transition is decided by z3 (:class:`~gr1kit.check.encode.IntEncoding`),
-memoised on the values of the variables the conjunct mentions.
+memoised on the values of the variables the conjunct mentions; a
+conjunct that is a conjunction is decided part by part (each part reads
+fewer variables, so fewer distinct values).  The per-transition work is
+array code (numpy) over the transitions: z3 decides each distinct
+projection once, and arrays map the answers back to the transitions.
 """
 from __future__ import annotations
 
+import itertools
 import time
 from collections import deque
 
 import networkx as nx
+import numpy as np
 import z3
 
 from ..errors import InputError
-from ..logic.ast import Var, postorder
+from ..logic.ast import And, Var, postorder
 from .encode import IntEncoding
 from .result import (CheckResult, ConjunctRef, ExtraObligations, Failure, Lasso,
                      StateView, conjunct_ref)
@@ -61,7 +67,7 @@ def resolve_semantics(requested: str | None, written: str | None) -> str:
 
 def verify_strategy(spec, strategy, semantics: str | None = None, *,
                     extra: ExtraObligations | None = None,
-                    max_failures: int = 10) -> CheckResult:
+                    max_failures: int = 10, progress=None) -> CheckResult:
     """Check obligations 1-5 for an explicit strategy of ``spec``.
 
     Parameters
@@ -76,6 +82,8 @@ def verify_strategy(spec, strategy, semantics: str | None = None, *,
         Further initial states and a goal order (re-synthesis).
     max_failures : int
         Failures listed per obligation; the rest are counted in ``omitted``.
+    progress : callable, optional
+        Called as ``progress(message)`` as each obligation starts.
 
     Returns
     -------
@@ -104,7 +112,9 @@ def verify_strategy(spec, strategy, semantics: str | None = None, *,
     """
     strat = strategy if isinstance(strategy, ExplicitStrategy) else read_strategy(strategy, spec)
     sem = resolve_semantics(semantics, strat.semantics)
-    return _Checker(spec, strat, sem, extra or ExtraObligations(), max_failures).run()
+    checker = _Checker(spec, strat, sem, extra or ExtraObligations(), max_failures)
+    checker.progress = progress
+    return checker.run()
 
 
 class _ConjInfo:
@@ -112,10 +122,11 @@ class _ConjInfo:
 
     __slots__ = ("conj", "expr", "cur", "nxt", "cur_consts", "nxt_consts", "key")
 
-    def __init__(self, conj, enc, pos, key):
+    def __init__(self, conj, enc, pos, key, formula=None):
         self.conj = conj
-        self.expr = enc.formula(conj.formula)
-        vs = {n for n in postorder(conj.formula) if isinstance(n, Var)}
+        formula = conj.formula if formula is None else formula
+        self.expr = enc.formula(formula)
+        vs = {n for n in postorder(formula) if isinstance(n, Var)}
         self.cur = tuple(sorted(pos[v.name] for v in vs if not v.primed))
         self.nxt = tuple(sorted(pos[v.name] for v in vs if v.primed))
         names = list(pos)
@@ -143,13 +154,21 @@ class _Checker:
                      "env_liveness", "sys_liveness"):
             infos = []
             for c in spec.part(part):
-                infos.append(_ConjInfo(c, self.enc, self.pos, k))
-                k += 1
+                for f in (_parts(c.formula) if part in ("env_safety", "sys_safety")
+                          else [c.formula]):
+                    infos.append(_ConjInfo(c, self.enc, self.pos, k, f))
+                    k += 1
             self.parts[part] = infos
         self._cache = {}
-        self._proj = {}      # conjunct key -> (ids of cur projections, of nxt projections)
-        self._pair = {}      # conjunct key -> {(cur id, nxt id): truth}
-        self._env_key = None
+        self._proj = {}      # positions -> (per-state projection ids, number of ids)
+        self._pair = {}      # conjunct key -> {pair code: truth}
+        n = len(strat)
+        self.val = np.array(strat.valuations, dtype=np.int64).reshape(n, len(self.names))
+        lens = np.fromiter((len(x) for x in strat.successors), dtype=np.int64, count=n)
+        self.off = np.concatenate(([0], np.cumsum(lens))).astype(np.int64)
+        self.src_all = np.repeat(np.arange(n, dtype=np.int64), lens)
+        self.dst_all = np.fromiter(itertools.chain.from_iterable(strat.successors),
+                                   dtype=np.int64, count=int(lens.sum()))
         self.failures = {o: [] for o in ("initial", "safety", "completeness",
                                          "liveness", "well-formed")}
         self.omitted = 0
@@ -179,37 +198,97 @@ class _Checker:
             self._cache[key] = got
         return got
 
-    def _ids(self, positions):
-        """Per state, a small int naming its values at ``positions``."""
-        table, out = {}, []
-        for val in self.s.valuations:
-            k = tuple(val[i] for i in positions)
-            got = table.get(k)
+    def proj(self, positions):
+        """Per state, a small int naming its values at ``positions``; and how many."""
+        got = self._proj.get(positions)
+        if got is None:
+            n = len(self.s)
+            if not positions or n == 0:
+                got = (np.zeros(n, dtype=np.int64), 1)
+            else:
+                _, inv = np.unique(self.val[:, list(positions)], axis=0, return_inverse=True)
+                inv = inv.reshape(-1).astype(np.int64)
+                got = (inv, int(inv.max()) + 1)
+            self._proj[positions] = got
+        return got
+
+    def _codes(self, info, src, dst):
+        cur, _ = self.proj(info.cur)
+        nxt, n_nxt = self.proj(info.nxt)
+        return cur[src] * n_nxt + nxt[dst]
+
+    def edge_truth(self, info, src, dst) -> np.ndarray:
+        """:meth:`holds` on the transitions ``src[k] -> dst[k]``, as a Boolean array.
+
+        Transitions with equal values on the variables the conjunct reads
+        share one entry, so each distinct pair is decided by z3 once.
+        """
+        if len(src) == 0:
+            return np.zeros(0, dtype=bool)
+        codes = self._codes(info, src, dst)
+        memo = self._pair.setdefault(info.key, {})
+        vals = self.s.valuations
+
+        def decide(c, e):
+            got = memo.get(c)
             if got is None:
-                got = table[k] = len(table)
-            out.append(got)
-        return out
+                got = memo[c] = self.holds(info, vals[int(src[e])], vals[int(dst[e])])
+            return got
+
+        space = self.proj(info.cur)[1] * self.proj(info.nxt)[1]
+        if space <= _DENSE:
+            # A table over every (cur id, nxt id) code: no sorting.
+            where = np.full(space, -1, dtype=np.int64)
+            where[codes] = np.arange(len(codes), dtype=np.int64)
+            table = np.zeros(space, dtype=bool)
+            for c in np.flatnonzero(where >= 0).tolist():
+                table[c] = decide(c, where[c])
+            return table[codes]
+        uniq, first, inv = np.unique(codes, return_index=True, return_inverse=True)
+        truth = np.empty(len(uniq), dtype=bool)
+        for k, (c, e) in enumerate(zip(uniq.tolist(), first.tolist())):
+            truth[k] = decide(c, e)
+        return truth[inv.reshape(-1)]
+
+    def all_hold(self, part, src, dst) -> np.ndarray:
+        """Per transition: every conjunct of ``part`` holds."""
+        ok = np.ones(len(src), dtype=bool)
+        for info in self.parts[part]:
+            idx = np.flatnonzero(ok)
+            if len(idx) == 0:
+                break
+            if len(idx) == len(ok):       # nothing failed yet: no gather needed
+                ok &= self.edge_truth(info, src, dst)
+            else:
+                ok[idx[~self.edge_truth(info, src[idx], dst[idx])]] = False
+        return ok
 
     def holds_qt(self, info, q, t) -> bool:
-        """:meth:`holds` on the transition from state ``q`` to state ``t`` (memoised).
-
-        States with equal values on the variables the conjunct reads share
-        one entry, so each distinct pair is decided by z3 once.
-        """
-        proj = self._proj.get(info.key)
-        if proj is None:
-            proj = self._proj[info.key] = (self._ids(info.cur), self._ids(info.nxt))
-            self._pair[info.key] = {}
-        memo = self._pair[info.key]
-        k = (proj[0][q], proj[1][t])
-        got = memo.get(k)
-        if got is None:
-            vals = self.s.valuations
-            got = memo[k] = self.holds(info, vals[q], vals[t])
-        return got
+        """:meth:`holds` on the transition from state ``q`` to state ``t`` (memoised)."""
+        return bool(self.edge_truth(info, np.array([q]), np.array([t]))[0])
 
     def violated_qt(self, part, q, t) -> list:
         return [i for i in self.parts[part] if not self.holds_qt(i, q, t)]
+
+    def out_of_range_mask(self, idx) -> np.ndarray:
+        """Per state: some variable at positions ``idx`` is out of its range."""
+        bad = np.zeros(len(self.s), dtype=bool)
+        for i in idx:
+            v = self.vars[i]
+            if not v.is_bool:
+                col = self.val[:, i]
+                bad |= (col < v.lo) | (col > v.hi)
+        return bad
+
+    def edges_from(self, states) -> np.ndarray:
+        """Indices (into the transition arrays) of every transition from ``states``."""
+        starts = self.off[states]
+        lens = self.off[states + 1] - starts
+        total = int(lens.sum())
+        if total == 0:
+            return np.zeros(0, dtype=np.int64)
+        return np.arange(total, dtype=np.int64) + np.repeat(starts - (np.cumsum(lens) - lens),
+                                                            lens)
 
     def violated(self, part, cur, nxt=None) -> list:
         return [i for i in self.parts[part] if not self.holds(i, cur, nxt)]
@@ -234,11 +313,20 @@ class _Checker:
         if len(bucket) >= self.max_failures:
             self.omitted += 1
             return
+        refs = [conjunct_ref(i.conj) if not isinstance(i, ConjunctRef) else i
+                for i in conjuncts]
         bucket.append(Failure(obligation, message, tuple(states), input, lasso,
-                              tuple(conjunct_ref(i.conj) if not isinstance(i, ConjunctRef)
-                                    else i for i in conjuncts)))
+                              tuple(dict.fromkeys(refs))))
+
+    def room(self, obligation) -> int:
+        """How many more failures of ``obligation`` will be listed."""
+        return max(0, self.max_failures - len(self.failures[obligation]))
+
+    progress = None
 
     def timed(self, name, fn):
+        if self.progress is not None:
+            self.progress(f"verifying {len(self.s)} states: {name}")
         t = time.perf_counter()
         out = fn()
         self.timings.append((name, time.perf_counter() - t))
@@ -255,13 +343,13 @@ class _Checker:
     # ----------------------------------------------------------------- phases
     def run(self) -> CheckResult:
         live = self.timed("initial", self.check_initial)
-        reach, edges = self.timed("reachability", lambda: self.explore(live))
-        self.timed("safety", lambda: self.check_transitions(reach, edges))
+        reach, src, dst = self.timed("reachability", lambda: self.explore(live))
+        self.timed("safety", lambda: self.check_transitions(reach, src, dst))
         self.timed("completeness", lambda: self.check_completeness(reach))
-        self.timed("liveness", lambda: self.check_liveness(live, reach, edges))
+        self.timed("liveness", lambda: self.check_liveness(live, reach, src, dst))
         failures = tuple(f for o in self.failures.values() for f in o)
-        n_edges = sum(len(v) for v in edges.values())
-        stats = (("states", len(self.s)), ("reachable", len(reach)),
+        n_edges = len(src)
+        stats = (("states", len(self.s)), ("reachable", int(np.count_nonzero(reach))),
                  ("transitions", n_edges), ("z3 queries", self.queries),
                  ("z3 evaluations", len(self._cache)))
         return CheckResult(ok=not failures and not self.omitted, kind="strategy",
@@ -330,36 +418,53 @@ class _Checker:
         return live
 
     def explore(self, live):
-        """Reachable states and their admissible successors (well-formedness of inputs)."""
-        s = self.s
-        seen = set(live)
-        todo = deque(live)
-        edges = {}
-        env_bad = [None] * len(s.valuations)
-        while todo:
-            q = todo.popleft()
-            val = s.valuations[q]
-            ok = []
-            for t in s.successors[q]:
-                nval = s.valuations[t]
-                bad = env_bad[t]
-                if bad is None:
-                    bad = env_bad[t] = self.out_of_range(nval, self.env_idx)
-                viol = [] if bad else self.violated_qt("env_safety", q, t)
-                if bad or viol:
-                    why = "; ".join(bad) if bad else "env safety forbids this input"
-                    self.fail("well-formed", f"successor for an input the environment cannot"
-                              f" give ({why})", [self.view(q), self.view(t)],
-                              input=self.env_input(nval), conjuncts=viol)
-                    continue
-                ok.append(t)
-                if t not in seen:
-                    seen.add(t)
-                    todo.append(t)
-            edges[q] = ok
-        return seen, edges
+        """Reachable states and their admissible transitions (well-formedness of inputs).
 
-    def check_transitions(self, reach, edges) -> None:
+        Returns ``(reach, src, dst)``: a Boolean array over states, and the
+        admissible transitions of reachable states as two index arrays
+        (sorted by source).
+        """
+        s = self.s
+        n = len(s)
+        src_all, dst_all = self.src_all, self.dst_all
+        env_bad = self.out_of_range_mask(self.env_idx)
+        adm = ~env_bad[dst_all]
+        idx = np.flatnonzero(adm)
+        adm[idx[~self.all_hold("env_safety", src_all[idx], dst_all[idx])]] = False
+        reach = np.zeros(n, dtype=bool)
+        frontier = np.unique(np.array(live, dtype=np.int64))
+        reach[frontier] = True
+        while len(frontier):
+            es = self.edges_from(frontier)
+            new = np.zeros(n, dtype=bool)
+            new[dst_all[es[adm[es]]]] = True
+            new &= ~reach
+            reach |= new
+            frontier = np.flatnonzero(new)
+        from_reach = reach[src_all]
+
+        def inadmissible(e):
+            q, t = int(src_all[e]), int(dst_all[e])
+            nval = s.valuations[t]
+            bad = self.out_of_range(nval, self.env_idx)
+            viol = [] if bad else self.violated_qt("env_safety", q, t)
+            why = "; ".join(bad) if bad else "env safety forbids this input"
+            return (f"successor for an input the environment cannot give ({why})",
+                    [self.view(q), self.view(t)], self.env_input(nval), None, viol)
+        self.report("well-formed", from_reach & ~adm, inadmissible)
+        keep = from_reach & adm
+        return reach, src_all[keep], dst_all[keep]
+
+    def report(self, obligation, mask, make) -> None:
+        """``make(k)`` -> fail() arguments, for the first listed ``k`` with ``mask[k]``;
+        the others are counted as omitted."""
+        hits = np.flatnonzero(mask)
+        room = self.room(obligation)
+        for k in hits[:room].tolist():
+            self.fail(obligation, *make(k))
+        self.omitted += max(0, len(hits) - room)
+
+    def check_transitions(self, reach, src, dst) -> None:
         """Obligation 2 and the well-formedness of states and goal counters."""
         s = self.s
         n_goals = max(1, len(self.parts["sys_liveness"]))
@@ -371,56 +476,69 @@ class _Checker:
         if not counters:
             self.fail("well-formed", f"strategy has {s.goals} goals, the specification"
                       f" {n_goals} (max(1, number of sys liveness conjuncts))")
-        sys_bad = [None] * len(s.valuations)
-        env_key = self.env_keys()
-        for q in sorted(reach):
-            val = s.valuations[q]
-            bad = self.out_of_range(val, range(len(self.names)))
-            if bad:
-                self.fail("well-formed", "value out of range: " + "; ".join(bad),
-                          [self.view(q)])
-            g = s.goal[q]
-            goal_ok = counters and 0 <= g < n_goals
-            if counters and not goal_ok:
-                self.fail("well-formed", f"goal {g} is not in 0..{n_goals - 1}", [self.view(q)])
-            inputs = {}
-            for t in edges[q]:
-                nval = s.valuations[t]
-                key = env_key[t]
-                if key in inputs:
-                    self.fail("well-formed", "two successors for the same env input",
-                              [self.view(q), self.view(inputs[key]), self.view(t)],
-                              input=self.env_input(nval))
-                else:
-                    inputs[key] = t
-                bad = sys_bad[t]
-                if bad is None:
-                    bad = sys_bad[t] = self.out_of_range(nval, self.sys_idx)
-                if bad:
-                    self.fail("safety", "the system answers with a value out of range: "
-                              + "; ".join(bad), [self.view(q), self.view(t)],
-                              input=self.env_input(nval))
-                viol = self.violated_qt("sys_safety", q, t)
-                if viol:
-                    self.fail("safety", "transition violates sys safety",
-                              [self.view(q), self.view(t)], input=self.env_input(nval),
-                              conjuncts=viol)
-                if goal_ok:
-                    info = self.goal_formula(g)
-                    met = info is None or self.holds_qt(info, q, t)
-                    want = (g + 1) % n_goals if met else g
-                    if s.goal[t] != want:
-                        what = (f"goal {g} is met" if met else f"goal {g} is not met")
-                        self.fail("well-formed", f"goal counter: on this transition {what},"
-                                  f" so the successor's goal must be {want}, not {s.goal[t]}",
-                                  [self.view(q), self.view(t)],
-                                  conjuncts=[info] if info is not None else [])
+        states = np.flatnonzero(reach)
+        goal = np.array(s.goal, dtype=np.int64)
+        oob = self.out_of_range_mask(range(len(self.names)))
+        self.report("well-formed", oob[states], lambda k: (
+            "value out of range: " + "; ".join(self.out_of_range(s.valuations[states[k]],
+                                                                 range(len(self.names)))),
+            [self.view(int(states[k]))]))
+        goal_ok = np.zeros(len(s), dtype=bool)
+        if counters:
+            goal_ok = (goal >= 0) & (goal < n_goals)
+            self.report("well-formed", ~goal_ok[states], lambda k: (
+                f"goal {s.goal[states[k]]} is not in 0..{n_goals - 1}",
+                [self.view(int(states[k]))]))
+        # At most one successor per input: sort the transitions by (source, input).
+        env_id, n_env = self.proj(self.env_idx)
+        key = src * n_env + env_id[dst]
+        order_ = np.argsort(key, kind="stable")
+        dup = np.zeros(len(src), dtype=bool)
+        firsts = np.empty(len(src), dtype=np.int64)
+        if len(src):
+            same = key[order_][1:] == key[order_][:-1]
+            dup[order_[1:][same]] = True
+            group_start = np.maximum.accumulate(np.where(
+                np.concatenate(([True], ~same)), np.arange(len(src)), 0))
+            firsts[order_] = order_[group_start]
+        self.report("well-formed", dup, lambda k: (
+            "two successors for the same env input",
+            [self.view(int(src[k])), self.view(int(dst[firsts[k]])), self.view(int(dst[k]))],
+            self.env_input(s.valuations[int(dst[k])])))
+        sys_oob = self.out_of_range_mask(self.sys_idx)
+        self.report("safety", sys_oob[dst], lambda k: (
+            "the system answers with a value out of range: "
+            + "; ".join(self.out_of_range(s.valuations[int(dst[k])], self.sys_idx)),
+            [self.view(int(src[k])), self.view(int(dst[k]))],
+            self.env_input(s.valuations[int(dst[k])])))
+        safe = self.all_hold("sys_safety", src, dst)
+        self.report("safety", ~safe, lambda k: (
+            "transition violates sys safety", [self.view(int(src[k])), self.view(int(dst[k]))],
+            self.env_input(s.valuations[int(dst[k])]), None,
+            self.violated_qt("sys_safety", int(src[k]), int(dst[k]))))
+        if not counters:
+            return
+        g = goal[src]
+        want = np.full(len(src), -1, dtype=np.int64)
+        met = np.zeros(len(src), dtype=bool)
+        for j in range(n_goals):
+            sel = np.flatnonzero(goal_ok[src] & (g == j))
+            info = self.goal_formula(j)
+            m = (np.ones(len(sel), dtype=bool) if info is None
+                 else self.edge_truth(info, src[sel], dst[sel]))
+            met[sel] = m
+            want[sel] = np.where(m, (j + 1) % n_goals, j)
+        wrong = goal_ok[src] & (goal[dst] != want)
 
-    def env_keys(self) -> list:
-        """Per state, the tuple of its env values (its input)."""
-        if self._env_key is None:
-            self._env_key = [tuple(val[i] for i in self.env_idx) for val in self.s.valuations]
-        return self._env_key
+        def counter(k):
+            j = int(g[k])
+            info = self.goal_formula(j)
+            what = f"goal {j} is met" if met[k] else f"goal {j} is not met"
+            return (f"goal counter: on this transition {what}, so the successor's goal"
+                    f" must be {want[k]}, not {s.goal[int(dst[k])]}",
+                    [self.view(int(src[k])), self.view(int(dst[k]))], None, None,
+                    [info] if info is not None else [])
+        self.report("well-formed", wrong, counter)
 
     def check_completeness(self, reach) -> None:
         """Obligation 3: z3 looks for an allowed env input without successor."""
@@ -429,24 +547,31 @@ class _Checker:
         solver = z3.Solver()
         solver.add(enc.types("env", primed=True))
         solver.add(*[i.expr for i in safety])
-        cur_idx = sorted({i for info in safety for i in info.cur})
-        env_key = self.env_keys()
+        cur_idx = tuple(sorted({i for info in safety for i in info.cur}))
+        cur_id, _ = self.proj(cur_idx)
+        env_id, _ = self.proj(self.env_idx)
+        blocked = {}     # env input id -> "x' is not this input"
         done = set()
-        for q in sorted(reach):
-            val = s.valuations[q]
-            succ_inputs = frozenset([env_key[t] for t in s.successors[q]])
-            key = (tuple(val[i] for i in cur_idx), succ_inputs)
+        for q in np.flatnonzero(reach).tolist():
+            ids = env_id[self.dst_all[self.off[q]:self.off[q + 1]]]
+            key = (int(cur_id[q]), frozenset(ids.tolist()))
             if key in done:
                 continue
             done.add(key)
+            val = s.valuations[q]
             # The state and the covered inputs are assumptions, not assertions,
             # so the solver keeps what it learnt about env safety between states.
             assume = [enc.var(self.names[i]) == enc.value(self.names[i], val[i])
                       for i in cur_idx]
-            assume += [z3.Not(_conj([enc.var(self.names[i], True)
-                                     == enc.value(self.names[i], x)
-                                     for i, x in zip(self.env_idx, inp)]))
-                       for inp in succ_inputs]
+            for k in key[1]:
+                lit = blocked.get(k)
+                if lit is None:
+                    t = int(self.dst_all[self.off[q] + int(np.flatnonzero(ids == k)[0])])
+                    inp = s.valuations[t]
+                    lit = blocked[k] = z3.Not(_conj([enc.var(self.names[i], True)
+                                                     == enc.value(self.names[i], inp[i])
+                                                     for i in self.env_idx]))
+                assume.append(lit)
             self.queries += 1
             if solver.check(*assume) == z3.sat:
                 m = solver.model()
@@ -456,55 +581,65 @@ class _Checker:
                 self.fail("completeness", "an env input allowed by env safety has no"
                           " successor", [self.view(q)], input=shown, conjuncts=safety)
 
-    def check_liveness(self, live, reach, edges) -> None:
+    def check_liveness(self, live, reach, src, dst) -> None:
         """Obligation 4: a fair SCC avoiding a sys goal is a counterexample."""
-        s = self.s
         goals = self.parts["sys_liveness"]
         assumptions = self.parts["env_liveness"]
         if not goals:
             return
-        graph = nx.DiGraph()
-        graph.add_nodes_from(reach)
-        graph.add_edges_from((q, t) for q in reach for t in edges[q])
+        n = len(self.s)
         for goal in goals:
+            miss = np.flatnonzero(~self.edge_truth(goal, src, dst))
+            bs, bd = src[miss], dst[miss]
             bad = nx.DiGraph()
-            bad.add_edges_from((u, v) for u, v in graph.edges
-                               if not self.holds_qt(goal, u, v))
-            comp_of = {}
+            bad.add_edges_from(zip(bs.tolist(), bd.tolist()))
+            comp = np.full(n, -1, dtype=np.int64)
             comps = list(nx.strongly_connected_components(bad))
-            for k, comp in enumerate(comps):
-                for u in comp:
-                    comp_of[u] = k
-            inner = {}
-            for u, v in bad.edges:
-                if comp_of[u] == comp_of[v]:
-                    inner.setdefault(comp_of[u], []).append((u, v))
-            for k, es in inner.items():
-                chosen = []
-                for a in assumptions:
-                    hit = next((e for e in es if self.holds_qt(a, e[0], e[1])), None)
-                    if hit is None:
-                        break
-                    chosen.append(hit)
-                else:
-                    if not chosen:
-                        chosen = [es[0]]
-                    lasso = self.lasso(live, graph, bad.subgraph(comps[k]), chosen)
-                    self.fail("liveness", f"a run on which every env liveness holds infinitely"
-                              f" often but sys liveness {goal.conj.id} never holds again",
-                              lasso=lasso, conjuncts=[goal] + list(assumptions))
-                    break
+            for k, c in enumerate(comps):
+                comp[np.fromiter(c, dtype=np.int64, count=len(c))] = k
+            inner = np.flatnonzero((comp[bs] == comp[bd]) & (comp[bs] >= 0))
+            if len(inner) == 0:
+                continue
+            ic = comp[bs[inner]]
+            # Per env liveness, the components with an inner transition meeting it.
+            fair = np.ones(len(comps), dtype=bool)
+            fair[np.setdiff1d(np.arange(len(comps)), ic)] = False
+            hits = []
+            for a in assumptions:
+                ok = self.edge_truth(a, bs[inner], bd[inner])
+                has = np.zeros(len(comps), dtype=bool)
+                has[ic[ok]] = True
+                fair &= has
+                hits.append(ok)
+            found = np.flatnonzero(fair)
+            if len(found) == 0:
+                continue
+            k = int(found[0])
+            mine = ic == k
+            if hits:
+                chosen = [(int(bs[inner][e]), int(bd[inner][e]))
+                          for e in (int(np.flatnonzero(mine & ok)[0]) for ok in hits)]
+            else:
+                e = int(np.flatnonzero(mine)[0])
+                chosen = [(int(bs[inner][e]), int(bd[inner][e]))]
+            lasso = self.lasso(live, src, dst, bad.subgraph(comps[k]), chosen)
+            self.fail("liveness", f"a run on which every env liveness holds infinitely"
+                      f" often but sys liveness {goal.conj.id} never holds again",
+                      lasso=lasso, conjuncts=[goal] + list(assumptions))
 
-    def lasso(self, live, graph, comp_graph, chosen) -> Lasso:
+    def lasso(self, live, src, dst, comp_graph, chosen) -> Lasso:
         """Stem from an initial state to the component; a cycle through ``chosen``."""
         start = chosen[0][0]
+        succ = {}
+        for q, t in zip(src.tolist(), dst.tolist()):
+            succ.setdefault(q, []).append(t)
         parent = {q: None for q in live}
         todo = deque(live)
         while todo:
             q = todo.popleft()
             if q == start:
                 break
-            for t in graph.successors(q):
+            for t in succ.get(q, ()):
                 if t not in parent:
                     parent[t] = q
                     todo.append(t)
@@ -527,6 +662,22 @@ class _Checker:
         back = nx.shortest_path(comp_graph, here, start)
         cycle.extend(back[1:-1])
         return Lasso(tuple(self.view(q) for q in stem), tuple(self.view(q) for q in cycle))
+
+
+_DENSE = 1 << 22
+"""Projection code spaces up to this size are looked up in a dense table."""
+
+
+def _parts(formula) -> list:
+    """The top-level conjuncts of ``formula`` (itself if not a conjunction)."""
+    out, stack = [], [formula]
+    while stack:
+        f = stack.pop()
+        if isinstance(f, And):
+            stack.extend(reversed(f.args))
+        else:
+            out.append(f)
+    return out
 
 
 def _conj(items):

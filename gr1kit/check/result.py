@@ -7,7 +7,7 @@ read what went wrong without the strategy file at hand.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from ..errors import VerificationFailed
 from ..logic.printer import to_text
@@ -154,7 +154,10 @@ class CheckResult:
     stats : tuple of (str, int)
         Sizes: states, reachable states, transitions, z3 queries, ...
     timings : tuple of (str, float)
-        Seconds per phase.
+        Seconds per phase (wall time).
+    z3_seconds : tuple of (str, float)
+        Seconds z3 spent per obligation, summed over queries (and over
+        processes when goals were checked in parallel).
     """
 
     ok: bool
@@ -165,6 +168,7 @@ class CheckResult:
     checked: tuple = ()
     stats: tuple = ()
     timings: tuple = ()
+    z3_seconds: tuple = ()
 
     @property
     def seconds(self) -> float:
@@ -205,7 +209,8 @@ class CheckResult:
     def to_json(self) -> dict:
         return {"ok": self.ok, "kind": self.kind, "semantics": self.semantics,
                 "checked": list(self.checked), "stats": dict(self.stats),
-                "timings": dict(self.timings), "omitted": self.omitted,
+                "timings": dict(self.timings), "z3_seconds": dict(self.z3_seconds),
+                "omitted": self.omitted,
                 "failures": [f.to_json() for f in self.failures]}
 
 

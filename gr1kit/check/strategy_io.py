@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 
-from ..errors import InputError, SchemaError
+from ..errors import SchemaError
 
 __all__ = ["ExplicitStrategy", "read_strategy", "load_json_document",
            "check_variables"]

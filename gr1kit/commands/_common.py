@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import signal
+import sys
 import threading
+import time
 from contextlib import contextmanager
 
 from ..errors import BudgetExceeded, InputError
@@ -96,3 +98,16 @@ def positive_float(text: str) -> float:
     if not value > 0 or math.isinf(value):
         raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text}")
     return value
+
+
+def progress_printer(quiet: bool = False):
+    """A ``say(message)`` that rewrites one status line on stderr, or None
+    when ``quiet`` or stderr is not a terminal."""
+    if quiet or not sys.stderr.isatty():
+        return None
+    start = time.perf_counter()
+
+    def say(msg):
+        sys.stderr.write(f"\r[{time.perf_counter() - start:7.1f}s] {msg}\x1b[K")
+        sys.stderr.flush()
+    return say

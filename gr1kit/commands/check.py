@@ -12,7 +12,7 @@ import time
 
 from ..errors import BudgetExceeded, VerificationFailed
 from ._common import (add_spec_arguments, deadline, positive_float, positive_int,
-                      write_output)
+                      progress_printer, write_output)
 
 __all__ = ["add_parser", "run"]
 
@@ -35,6 +35,9 @@ def add_parser(sub):
                    help="skip the independent z3 verification")
     p.add_argument("--timeout", type=positive_float, default=None, metavar="S",
                    help="give up after S seconds (exit 3)")
+    p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
+                   help="processes for certificate verification (default: one per CPU"
+                        " for large certificates)")
     p.add_argument("--backend", choices=("auto", "cudd", "autoref"), default="auto",
                    help="BDD package (default: dd.cudd, else dd.autoref)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
@@ -42,14 +45,7 @@ def add_parser(sub):
 
 
 def _progress(args):
-    if args.quiet or args.json or not sys.stderr.isatty():
-        return None
-    start = time.perf_counter()
-
-    def say(msg):
-        sys.stderr.write(f"\r[{time.perf_counter() - start:7.1f}s] {msg}\x1b[K")
-        sys.stderr.flush()
-    return say
+    return progress_printer(args.quiet or args.json)
 
 
 def run(args) -> int:
@@ -123,7 +119,8 @@ def _run(args, report, seconds, say) -> int:
         if not args.no_verify:
             report["phase"] = "verify"
             t = time.perf_counter()
-            verified, vreport = _verify(spec, semantics, explicit, cert)
+            verified, vreport = _verify(spec, semantics, explicit, cert,
+                                        jobs=args.jobs, progress=say)
             seconds["verify"] = time.perf_counter() - t
             report["verification"] = vreport
     if say:
@@ -143,17 +140,17 @@ def _run(args, report, seconds, say) -> int:
     return 0 if sol.realizable else 1
 
 
-def _verify(spec, semantics, explicit, cert):
+def _verify(spec, semantics, explicit, cert, jobs=None, progress=None):
     """Run the z3 checker; returns (verified or None, report dict)."""
     try:
         from ..check import verify_strategy, verify_certificate
     except ImportError:
         return None, {"summary": "checker not available"}
     if explicit is not None and explicit.complete:
-        res = verify_strategy(spec, explicit.doc, semantics)
+        res = verify_strategy(spec, explicit.doc, semantics, progress=progress)
         kind = "explicit"
     else:
-        res = verify_certificate(spec, cert, semantics)
+        res = verify_certificate(spec, cert, semantics, jobs=jobs, progress=progress)
         kind = "certificate"
     d = {"kind": kind, "ok": bool(res.ok)}
     summary = getattr(res, "summary", None)

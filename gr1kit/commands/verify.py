@@ -11,6 +11,7 @@ import sys
 
 from ..check import verify_document
 from ..formats import load_spec
+from ._common import positive_int, progress_printer
 
 __all__ = ["add_parser", "run"]
 
@@ -30,14 +31,23 @@ def add_parser(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--max-failures", type=int, default=10, metavar="N",
                    help="failures listed per obligation (default 10)")
+    p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
+                   help="certificates: goals checked in N processes (default: one per CPU"
+                        " for large certificates)")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
     p.set_defaults(run=run)
 
 
 def run(args) -> int:
     """Verify; print the verdict; return 0 (verified) or 4 (failed)."""
     spec = load_spec(args.spec)
-    result = verify_document(spec, args.strategy, args.semantics,
-                             max_failures=args.max_failures)
+    options = {"max_failures": args.max_failures}
+    say = progress_printer(args.quiet or args.json)
+    if say is not None:
+        options["progress"] = say
+    result = verify_document(spec, args.strategy, args.semantics, jobs=args.jobs, **options)
+    if say is not None:
+        sys.stderr.write("\r\x1b[K")
     if args.json:
         sys.stdout.write(json.dumps(result.to_json(), indent=2) + "\n")
     else:

@@ -133,3 +133,49 @@ def test_sets_must_not_read_primed_bits():
     cert["invariant"] = len(cert["nodes"]) + 1
     res = verify_certificate(spec, cert, "standard")
     assert any("reads a primed bit" in f.message for f in res.failures)
+
+
+def _split_spec():
+    """Like :func:`_spec` with sys safety as one conjunct of two parts."""
+    p = parse_formula
+    return GR1Spec(
+        variables=(Variable("a", "env"), Variable("n", "sys", 0, 2)),
+        sys_init=make_conjuncts("sys_init", [p("n = 0")]),
+        sys_safety=make_conjuncts("sys_safety", [p("(a' -> n' != n) & (n = 2 -> n' != 2)")]),
+        env_liveness=make_conjuncts("env_liveness", [p("a")]),
+        sys_liveness=make_conjuncts("sys_liveness", [p("n = 2"), p("n = 0")]),
+        name="counter2")
+
+
+def test_safety_failures_name_the_part_of_a_conjunction():
+    spec = _split_spec()
+    cert = Game(spec).certificate("standard")
+    assert verify_certificate(spec, cert, "standard").ok
+    bad = copy.deepcopy(cert)
+    for g in bad["goals"]:
+        for b in g["outputs"]:
+            g["outputs"][b] = 0          # n' = 0 always: violates the first part only
+    res = verify_certificate(spec, bad, "standard")
+    safety = [f for f in res.failures if f.obligation == "safety"]
+    assert safety and all([c.id for c in f.conjuncts] == ["SYS_TRANS:1"] for f in safety)
+    assert all("its part a' -> n' != n" in f.message for f in safety), safety[0].message
+    assert not any("n = 2 -> n' != 2" in f.message for f in safety)
+
+
+@pytest.mark.parametrize("broken", [False, True])
+def test_goals_in_parallel_give_the_same_result(broken):
+    spec = _spec()
+    cert = Game(spec).certificate("standard")
+    if broken:
+        for b in cert["goals"][1]["outputs"]:
+            cert["goals"][1]["outputs"][b] = 0
+        cert["goals"][0]["layers"] = []
+    one = verify_certificate(spec, cert, "standard", jobs=1)
+    seen = []
+    two = verify_certificate(spec, cert, "standard", jobs=2, progress=seen.append)
+    assert one.ok == two.ok == (not broken)
+    assert [f.describe() for f in one.failures] == [f.describe() for f in two.failures]
+    assert dict(one.stats)["z3 queries"] == dict(two.stats)["z3 queries"]
+    assert dict(two.stats)["jobs"] == 2 and len(seen) == len(cert["goals"])
+    if broken:
+        assert {f.obligation for f in two.failures} >= {"safety", "liveness"}

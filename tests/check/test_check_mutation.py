@@ -9,6 +9,7 @@ decides by exhaustive exploration and an Emerson-Lei fixpoint, not z3.
 """
 from __future__ import annotations
 
+import contextlib
 import copy
 import random
 
@@ -17,6 +18,7 @@ from hypothesis import HealthCheck, example, given, settings, strategies as st
 
 from explicit_game import Game, judge_strategy
 from gr1kit.check import OBLIGATIONS, verify_strategy
+from gr1kit.check import explicit as explicit_module
 from gr1kit.logic import GR1Spec, Variable, make_conjuncts, parse_formula
 from specgen import realizable_spec, specs
 
@@ -80,6 +82,16 @@ def mutate(spec, doc, kind, choose):
     return doc
 
 
+@contextlib.contextmanager
+def _dense_limit(limit):
+    saved = explicit_module._DENSE
+    explicit_module._DENSE = limit
+    try:
+        yield
+    finally:
+        explicit_module._DENSE = saved
+
+
 def _hypothesis_choice(data):
     return lambda lo, hi, label: data.draw(st.integers(lo, hi), label=label)
 
@@ -108,6 +120,11 @@ def test_checker_verdict_equals_oracle_on_mutants(spec, semantics, data):
         oracle = judge_strategy(spec, mutant, semantics)
         got = verify_strategy(spec, mutant, semantics, max_failures=1000)
         assert got.ok == oracle.ok, (kind, oracle.reasons, got.describe())
+        # The sorting path for large projection spaces gives the same answer
+        # as the dense table used for small ones.
+        with _dense_limit(0):
+            sorted_ = verify_strategy(spec, mutant, semantics, max_failures=1000)
+        assert [f.describe() for f in sorted_.failures] == [f.describe() for f in got.failures]
         if not oracle.behaviour_ok:
             assert not got.ok
         assert {f.obligation for f in got.failures} == _categories(oracle), \
