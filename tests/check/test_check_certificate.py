@@ -9,7 +9,6 @@ checker accepts must always define a correct strategy (soundness).
 from __future__ import annotations
 
 import copy
-import random
 
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st

@@ -14,7 +14,7 @@ import copy
 import random
 
 import pytest
-from hypothesis import HealthCheck, example, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 from explicit_game import Game, judge_strategy
 from gr1kit.check import OBLIGATIONS, verify_strategy
