@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from explicit_game import Game
 from gr1kit.cli import main
 
@@ -60,6 +62,26 @@ def test_verify_certificate(tmp_path, capsys):
     cert.write_text(json.dumps(Game(parsed).certificate("robotics")))
     assert main(["verify", spec, str(cert)]) == 0
     assert "certificate, robotics" in capsys.readouterr().out
+
+
+def test_verify_certificate_jobs(tmp_path, capsys):
+    spec_path = tmp_path / "two.structuredslugs"
+    spec_path.write_text(SPEC + "b | !a\n")        # two sys goals: two goals to share out
+    from gr1kit.formats import load_spec
+    cert = tmp_path / "c.json"
+    cert.write_text(json.dumps(Game(load_spec(str(spec_path))).certificate("standard")))
+    assert main(["verify", "--json", "--jobs", "2", str(spec_path), str(cert)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["ok"] and doc["stats"]["jobs"] == 2 and doc["stats"]["goals"] == 2
+    assert set(doc["z3_seconds"]) >= {"safety", "completeness", "liveness"}
+    # An explicit strategy ignores --jobs.
+    spec, strat, _ = _files(tmp_path)
+    assert main(["verify", "--jobs", "2", spec, strat]) == 0
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as usage:
+        main(["verify", "--jobs", "0", spec, strat])
+    assert usage.value.code == 2
+    assert "must be at least 1" in capsys.readouterr().err
 
 
 def test_verify_bad_input_exit_2(tmp_path, capsys):
