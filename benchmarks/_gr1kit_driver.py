@@ -37,8 +37,12 @@ def _phase(name):
 
 def run(path, until, max_states):
     from gr1kit.formats import load_spec, spec_semantics
-    from gr1kit.symbolic import (certificate, encode_spec, extract_explicit,
-                                 solve_game, synthesize_strategy)
+    from gr1kit.symbolic import (available_backends, certificate, encode_spec,
+                                 extract_explicit, solve_game, synthesize_strategy)
+    # Import the BDD package (dd.cudd, which imports networkx: about 0.1 s)
+    # before the clocks start, as _omega_driver.py does for omega and dd;
+    # the wall time in the runners' CSV still includes it.
+    available_backends()
     seconds = {}
     out = {"file": path}
     _phase("load")

@@ -550,7 +550,9 @@ def write_docs(path, summary, tools, info, command, skipped_tools, args, started
     old = path.read_text(encoding="utf-8") if path.exists() else ""
     ref = DEFAULT_REFERENCE
     if REF_BEGIN in old and REF_END in old:
-        ref = old[old.index(REF_BEGIN):old.index(REF_END) + len(REF_END)]
+        # Keep the reference numbers and every hand-written section after
+        # them (e.g. "Solver techniques measured") as they are.
+        ref = old[old.index(REF_BEGIN):].rstrip("\n")
     machine = "\n".join(f"- {k}: {v}" for k, v in info.items())
     gr = [r for r in summary if r["tool"] == "gr1kit" and r.get("ratio_vs_fastest_peer")]
     ratio_line = ""
@@ -566,8 +568,8 @@ def write_docs(path, summary, tools, info, command, skipped_tools, args, started
                      if med.get((r["file"], r["mode"], r["fastest_peer"]), 0.0) >= 1.0)
         if big:
             ratio_line += (f"  Where the fastest peer needed at least 1 s ({len(big)} pairs; "
-                           "below that gr1kit's fixed start-up cost of a few tenths of a "
-                           "second dominates), the ratio ranged from "
+                           "below that, fixed costs of milliseconds and timing noise "
+                           "dominate), the ratio ranged from "
                            f"{big[0]:.2f} to {big[-1]:.2f} (median {statistics.median(big):.2f}).")
         ratio_line += "\n"
     not_run = "".join(f"- {n}: {why}\n" for n, why in skipped_tools)

@@ -4,8 +4,10 @@ Each measurement is a fresh child process (one BDD manager each); for every
 instance the variants are run alternately, ``--repeats`` rounds, and the
 median (with min-max) of each phase is printed.  Phases: ``encode``,
 ``fixpoint`` (+ initial check), ``strategy`` (``synthesize_strategy``),
-and with ``--skolem`` the output functions of the explicit / certificate
-path (``_skolem_functions`` of every goal).
+with ``--explicit N`` the explicit enumeration (``extract_explicit(strategy,
+N)``, output functions computed per goal as reached), and with ``--skolem``
+the output functions of every goal (``_skolem_functions``, the
+certificate's share).
 
 Variants (``--variants a,b,...``):
 
@@ -26,6 +28,24 @@ Variants (``--variants a,b,...``):
     fixpoints.
 ``norecycle``
     ``solve_game(recycle=False)``.
+``nolayers``
+    ``solve_game(recycle=False, keep_layers=False)``: no iterates kept
+    during the solve (the strategy recomputes them).
+``mem8g``
+    CUDD created with an 8 GiB memory estimate (before issue 6, part 2;
+    ``base`` creates it with 1 GiB and sets ``loose_up_to`` as 8 GiB would).
+``mem1g``
+    CUDD created with a 1 GiB memory estimate and its ``loose_up_to``
+    (dd's default manager).
+``reorder_explicit``
+    dynamic reordering left on in ``extract_explicit`` (and the Skolem
+    phase); ``base`` pauses it there.
+``growthG``
+    CUDD's ``max_growth`` (how much sifting lets a BDD grow while moving
+    one variable) set to ``G``, e.g. ``growth1.05``; CUDD's default is 1.2.
+``eval_v1``
+    the batch evaluator of explicit extraction as before issue 6, part 2
+    (a dict of values, the free list rebuilt on every call).
 
 Usage::
 
@@ -45,7 +65,36 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 BENCH = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "benchmarks"))
-VARIANTS = ("base", "old_strategy", "nogroup", "reorder_strategy", "static_order", "norecycle")
+VARIANTS = ("base", "old_strategy", "nogroup", "reorder_strategy", "static_order", "norecycle",
+            "mem8g", "mem1g", "reorder_explicit", "eval_v1", "nolayers")
+
+
+def _evaluate_v1(self, columns, names=None):
+    import numpy as np
+    nodes_var = [v for v, _, _, _ in self._plan]
+    lows = [lo for _, lo, _, _ in self._plan]
+    highs = [hi for _, _, hi, _ in self._plan]
+    last = {}
+    for k in range(len(nodes_var)):
+        last[lows[k]] = k
+        last[highs[k]] = k
+    for r in self.refs.values():
+        last[r] = len(nodes_var)
+    rows = columns.shape[1]
+    vals = {0: np.zeros(rows, dtype=bool), 1: np.ones(rows, dtype=bool)}
+    want = set(self.refs.values()) if names is None else {self.refs[n] for n in names}
+    frees = {}
+    for ref, k in last.items():
+        frees.setdefault(k, []).append(ref)
+    for k in range(len(nodes_var)):
+        ref = k + 2
+        col = columns[nodes_var[k]]
+        vals[ref] = np.where(col, vals[highs[k]], vals[lows[k]])
+        for r in frees.get(k, ()):
+            if r > 1 and r not in want:
+                vals.pop(r, None)
+    names = self.refs if names is None else names
+    return {n: vals[self.refs[n]] for n in names}
 
 
 def _old_synthesize_strategy(solution):
@@ -81,10 +130,24 @@ def _old_synthesize_strategy(solution):
                             time.perf_counter() - t0)
 
 
-def child(path, variant, skolem):
+def child(path, variant, skolem, explicit=None):
     from gr1kit.formats import load_spec, spec_semantics
     from gr1kit.symbolic import encode_spec, solve_game, synthesize_strategy
     from gr1kit.symbolic.strategy import _skolem_functions
+    from gr1kit.symbolic import backend
+    if variant == "mem8g":
+        backend._INITIAL_MEMORY = backend._memory_estimate()
+    elif variant == "mem1g":
+        backend._INITIAL_MEMORY = 2**30
+        backend._memory_estimate = lambda: 2**30
+    if variant.startswith("growth"):
+        make = backend.Manager.__init__
+
+        def init(self, *args, **kw):
+            make(self, *args, **kw)
+            self.bdd.configure(max_growth=float(variant[len("growth"):]))
+        backend.Manager.__init__ = init
+    backend.available_backends()  # import dd before the clock starts
     out = {"variant": variant}
     spec = load_spec(path)
     semantics = spec_semantics(path) or "standard"
@@ -95,7 +158,8 @@ def child(path, variant, skolem):
     if variant == "static_order":
         game.bdd.reorder()
         game.bdd.configure(reordering=False)
-    sol = solve_game(game, semantics, recycle=(variant != "norecycle"))
+    sol = solve_game(game, semantics, recycle=(variant not in ("norecycle", "nolayers")),
+                     keep_layers=(variant != "nolayers"))
     if variant == "static_order":
         game.bdd.configure(reordering=True)
     out["fixpoint"] = time.perf_counter() - t
@@ -113,10 +177,23 @@ def child(path, variant, skolem):
             strat = synthesize_strategy(sol)
         out["strategy"] = time.perf_counter() - t
         out["rel_nodes"] = sum(len(r) for r in strat.relations)
+        if variant == "reorder_explicit":
+            import contextlib
+            game.mgr.reordering_paused = contextlib.nullcontext
+        if variant == "eval_v1":
+            from gr1kit.symbolic.batch import CompiledBDDs
+            CompiledBDDs.evaluate = _evaluate_v1
+        if explicit is not None:
+            from gr1kit.symbolic import extract_explicit
+            t = time.perf_counter()
+            ex = extract_explicit(strat, explicit)
+            out["explicit"] = time.perf_counter() - t
+            out["states"] = ex.states
         if skolem:
             t = time.perf_counter()
-            for rel in strat.relations:
-                _skolem_functions(game, rel)
+            with game.mgr.reordering_paused():
+                for rel in strat.relations:
+                    _skolem_functions(game, rel)
             out["skolem"] = time.perf_counter() - t
     out["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
     print(json.dumps(out))
@@ -129,15 +206,17 @@ def main(argv=None):
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--timeout", type=float, default=600)
     p.add_argument("--skolem", action="store_true")
+    p.add_argument("--explicit", type=int, metavar="N", default=None,
+                   help="also time extract_explicit with max_states N")
     p.add_argument("--benchmarks", default=BENCH)
     p.add_argument("--child", nargs=2, metavar=("FILE", "VARIANT"), help=argparse.SUPPRESS)
     a = p.parse_args(argv)
     if a.child:
-        child(a.child[0], a.child[1], a.skolem)
+        child(a.child[0], a.child[1], a.skolem, a.explicit)
         return 0
     variants = a.variants.split(",")
     for v in variants:
-        if v not in VARIANTS:
+        if v not in VARIANTS and not v.startswith("growth"):
             p.error(f"unknown variant {v!r}; choose from {', '.join(VARIANTS)}")
     for inst in a.instances:
         path = os.path.join(a.benchmarks, inst + ".slugsin")
@@ -147,6 +226,8 @@ def main(argv=None):
                 cmd = [sys.executable, __file__, "--child", path, v]
                 if a.skolem:
                     cmd.append("--skolem")
+                if a.explicit is not None:
+                    cmd += ["--explicit", str(a.explicit)]
                 try:
                     r = subprocess.run(cmd, capture_output=True, text=True, timeout=a.timeout)
                     runs[v].append(json.loads(r.stdout.strip().splitlines()[-1]))
@@ -155,7 +236,7 @@ def main(argv=None):
         for v in variants:
             ok = [r for r in runs[v] if "error" not in r]
             cells = []
-            for ph in ("encode", "fixpoint", "strategy", "skolem"):
+            for ph in ("encode", "fixpoint", "strategy", "explicit", "skolem"):
                 vals = [r[ph] for r in ok if ph in r]
                 if vals:
                     cells.append(f"{ph} {statistics.median(vals):.2f} "
@@ -165,6 +246,8 @@ def main(argv=None):
                 extra = (f" real={ok[0]['realizable']} z_nodes={ok[0]['z_nodes']}"
                          f" rel_nodes={ok[0].get('rel_nodes')}"
                          f" MiB={max(r['peak_rss_mb'] for r in ok)}")
+                if "states" in ok[0]:
+                    extra += f" states={ok[0]['states']}"
             errs = len(runs[v]) - len(ok)
             print(f"{inst:28s} {v:20s} " + "; ".join(cells) + extra
                   + (f" errors={errs}" if errs else ""), flush=True)

@@ -42,8 +42,17 @@ class Manager:
     def __init__(self, backend: str = "auto", reordering: bool = True):
         self.name, self._mod = _load(backend)
         if self.name == "cudd":
-            self.bdd = self._mod.BDD(memory_estimate=_memory_estimate())
-            self.bdd.configure(reordering=reordering)
+            # CUDD's initial allocation grows with the memory estimate
+            # (about 56 MiB more at 8 GiB than at 1 GiB, and 35 ms); its
+            # tables grow on demand anyway.  So create the manager with a
+            # small estimate and then let the unique table grow without
+            # collecting garbage up to what the large estimate would allow
+            # (``loose_up_to``).  Measured in docs/performance.md,
+            # "Solver techniques measured".
+            total = _memory_estimate()
+            self.bdd = self._mod.BDD(memory_estimate=min(_INITIAL_MEMORY, total))
+            self.bdd.configure(reordering=reordering,
+                               loose_up_to=_loose_up_to(total))
         else:
             self.bdd = self._mod.BDD()
             self.bdd.configure(reordering=reordering)
@@ -103,21 +112,34 @@ class Manager:
         return len(self.bdd)
 
     def statistics(self) -> dict:
-        """Backend statistics: nodes, peak nodes, reorderings (when known)."""
+        """Backend statistics: nodes, peak nodes (live ones and all in the
+        unique table, dead ones included), reorderings (when known)."""
         out = {"backend": self.name, "nodes": len(self.bdd)}
         if self.name == "cudd":
             import warnings
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # dd notes a unit change of 'mem'
                 s = self.bdd.statistics()
-            out.update(peak_nodes=s.get("peak_n_nodes"), reorderings=s.get("n_reorderings"),
+            out.update(peak_nodes=s.get("peak_nodes"),
+                       peak_live_nodes=s.get("peak_live_nodes"),
+                       reorderings=s.get("n_reorderings"),
                        memory_mb=round(s.get("mem", 0) / 2**20, 1),
                        reordering_seconds=s.get("reordering_time"))
         return out
 
 
+_INITIAL_MEMORY = 2**30   # dd's own default estimate
+_NODE_BYTES = 32          # sizeof(DdNode) on 64-bit platforms
+_LOOSE_FRACTION = 5       # CUDD's DD_MAX_LOOSE_FRACTION
+
+
+def _loose_up_to(memory: int) -> int:
+    # What Cudd_Init derives from a memory estimate of ``memory`` bytes.
+    return int(memory // _NODE_BYTES // _LOOSE_FRACTION)
+
+
 def _memory_estimate() -> int:
-    # CUDD's cache and unique table sizing; a third of RAM at most, 8 GiB cap.
+    # The memory CUDD may plan for: a third of RAM at most, 8 GiB cap.
     try:
         import os
         total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")

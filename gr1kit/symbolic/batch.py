@@ -38,34 +38,69 @@ class CompiledBDDs:
         self.low = np.array([lo for _, lo, _ in nodes], dtype=np.int64)
         self.high = np.array([hi for _, _, hi in nodes], dtype=np.int64)
         self.refs = refs
-        # Last use of each reference, to free values early.
+        # Last use of each reference, to free values early; roots are never
+        # freed.  One tuple per node: (column, low, high, refs to free).
         last = {}
         for k, (_, lo, hi) in enumerate(nodes):
             last[lo] = k
             last[hi] = k
         for r in refs.values():
             last[r] = len(nodes)
-        self._last = last
+        frees = [[] for _ in nodes]
+        for r, k in last.items():
+            if r > 1 and k < len(nodes):
+                frees[k].append(r)
+        self._plan = [(index[n], lo, hi, tuple(f))
+                      for (n, lo, hi), f in zip(nodes, frees)]
 
     def evaluate(self, columns: np.ndarray, names=None) -> dict:
         """Values of the roots on each assignment (bool arrays).
 
         ``columns`` has one row per variable (in the order given at
-        construction) and one column per assignment; C-contiguous rows make
-        each node's lookup a contiguous read.
+        construction) and one column per assignment.  From
+        ``_PACK_ROWS`` assignments on, 64 assignments are packed into each
+        machine word, so that a node costs three word-wise operations on
+        an eighth of the bytes.
         """
         rows = columns.shape[1]
-        vals = {0: np.zeros(rows, dtype=bool), 1: np.ones(rows, dtype=bool)}
-        want = set(self.refs.values()) if names is None else {self.refs[n] for n in names}
-        frees = {}
-        for ref, k in self._last.items():
-            frees.setdefault(k, []).append(ref)
-        for k in range(len(self.var)):
-            ref = k + 2
-            col = columns[self.var[k]]
-            vals[ref] = np.where(col, vals[self.high[k]], vals[self.low[k]])
-            for r in frees.get(k, ()):
-                if r > 1 and r not in want:
-                    vals.pop(r, None)
         names = self.refs if names is None else names
-        return {n: vals[self.refs[n]] for n in names}
+        if rows < _PACK_ROWS:
+            vals = self._run(list(columns), np.zeros(rows, dtype=bool),
+                             np.ones(rows, dtype=bool), _select_bool)
+            return {n: vals[self.refs[n]] for n in names}
+        packed = np.packbits(columns, axis=1, bitorder="little")
+        pad = (-packed.shape[1]) % 8
+        if pad:
+            packed = np.pad(packed, ((0, 0), (0, pad)))
+        words = np.ascontiguousarray(packed).view(np.uint64)
+        zero = np.zeros(words.shape[1], dtype=np.uint64)
+        vals = self._run(list(words), zero, ~zero, _select_words)
+        out = {}
+        for n in names:
+            bits = np.unpackbits(vals[self.refs[n]].view(np.uint8), bitorder="little")
+            out[n] = bits[:rows].astype(bool)
+        return out
+
+    def _run(self, cols, false, true, select):
+        vals = [None] * (len(self._plan) + 2)
+        vals[0] = false
+        vals[1] = true
+        ref = 2
+        for v, lo, hi, frees in self._plan:
+            vals[ref] = select(cols[v], vals[hi], vals[lo])
+            for r in frees:
+                vals[r] = None
+            ref += 1
+        return vals
+
+
+_PACK_ROWS = 64
+
+
+def _select_bool(c, hi, lo):
+    return np.where(c, hi, lo)
+
+
+def _select_words(c, hi, lo):
+    # lo where c is 0, hi where it is 1, bit by bit
+    return lo ^ (c & (hi ^ lo))

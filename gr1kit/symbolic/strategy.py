@@ -24,7 +24,7 @@ from .fixpoint import Solution, goal_layers
 
 __all__ = ["SymbolicStrategy", "ExplicitStrategy", "synthesize_strategy",
            "extract_explicit", "certificate", "dump_symbolic_strategy",
-           "load_symbolic_strategy", "variables_doc"]
+           "load_symbolic_strategy", "variables_doc", "output_functions"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,7 +137,16 @@ def extract_explicit(strategy: SymbolicStrategy, max_states: int = 100_000,
     Only states reachable from the initial states under the strategy are
     built.  Stops (``complete=False``, with the reason) once more than
     ``max_states`` states or ``50 * max_states`` transitions are found.
+    Dynamic reordering is paused throughout (the first BDD operation after
+    the strategy would otherwise sift a table full of strategy relations,
+    seconds even when the enumeration stops after one state; measured in
+    ``docs/performance.md``).
     """
+    with strategy.game.mgr.reordering_paused():
+        return _extract_explicit(strategy, max_states, progress)
+
+
+def _extract_explicit(strategy, max_states, progress):
     t0 = time.perf_counter()
     game = strategy.game
     sol = strategy.solution
@@ -197,11 +206,17 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
     cols3 = list(game.x) + list(game.y) + list(game.xp)
     cols4 = cols3 + list(game.yp)
     env_c = CompiledBDDs(bdd, {"env": game.env_trans}, cols3)
-    out_c, goal_c = [], []
-    for j, rel in enumerate(strategy.relations):
-        funcs = _skolem_functions(game, rel)
-        out_c.append((CompiledBDDs(bdd, dict(funcs), cols3), [b for b, _ in funcs]))
-        goal_c.append(CompiledBDDs(bdd, {"J": game.sys_live[j]}, cols4))
+    # The output functions of goal j cost a pass over its relation per bit:
+    # compiled when a state with goal j is first expanded, so that a run
+    # stopped early by --max-states pays only for the goals it reached.
+    out_c, goal_c = [None] * n_goals, [None] * n_goals
+
+    def compiled(j):
+        if out_c[j] is None:
+            funcs = output_functions(strategy, j)
+            out_c[j] = (CompiledBDDs(bdd, dict(funcs), cols3), [b for b, _ in funcs])
+            goal_c[j] = CompiledBDDs(bdd, {"J": game.sys_live[j]}, cols4)
+        return out_c[j], goal_c[j]
     support = bdd.support(game.env_trans)
     env_cols = [k for k, b in enumerate(game.x + game.y) if b in support]
     small_inputs = nx <= _BATCH_MAX_INPUT_BITS
@@ -284,13 +299,13 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
         g2 = g.copy()
         for j in np.unique(g):
             sel = g == j
-            comp, order = out_c[j]
+            (comp, order), goal_j = compiled(j)
             Mj = np.ascontiguousarray(M[:, sel])
             vals = comp.evaluate(Mj)
             Yj = (np.stack([vals[b] for b in order]) if order
                   else np.zeros((0, Mj.shape[1]), dtype=bool))
             Y[:, sel] = Yj
-            reached = goal_c[j].evaluate(np.vstack([Mj, Yj]))["J"]
+            reached = goal_j.evaluate(np.vstack([Mj, Yj]))["J"]
             g2[sel] = np.where(reached, (j + 1) % n_goals, j)
         nxt = np.vstack([M[width:width + nx], Y]).T
         packed = np.packbits(nxt, axis=1)
@@ -299,8 +314,7 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
         view = keyrows.view(np.dtype((np.void, keyrows.shape[1]))).ravel()
         uniq, first, inv = np.unique(view, return_index=True, return_inverse=True)
         uid = np.empty(len(uniq), dtype=np.int64)
-        for k in range(len(uniq)):
-            key = uniq[k].tobytes()
+        for k, key in enumerate(uniq.tolist()):   # void scalars -> bytes
             sid = ids.get(key)
             if sid is None:
                 sid = len(bits_of)
@@ -313,11 +327,11 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
                 goal_of.append(int(g2[first[k]]))
                 successors.append(None)
             uid[k] = sid
-        dst = uid[inv.ravel()]
+        dst = uid[inv.ravel()].tolist()
         # rows are grouped by source state, in batch order
-        bounds = np.searchsorted(src, np.array(batch + [batch[-1] + 1]))
+        bounds = np.searchsorted(src, np.array(batch + [batch[-1] + 1])).tolist()
         for k, sid in enumerate(batch):
-            successors[sid] = dst[bounds[k]:bounds[k + 1]].tolist()
+            successors[sid] = dst[bounds[k]:bounds[k + 1]]
         if progress is not None:
             progress(f"{head} states expanded, {len(bits_of)} found")
     if len(bits_of) > max_states:
@@ -354,16 +368,29 @@ def _bits_doc(game):
 
 
 def certificate(strategy: SymbolicStrategy) -> dict:
-    """The ``gr1kit-certificate`` document (``docs/formats/certificate.md``)."""
+    """The ``gr1kit-certificate`` document (``docs/formats/certificate.md``).
+
+    Dynamic reordering is paused while the output functions are computed
+    (as in :func:`extract_explicit`).
+    """
+    with strategy.game.mgr.reordering_paused():
+        return _certificate(strategy)
+
+
+def _certificate(strategy):
     game = strategy.game
-    roots = {"invariant": strategy.solution.winning}
+    z = strategy.solution.winning
+    roots = {"invariant": z}
     skolems = []
-    for j, rel in enumerate(strategy.relations):
+    for j in range(len(strategy.relations)):
+        # The checker needs the layers inside the invariant only (it proves
+        # closure first and then assumes s' in Z), so each is simplified
+        # against Z: smaller DAGs, measured 35% less z3 time on jcss12_3.
         for r, (y, xs) in enumerate(strategy.layers[j]):
-            roots[f"g{j}.y{r}"] = y
+            roots[f"g{j}.y{r}"] = game.mgr.restrict(y, z)
             for i, x in enumerate(xs):
-                roots[f"g{j}.y{r}.x{i}"] = x
-        funcs = _skolem_functions(game, rel)
+                roots[f"g{j}.y{r}.x{i}"] = game.mgr.restrict(x, z)
+        funcs = output_functions(strategy, j)
         skolems.append(funcs)
         for b, f in funcs:
             roots[f"g{j}.out.{b}"] = f
@@ -386,6 +413,18 @@ def certificate(strategy: SymbolicStrategy) -> dict:
         "invariant": refs["invariant"],
         "goals": goals,
     }
+
+
+def output_functions(strategy: SymbolicStrategy, j: int) -> list:
+    """The output functions ``[(bit, f)]`` of goal ``j`` (see
+    :func:`_skolem_functions`), computed once per strategy: explicit
+    extraction and the certificate share them."""
+    cache = strategy.__dict__.setdefault("_outputs", {})
+    funcs = cache.get(j)
+    if funcs is None:
+        funcs = _skolem_functions(strategy.game, strategy.relations[j])
+        cache[j] = funcs
+    return funcs
 
 
 def _skolem_functions(game, rel, care=None):

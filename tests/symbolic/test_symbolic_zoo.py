@@ -46,6 +46,24 @@ def test_strategies_verify(name, semantics):
 
 
 @pytest.mark.parametrize("name", NAMES)
+def test_cut_off_explicit_then_certificate(name):
+    # Output functions are computed per goal as reached and shared with
+    # the certificate: a run stopped early must leave nothing half-done.
+    spec = zoo_spec(name)
+    sol = solve_gr1(spec)
+    if not sol.realizable:
+        return
+    strat = synthesize_strategy(sol)
+    short = extract_explicit(strat, max_states=1)
+    full = extract_explicit(strat)
+    assert full.complete
+    assert short.complete == (full.states <= 1)
+    assert extract_explicit(synthesize_strategy(sol)).doc == full.doc
+    res = verify_certificate(spec, json.loads(json.dumps(certificate(strat))), "standard")
+    assert res.ok, res
+
+
+@pytest.mark.parametrize("name", NAMES)
 def test_slugsin_round_trip_keeps_verdicts(name):
     spec = zoo_spec(name)
     again = parse_slugsin(dump_slugsin(spec), "round-trip.slugsin")

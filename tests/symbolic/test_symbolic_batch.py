@@ -1,0 +1,49 @@
+"""Batch evaluation of BDDs (explicit extraction's inner loop) against the BDD
+package, on both code paths (bool rows, and 64 assignments per word)."""
+import numpy as np
+from hypothesis import given, settings, strategies as st
+
+from gr1kit.symbolic import make_manager
+from gr1kit.symbolic.batch import _PACK_ROWS, CompiledBDDs
+
+NAMES = ["a", "b", "c", "d", "e"]
+
+
+def _formulas():
+    leaf = st.sampled_from(NAMES + ["T", "F"])
+    return st.recursive(
+        leaf,
+        lambda kids: st.one_of(st.tuples(st.just("not"), kids),
+                               st.tuples(st.sampled_from(["and", "or", "xor"]), kids, kids)),
+        max_leaves=12)
+
+
+def _bdd(bdd, f):
+    if f == "T":
+        return bdd.true
+    if f == "F":
+        return bdd.false
+    if isinstance(f, str):
+        return bdd.var(f)
+    if f[0] == "not":
+        return ~_bdd(bdd, f[1])
+    u, v = _bdd(bdd, f[1]), _bdd(bdd, f[2])
+    return u & v if f[0] == "and" else u | v if f[0] == "or" else bdd.apply("xor", u, v)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(_formulas(), min_size=1, max_size=4),
+       st.sampled_from([1, 7, _PACK_ROWS - 1, _PACK_ROWS, 3 * _PACK_ROWS + 5]),
+       st.integers(0, 2**32 - 1))
+def test_evaluate_matches_bdd(formulas, rows, seed):
+    mgr = make_manager()
+    bdd = mgr.bdd
+    bdd.declare(*NAMES)
+    roots = {f"r{k}": _bdd(bdd, f) for k, f in enumerate(formulas)}
+    columns = np.random.default_rng(seed).random((len(NAMES), rows)) < 0.5
+    got = CompiledBDDs(bdd, roots, NAMES).evaluate(np.ascontiguousarray(columns))
+    for name, u in roots.items():
+        assert got[name].dtype == bool and got[name].shape == (rows,)
+        for k in range(rows):
+            value = bdd.let({n: bool(columns[i, k]) for i, n in enumerate(NAMES)}, u)
+            assert got[name][k] == (value == bdd.true)
