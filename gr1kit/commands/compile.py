@@ -12,7 +12,10 @@ import sys
 from dataclasses import replace
 
 from ..errors import InputError
-from ..lang import ENCODINGS, recompile
+
+#: ``gr1kit.lang.ENCODINGS``, spelled out so that building the command line
+#: does not import the language compiler (tests/cli checks they agree).
+ENCODINGS = ("onehot", "int")
 
 __all__ = ["add_parser", "run", "compile_file"]
 
@@ -46,6 +49,7 @@ def compile_file(path: str, encoding: str | None = None):
         loaded = read_task(path)
         task = loaded.compiled
         if encoding is not None and encoding != task.region_encoding:
+            from ..lang import recompile
             task = recompile(replace(task, options=replace(task.options, encoding=encoding)))
             task = replace(task, spec=replace(task.spec, name=loaded.compiled.spec.name))
         return task, loaded.map

@@ -9,7 +9,6 @@ from __future__ import annotations
 import json
 import sys
 
-from ..check import verify_document
 from ..formats import load_spec
 from ._common import positive_int, progress_printer
 
@@ -40,6 +39,7 @@ def add_parser(subparsers) -> None:
 
 def run(args) -> int:
     """Verify; print the verdict; return 0 (verified) or 4 (failed)."""
+    from ..check import verify_document   # z3 and networkx: only when verifying
     spec = load_spec(args.spec)
     options = {"max_failures": args.max_failures}
     say = progress_printer(args.quiet or args.json)

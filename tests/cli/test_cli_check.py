@@ -129,3 +129,22 @@ def test_bad_numeric_options_are_usage_errors(capsys, flag, value):
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and flag in err
+
+
+def test_command_line_is_built_without_the_heavy_packages():
+    """`gr1kit --version`, `--help` and every command's parser import neither
+    z3, networkx, dd nor the language compiler (they load when a command runs)."""
+    import subprocess
+    import sys
+    code = ("import sys, gr1kit.cli; gr1kit.cli.build_parser(); "
+            "print(sorted(m for m in ('z3', 'networkx', 'dd', 'gr1kit.lang', 'shapely')"
+            " if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.strip()
+    assert out == "[]"
+
+
+def test_compile_command_encodings_match_the_language():
+    from gr1kit.commands import compile as compile_command
+    from gr1kit.lang import ENCODINGS
+    assert tuple(compile_command.ENCODINGS) == tuple(ENCODINGS)
