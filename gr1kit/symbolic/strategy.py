@@ -223,9 +223,56 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
     n_in = (1 << nx) if small_inputs else 64
     inputs_t = (((np.arange(n_in)[None, :] >> np.arange(nx)[:, None]) & 1).astype(bool)
                 if small_inputs else None)
-    input_cache = {}
-    n_transitions = 0
     max_transitions = _TRANSITIONS_PER_STATE * max_states
+    # Admissible inputs depend on a state only through env safety's support:
+    # per distinct projection, their number (known as soon as a state is
+    # found) and, when the state is expanded, the inputs themselves.
+    n_admissible = {}    # projection key -> number of admissible inputs
+    inputs_of = {}       # projection key -> (nx, k) bool matrix, or a BDD to enumerate
+
+    def projections(S):
+        """Per row of ``S``, the key of its projection; and one row per key."""
+        proj = S[:, env_cols] if env_cols else np.zeros((len(S), 0), dtype=bool)
+        pkeys = np.packbits(proj, axis=1) if env_cols else np.zeros((len(S), 1), np.uint8)
+        pview = np.ascontiguousarray(pkeys).view(np.dtype((np.void, pkeys.shape[1]))).ravel()
+        uniq, p_first, p_inv = np.unique(pview, return_index=True, return_inverse=True)
+        keys = [u.tobytes() for u in uniq]
+        return keys, p_first, p_inv.ravel()
+
+    def count_inputs(S):
+        """Number of admissible inputs of every row of ``S`` (cached by projection)."""
+        keys, p_first, p_inv = projections(S)
+        new = [k for k, key in enumerate(keys) if key not in n_admissible]
+        chunk = max(1, _BATCH_ROWS // n_in)      # columns per evaluation, as in a batch
+        for c0 in (range(0, len(new), chunk) if small_inputs else ()):
+            part = new[c0:c0 + chunk]
+            reps = S[p_first[part]]
+            E = np.vstack([np.repeat(reps.T, n_in, axis=1), np.tile(inputs_t, (1, len(part)))])
+            ok = env_c.evaluate(E)["env"].reshape(len(part), n_in)
+            for r, k in enumerate(part):
+                inputs_of[keys[k]] = inputs_t[:, ok[r]]
+                n_admissible[keys[k]] = int(ok[r].sum())
+        for k in ([] if small_inputs else new):
+            row = S[p_first[k]]
+            a = {game.x[c] if c < nx else game.y[c - nx]: bool(row[c]) for c in env_cols}
+            u = bdd.let(a, game.env_trans) if a else game.env_trans
+            n_admissible[keys[k]] = int(bdd.count(u, nvars=nx)) if u != bdd.false else 0
+            inputs_of[keys[k]] = u
+        per_key = np.array([n_admissible[key] for key in keys], dtype=np.int64)
+        return keys, p_inv, per_key[p_inv]
+
+    def admissible(key):
+        xs = inputs_of[key]
+        if not isinstance(xs, np.ndarray):
+            cubes = list(bdd.pick_iter(xs, care_vars=set(game.xp)))
+            xs = inputs_of[key] = np.array([[cube[b] for cube in cubes] for b in game.xp],
+                                           dtype=bool).reshape(nx, len(cubes))
+        return xs
+
+    def too_many():
+        return ExplicitStrategy(None, False, len(bits_of), time.perf_counter() - t0,
+                                f"more than {max_transitions} transitions"
+                                f" ({_TRANSITIONS_PER_STATE} x --max-states)")
 
     width = nx + ny
     ids = {}
@@ -240,6 +287,15 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
             goal_of.append(0)
     init_ids = list(range(len(bits_of)))
     successors = [None] * len(bits_of)
+    # Every state found will be expanded, so the transitions of all states
+    # found so far are a lower bound of the automaton's: stop as soon as it
+    # passes the bound, before paying for the outputs of those transitions.
+    known_transitions = 0
+    if bits_of:
+        known_transitions = int(count_inputs(np.array(bits_of, dtype=bool)
+                                             .reshape(len(bits_of), width))[2].sum())
+    if known_transitions > max_transitions:
+        return too_many()
     per_batch = max(1, _BATCH_ROWS // n_in)
     head = 0
     while head < len(bits_of):
@@ -251,44 +307,8 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
         S = np.array([bits_of[i] for i in batch], dtype=bool).reshape(len(batch), width)
         G = np.array([goal_of[i] for i in batch], dtype=np.int64)
         # One column per (state, admissible input); rows x, y, then x'.
-        # Admissible inputs depend on the state only through env safety's
-        # support: find them once per distinct projection of the state.
-        proj = S[:, env_cols] if env_cols else np.zeros((len(batch), 0), dtype=bool)
-        pkeys = np.packbits(proj, axis=1) if env_cols else np.zeros((len(batch), 1), np.uint8)
-        pview = np.ascontiguousarray(pkeys).view(np.dtype((np.void, pkeys.shape[1]))).ravel()
-        uniq, p_first, p_inv = np.unique(pview, return_index=True, return_inverse=True)
-        if small_inputs:
-            reps = S[p_first]
-            E = np.vstack([np.repeat(reps.T, n_in, axis=1),
-                           np.tile(inputs_t, (1, len(p_first)))])
-            ok_rep = env_c.evaluate(E)["env"].reshape(len(p_first), n_in)
-            per_proj = [inputs_t[:, ok_rep[k]] for k in range(len(p_first))]
-        else:
-            per_proj = []
-            for k in range(len(uniq)):
-                key = uniq[k].tobytes()
-                xs = input_cache.get(key)
-                if xs is None:
-                    row = S[p_first[k]]
-                    a = {game.x[c] if c < nx else game.y[c - nx]: bool(row[c]) for c in env_cols}
-                    u = bdd.let(a, game.env_trans) if a else game.env_trans
-                    n_u = bdd.count(u, nvars=nx) if u != bdd.false else 0
-                    if n_transitions + n_u > max_transitions:
-                        return ExplicitStrategy(
-                            None, False, len(bits_of), time.perf_counter() - t0,
-                            f"more than {max_transitions} transitions"
-                            f" ({_TRANSITIONS_PER_STATE} x --max-states)")
-                    cubes = list(bdd.pick_iter(u, care_vars=set(game.xp)))
-                    xs = np.array([[cube[b] for cube in cubes] for b in game.xp],
-                                  dtype=bool).reshape(nx, len(cubes))
-                    input_cache[key] = xs
-                per_proj.append(xs)
-        counts = np.array([per_proj[p].shape[1] for p in p_inv.ravel()], dtype=np.int64)
-        n_transitions += int(counts.sum())
-        if n_transitions > max_transitions:
-            return ExplicitStrategy(None, False, len(bits_of), time.perf_counter() - t0,
-                                    f"more than {max_transitions} transitions"
-                                    f" ({_TRANSITIONS_PER_STATE} x --max-states)")
+        keys, p_inv, counts = count_inputs(S)
+        per_proj = [admissible(key) for key in keys]
         state_idx = np.repeat(np.arange(len(batch)), counts)
         X = (np.hstack([per_proj[p] for p in p_inv.ravel()]) if len(batch)
              else np.zeros((nx, 0), dtype=bool))
@@ -314,6 +334,7 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
         view = keyrows.view(np.dtype((np.void, keyrows.shape[1]))).ravel()
         uniq, first, inv = np.unique(view, return_index=True, return_inverse=True)
         uid = np.empty(len(uniq), dtype=np.int64)
+        n_before = len(bits_of)
         for k, key in enumerate(uniq.tolist()):   # void scalars -> bytes
             sid = ids.get(key)
             if sid is None:
@@ -327,6 +348,12 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
                 goal_of.append(int(g2[first[k]]))
                 successors.append(None)
             uid[k] = sid
+        fresh = [k for k in range(len(uniq)) if uid[k] >= n_before]
+        if fresh:
+            rows = nxt[first[fresh]]
+            known_transitions += int(count_inputs(rows)[2].sum())
+            if known_transitions > max_transitions:
+                return too_many()
         dst = uid[inv.ravel()].tolist()
         # rows are grouped by source state, in batch order
         bounds = np.searchsorted(src, np.array(batch + [batch[-1] + 1])).tolist()
