@@ -120,7 +120,7 @@ def verify_strategy(spec, strategy, semantics: str | None = None, *,
 class _ConjInfo:
     """A conjunct with its z3 expression and the variable positions it reads."""
 
-    __slots__ = ("conj", "expr", "cur", "nxt", "cur_consts", "nxt_consts", "key")
+    __slots__ = ("conj", "expr", "cur", "nxt", "cur_consts", "nxt_consts", "key", "pieces")
 
     def __init__(self, conj, enc, pos, key, formula=None):
         self.conj = conj
@@ -133,6 +133,7 @@ class _ConjInfo:
         self.cur_consts = [enc.var(names[i], False) for i in self.cur]
         self.nxt_consts = [enc.var(names[i], True) for i in self.nxt]
         self.key = key
+        self.pieces = None   # for a conjunction: one _ConjInfo per part
 
 
 class _Checker:
@@ -154,10 +155,22 @@ class _Checker:
                      "env_liveness", "sys_liveness"):
             infos = []
             for c in spec.part(part):
-                for f in (_parts(c.formula) if part in ("env_safety", "sys_safety")
-                          else [c.formula]):
-                    infos.append(_ConjInfo(c, self.enc, self.pos, k, f))
-                    k += 1
+                if part in ("env_safety", "sys_safety"):
+                    for f in _parts(c.formula):
+                        infos.append(_ConjInfo(c, self.enc, self.pos, k, f))
+                        k += 1
+                    continue
+                info = _ConjInfo(c, self.enc, self.pos, k)
+                k += 1
+                pieces = _parts(c.formula)
+                if len(pieces) > 1 and part in ("env_liveness", "sys_liveness"):
+                    # Goals label every transition: decided part by part, as
+                    # each part reads fewer variables (grid goals x = a & y = b).
+                    info.pieces = []
+                    for f in pieces:
+                        info.pieces.append(_ConjInfo(c, self.enc, self.pos, k, f))
+                        k += 1
+                infos.append(info)
             self.parts[part] = infos
         self._cache = {}
         self._proj = {}      # positions -> (per-state projection ids, number of ids)
@@ -225,6 +238,11 @@ class _Checker:
         """
         if len(src) == 0:
             return np.zeros(0, dtype=bool)
+        if info.pieces is not None:
+            ok = np.ones(len(src), dtype=bool)
+            for piece in info.pieces:
+                ok &= self.edge_truth(piece, src, dst)
+            return ok
         codes = self._codes(info, src, dst)
         memo = self._pair.setdefault(info.key, {})
         vals = self.s.valuations
