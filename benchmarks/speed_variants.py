@@ -13,10 +13,6 @@ Variants (``--variants a,b,...``):
 
 ``base``
     the current code.
-``old_strategy``
-    ``synthesize_strategy`` as it was before issue 6 (every candidate
-    conjoined with the monolithic ``sys_trans``, then ``exists y'``); kept
-    here only for comparison.
 ``nogroup``
     ``encode_spec(group_pairs=False)``: bit and bit' not grouped for
     reordering (before issue 6; ``base`` groups them).
@@ -49,7 +45,7 @@ Variants (``--variants a,b,...``):
 
 Usage::
 
-    .venv/bin/python benchmarks/speed_variants.py --variants base,old_strategy \\
+    .venv/bin/python benchmarks/speed_variants.py --variants base,reorder_strategy \\
         amba_jcss12/jcss12_3 amba_synt15/synt15_10 genbuf/genbuf_20
 """
 from __future__ import annotations
@@ -65,7 +61,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 BENCH = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "benchmarks"))
-VARIANTS = ("base", "old_strategy", "nogroup", "reorder_strategy", "static_order", "norecycle",
+VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "mem8g", "mem1g", "reorder_explicit", "eval_v1", "nolayers")
 
 
@@ -95,39 +91,6 @@ def _evaluate_v1(self, columns, names=None):
                 vals.pop(r, None)
     names = self.refs if names is None else names
     return {n: vals[self.refs[n]] for n in names}
-
-
-def _old_synthesize_strategy(solution):
-    from gr1kit.symbolic.fixpoint import goal_layers
-    from gr1kit.symbolic.strategy import SymbolicStrategy
-    t0 = time.perf_counter()
-    game = solution.game
-    mgr = game.mgr
-    z = solution.winning
-    z_next = game.prime(z)
-    relations, all_layers = [], []
-    for j, goal in enumerate(game.sys_live):
-        layers = goal_layers(solution, j)
-        rel = mgr.false
-        covered = mgr.false
-
-        def add(cand):
-            nonlocal rel, covered
-            rel = rel | (cand & ~covered)
-            covered = covered | mgr.exist(game.yp, cand)
-
-        add(game.sys_trans & goal & z_next)
-        prev_y = None
-        for y_r, xs in layers:
-            if prev_y is not None:
-                add(game.sys_trans & y_r & game.prime(prev_y))
-            for i, x_ri in enumerate(xs):
-                add(game.sys_trans & x_ri & ~game.env_live[i] & game.prime(x_ri))
-            prev_y = y_r
-        relations.append(rel & z)
-        all_layers.append(tuple((y, tuple(xs)) for y, xs in layers))
-    return SymbolicStrategy(solution, tuple(relations), tuple(all_layers),
-                            time.perf_counter() - t0)
 
 
 def child(path, variant, skolem, explicit=None):
@@ -167,9 +130,7 @@ def child(path, variant, skolem, explicit=None):
     out["z_nodes"] = len(sol.winning)
     if sol.realizable:
         t = time.perf_counter()
-        if variant == "old_strategy":
-            strat = _old_synthesize_strategy(sol)
-        elif variant == "reorder_strategy":
+        if variant == "reorder_strategy":
             import contextlib
             game.mgr.reordering_paused = contextlib.nullcontext
             strat = synthesize_strategy(sol)
@@ -202,7 +163,7 @@ def child(path, variant, skolem, explicit=None):
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("instances", nargs="*", help="family/stem under the benchmark folder")
-    p.add_argument("--variants", default="base,old_strategy")
+    p.add_argument("--variants", default="base,reorder_strategy")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--timeout", type=float, default=600)
     p.add_argument("--skolem", action="store_true")
