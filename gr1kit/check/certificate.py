@@ -40,7 +40,7 @@ import time
 import z3
 
 from ..errors import SchemaError
-from ..logic.ast import And
+from ..logic.ast import top_conjuncts
 from ..logic.printer import to_text
 from .encode import BitEncoding, int_width
 from .explicit import resolve_semantics
@@ -299,13 +299,17 @@ class _CertChecker:
         self.primed_any, self.primed_sys, self.unprimed_sys = primed_any, primed_sys, unprimed_sys
 
     def fail(self, obligation, message, states=(), input=None, conjuncts=()):
-        bucket = self.failures[obligation]
+        self.keep(Failure(obligation, message, tuple(states), input, None,
+                          tuple(c if isinstance(c, ConjunctRef) else conjunct_ref(c)
+                                for c in conjuncts)))
+
+    def keep(self, failure) -> None:
+        """List ``failure``, or count it as omitted past ``max_failures``."""
+        bucket = self.failures[failure.obligation]
         if len(bucket) >= self.max_failures:
             self.omitted += 1
-            return
-        bucket.append(Failure(obligation, message, tuple(states), input, None,
-                              tuple(c if isinstance(c, ConjunctRef) else conjunct_ref(c)
-                                    for c in conjuncts)))
+        else:
+            bucket.append(failure)
 
     def decode(self, model, primed, owners=("env", "sys")):
         """The valuation of the state in ``model`` (bits decoded to values)."""
@@ -375,12 +379,9 @@ class _CertChecker:
             self.queries += queries
             for name, secs in z3s.items():
                 self.z3_seconds[name] = self.z3_seconds.get(name, 0.0) + secs
-            for o, fs in failures.items():
+            for fs in failures.values():
                 for f in fs:
-                    if len(self.failures[o]) >= self.max_failures:
-                        self.omitted += 1
-                    else:
-                        self.failures[o].append(f)
+                    self.keep(f)
 
     def check_shape(self, n_goals, n_just) -> bool:
         cert = self.cert
@@ -421,16 +422,9 @@ class _CertChecker:
         conjunction); ``part`` is None when the conjunct is not one."""
         out = []
         for c in self.spec.sys_safety:
-            if not isinstance(c.formula, And):
-                out.append((c, None, self.enc.formula(c.formula)))
-                continue
-            stack = [c.formula]
-            while stack:
-                f = stack.pop()
-                if isinstance(f, And):
-                    stack.extend(reversed(f.args))
-                else:
-                    out.append((c, f, self.enc.formula(f)))
+            parts = top_conjuncts(c.formula)
+            for f in parts:
+                out.append((c, f if len(parts) > 1 else None, self.enc.formula(f)))
         return out
 
     def spec_exprs(self, part):

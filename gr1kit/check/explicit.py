@@ -27,7 +27,8 @@ allows (others never happen).  Every truth value of a formula on a state
 or transition is decided by z3 (:class:`~gr1kit.check.encode.IntEncoding`),
 memoised on the values of the variables the conjunct mentions; a
 conjunct that is a conjunction is decided part by part (each part reads
-fewer variables, so fewer distinct values).  The per-transition work is
+fewer variables, so fewer distinct values) and reported as the whole
+conjunct.  The per-transition work is
 array code (numpy) over the transitions: z3 decides each distinct
 projection once, and arrays map the answers back to the transitions.
 """
@@ -42,7 +43,7 @@ import numpy as np
 import z3
 
 from ..errors import InputError
-from ..logic.ast import And, Var, postorder
+from ..logic.ast import Var, postorder, top_conjuncts
 from .encode import IntEncoding
 from .result import (CheckResult, ConjunctRef, ExtraObligations, Failure, Lasso,
                      StateView, conjunct_ref)
@@ -155,17 +156,13 @@ class _Checker:
                      "env_liveness", "sys_liveness"):
             infos = []
             for c in spec.part(part):
-                if part in ("env_safety", "sys_safety"):
-                    for f in _parts(c.formula):
-                        infos.append(_ConjInfo(c, self.enc, self.pos, k, f))
-                        k += 1
-                    continue
                 info = _ConjInfo(c, self.enc, self.pos, k)
                 k += 1
-                pieces = _parts(c.formula)
-                if len(pieces) > 1 and part in ("env_liveness", "sys_liveness"):
-                    # Goals label every transition: decided part by part, as
-                    # each part reads fewer variables (grid goals x = a & y = b).
+                pieces = top_conjuncts(c.formula)
+                if len(pieces) > 1 and part not in ("env_init", "sys_init"):
+                    # Labels of transitions are decided part by part: each part
+                    # reads fewer variables (a slugsin section is often one big
+                    # conjunction; grid goals are x = a & y = b).
                     info.pieces = []
                     for f in pieces:
                         info.pieces.append(_ConjInfo(c, self.enc, self.pos, k, f))
@@ -239,10 +236,7 @@ class _Checker:
         if len(src) == 0:
             return np.zeros(0, dtype=bool)
         if info.pieces is not None:
-            ok = np.ones(len(src), dtype=bool)
-            for piece in info.pieces:
-                ok &= self.edge_truth(piece, src, dst)
-            return ok
+            return self._all_true(info.pieces, src, dst)
         codes = self._codes(info, src, dst)
         memo = self._pair.setdefault(info.key, {})
         vals = self.s.valuations
@@ -270,8 +264,13 @@ class _Checker:
 
     def all_hold(self, part, src, dst) -> np.ndarray:
         """Per transition: every conjunct of ``part`` holds."""
+        return self._all_true(self.parts[part], src, dst)
+
+    def _all_true(self, infos, src, dst) -> np.ndarray:
+        """Per transition: every one of ``infos`` holds (each decided only
+        where the earlier ones held)."""
         ok = np.ones(len(src), dtype=bool)
-        for info in self.parts[part]:
+        for info in infos:
             idx = np.flatnonzero(ok)
             if len(idx) == 0:
                 break
@@ -331,10 +330,9 @@ class _Checker:
         if len(bucket) >= self.max_failures:
             self.omitted += 1
             return
-        refs = [conjunct_ref(i.conj) if not isinstance(i, ConjunctRef) else i
-                for i in conjuncts]
         bucket.append(Failure(obligation, message, tuple(states), input, lasso,
-                              tuple(dict.fromkeys(refs))))
+                              tuple(conjunct_ref(i.conj) if not isinstance(i, ConjunctRef)
+                                    else i for i in conjuncts)))
 
     def room(self, obligation) -> int:
         """How many more failures of ``obligation`` will be listed."""
@@ -364,7 +362,7 @@ class _Checker:
         reach, src, dst = self.timed("reachability", lambda: self.explore(live))
         self.timed("safety", lambda: self.check_transitions(reach, src, dst))
         self.timed("completeness", lambda: self.check_completeness(reach))
-        self.timed("liveness", lambda: self.check_liveness(live, reach, src, dst))
+        self.timed("liveness", lambda: self.check_liveness(live, src, dst))
         failures = tuple(f for o in self.failures.values() for f in o)
         n_edges = len(src)
         stats = (("states", len(self.s)), ("reachable", int(np.count_nonzero(reach))),
@@ -599,7 +597,7 @@ class _Checker:
                 self.fail("completeness", "an env input allowed by env safety has no"
                           " successor", [self.view(q)], input=shown, conjuncts=safety)
 
-    def check_liveness(self, live, reach, src, dst) -> None:
+    def check_liveness(self, live, src, dst) -> None:
         """Obligation 4: a fair SCC avoiding a sys goal is a counterexample."""
         goals = self.parts["sys_liveness"]
         assumptions = self.parts["env_liveness"]
@@ -620,8 +618,8 @@ class _Checker:
                 continue
             ic = comp[bs[inner]]
             # Per env liveness, the components with an inner transition meeting it.
-            fair = np.ones(len(comps), dtype=bool)
-            fair[np.setdiff1d(np.arange(len(comps)), ic)] = False
+            fair = np.zeros(len(comps), dtype=bool)
+            fair[ic] = True
             hits = []
             for a in assumptions:
                 ok = self.edge_truth(a, bs[inner], bd[inner])
@@ -684,18 +682,6 @@ class _Checker:
 
 _DENSE = 1 << 22
 """Projection code spaces up to this size are looked up in a dense table."""
-
-
-def _parts(formula) -> list:
-    """The top-level conjuncts of ``formula`` (itself if not a conjunction)."""
-    out, stack = [], [formula]
-    while stack:
-        f = stack.pop()
-        if isinstance(f, And):
-            stack.extend(reversed(f.args))
-        else:
-            out.append(f)
-    return out
 
 
 def _conj(items):

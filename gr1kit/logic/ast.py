@@ -28,7 +28,7 @@ __all__ = [
     "Node", "Formula", "Term",
     "Const", "Var", "Not", "And", "Or", "Xor", "Implies", "Iff",
     "Compare", "Num", "Arith", "Temporal",
-    "TRUE", "FALSE", "conj", "disj", "neg",
+    "TRUE", "FALSE", "conj", "disj", "neg", "top_conjuncts",
     "children", "postorder", "fold", "variables_of", "prime",
     "has_primed", "is_term", "COMPARE_OPS", "ARITH_OPS",
 ]
@@ -188,6 +188,27 @@ def conj(*args: Formula) -> Formula:
     if len(flat) == 1:
         return flat[0]
     return And(tuple(flat))
+
+
+def top_conjuncts(formula: Formula) -> list:
+    """The top-level conjuncts of ``formula``, left to right (nested
+    :class:`And` nodes opened, as slugsin's binary ``&`` builds them);
+    ``[formula]`` when it is not a conjunction.
+
+    Examples
+    --------
+    >>> a, b, c = Var("a"), Var("b"), Var("c")
+    >>> top_conjuncts(And((a, And((b, c))))) == [a, b, c]
+    True
+    """
+    out, stack = [], [formula]
+    while stack:
+        f = stack.pop()
+        if isinstance(f, And):
+            stack.extend(reversed(f.args))
+        else:
+            out.append(f)
+    return out
 
 
 def disj(*args: Formula) -> Formula:

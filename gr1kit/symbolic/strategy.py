@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..errors import InputError
 from ..logic.bitblast import value_of_bits
@@ -35,6 +35,7 @@ class SymbolicStrategy:
     relations: tuple          # rho_j, one per sys goal
     layers: tuple             # per goal: tuple of (Y_r, (X_r_i, ...))
     seconds: float = 0.0
+    outputs: dict = field(default_factory=dict, repr=False)   # see output_functions
 
     @property
     def game(self):
@@ -243,21 +244,26 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
         """Number of admissible inputs of every row of ``S`` (cached by projection)."""
         keys, p_first, p_inv = projections(S)
         new = [k for k, key in enumerate(keys) if key not in n_admissible]
-        chunk = max(1, _BATCH_ROWS // n_in)      # columns per evaluation, as in a batch
-        for c0 in (range(0, len(new), chunk) if small_inputs else ()):
-            part = new[c0:c0 + chunk]
-            reps = S[p_first[part]]
-            E = np.vstack([np.repeat(reps.T, n_in, axis=1), np.tile(inputs_t, (1, len(part)))])
-            ok = env_c.evaluate(E)["env"].reshape(len(part), n_in)
-            for r, k in enumerate(part):
-                inputs_of[keys[k]] = inputs_t[:, ok[r]]
-                n_admissible[keys[k]] = int(ok[r].sum())
-        for k in ([] if small_inputs else new):
-            row = S[p_first[k]]
-            a = {game.x[c] if c < nx else game.y[c - nx]: bool(row[c]) for c in env_cols}
-            u = bdd.let(a, game.env_trans) if a else game.env_trans
-            n_admissible[keys[k]] = int(bdd.count(u, nvars=nx)) if u != bdd.false else 0
-            inputs_of[keys[k]] = u
+        if small_inputs:
+            # Env safety evaluated on every input, a batch's worth of columns at a time.
+            chunk = max(1, _BATCH_ROWS // n_in)
+            for c0 in range(0, len(new), chunk):
+                part = new[c0:c0 + chunk]
+                reps = S[p_first[part]]
+                E = np.vstack([np.repeat(reps.T, n_in, axis=1),
+                               np.tile(inputs_t, (1, len(part)))])
+                ok = env_c.evaluate(E)["env"].reshape(len(part), n_in)
+                for r, k in enumerate(part):
+                    inputs_of[keys[k]] = inputs_t[:, ok[r]]
+                    n_admissible[keys[k]] = int(ok[r].sum())
+        else:
+            # Counted on the BDD now, enumerated only if the state is expanded.
+            for k in new:
+                row = S[p_first[k]]
+                a = {game.x[c] if c < nx else game.y[c - nx]: bool(row[c]) for c in env_cols}
+                u = bdd.let(a, game.env_trans) if a else game.env_trans
+                n_admissible[keys[k]] = int(bdd.count(u, nvars=nx)) if u != bdd.false else 0
+                inputs_of[keys[k]] = u
         per_key = np.array([n_admissible[key] for key in keys], dtype=np.int64)
         return keys, p_inv, per_key[p_inv]
 
@@ -446,11 +452,9 @@ def output_functions(strategy: SymbolicStrategy, j: int) -> list:
     """The output functions ``[(bit, f)]`` of goal ``j`` (see
     :func:`_skolem_functions`), computed once per strategy: explicit
     extraction and the certificate share them."""
-    cache = strategy.__dict__.setdefault("_outputs", {})
-    funcs = cache.get(j)
+    funcs = strategy.outputs.get(j)
     if funcs is None:
-        funcs = _skolem_functions(strategy.game, strategy.relations[j])
-        cache[j] = funcs
+        funcs = strategy.outputs[j] = _skolem_functions(strategy.game, strategy.relations[j])
     return funcs
 
 

@@ -499,9 +499,13 @@ def strategy_from_certificate(spec, game, cert, semantics="standard") -> dict:
     bits = cert["bits"]
 
     def ev(ref, assign):
+        # A mutated certificate may have an initial map that reads a bit the
+        # initial assignment has no value for (a primed or sys bit; the
+        # checker rejects it as ill-formed): read such bits as 0, so the
+        # oracle still defines some strategy to judge.
         while ref >= 2:
             b, primed, lo, hi = nodes[ref - 2]
-            ref = hi if assign[(b, primed)] else lo
+            ref = hi if assign.get((b, primed), False) else lo
         return ref == 1
 
     def encode(k, primed, out):

@@ -92,6 +92,13 @@ def _dense_limit(limit):
         explicit_module._DENSE = saved
 
 
+def _shown(f):
+    """A failure as compared across checker paths: a z3-chosen input left out."""
+    picked = f.obligation in ("initial", "completeness")
+    return (f.obligation, f.message, f.states, None if picked else f.input, f.lasso,
+            f.conjuncts)
+
+
 def _hypothesis_choice(data):
     return lambda lo, hi, label: data.draw(st.integers(lo, hi), label=label)
 
@@ -121,10 +128,11 @@ def test_checker_verdict_equals_oracle_on_mutants(spec, semantics, data):
         got = verify_strategy(spec, mutant, semantics, max_failures=1000)
         assert got.ok == oracle.ok, (kind, oracle.reasons, got.describe())
         # The sorting path for large projection spaces gives the same answer
-        # as the dense table used for small ones.
+        # as the dense table used for small ones (up to the witnesses z3
+        # picks for initial and completeness failures, which are models).
         with _dense_limit(0):
             sorted_ = verify_strategy(spec, mutant, semantics, max_failures=1000)
-        assert [f.describe() for f in sorted_.failures] == [f.describe() for f in got.failures]
+        assert [_shown(f) for f in sorted_.failures] == [_shown(f) for f in got.failures]
         if not oracle.behaviour_ok:
             assert not got.ok
         assert {f.obligation for f in got.failures} == _categories(oracle), \
