@@ -12,7 +12,7 @@ import numpy as np
 
 from .backend import export_dag
 
-__all__ = ["CompiledBDDs"]
+__all__ = ["CompiledBDDs", "pack_words", "unpack_words"]
 
 
 class CompiledBDDs:
@@ -68,18 +68,18 @@ class CompiledBDDs:
             vals = self._run(list(columns), np.zeros(rows, dtype=bool),
                              np.ones(rows, dtype=bool), _select_bool)
             return {n: vals[self.refs[n]] for n in names}
-        packed = np.packbits(columns, axis=1, bitorder="little")
-        pad = (-packed.shape[1]) % 8
-        if pad:
-            packed = np.pad(packed, ((0, 0), (0, pad)))
-        words = np.ascontiguousarray(packed).view(np.uint64)
+        words = pack_words(columns)
+        vals = self.evaluate_words(words, names)
+        return {n: unpack_words(w, rows) for n, w in vals.items()}
+
+    def evaluate_words(self, words: np.ndarray, names=None) -> dict:
+        """:meth:`evaluate` on packed assignments: ``words`` has one row of
+        ``uint64`` per variable, bit ``k`` of word ``w`` being assignment
+        ``64 w + k`` (:func:`pack_words`); returns packed values."""
+        names = self.refs if names is None else names
         zero = np.zeros(words.shape[1], dtype=np.uint64)
         vals = self._run(list(words), zero, ~zero, _select_words)
-        out = {}
-        for n in names:
-            bits = np.unpackbits(vals[self.refs[n]].view(np.uint8), bitorder="little")
-            out[n] = bits[:rows].astype(bool)
-        return out
+        return {n: vals[self.refs[n]] for n in names}
 
     def _run(self, cols, false, true, select):
         vals = [None] * (len(self._plan) + 2)
@@ -95,6 +95,21 @@ class CompiledBDDs:
 
 
 _PACK_ROWS = 64
+
+
+def pack_words(columns: np.ndarray) -> np.ndarray:
+    """Bool rows packed 64 to a ``uint64`` word (little-endian bits), padded."""
+    packed = np.packbits(columns, axis=1, bitorder="little")
+    pad = (-packed.shape[1]) % 8
+    if pad:
+        packed = np.pad(packed, ((0, 0), (0, pad)))
+    return np.ascontiguousarray(packed).view(np.uint64)
+
+
+def unpack_words(words: np.ndarray, rows: int) -> np.ndarray:
+    """The first ``rows`` bits of packed ``words``, as bools."""
+    bits = np.unpackbits(np.ascontiguousarray(words).view(np.uint8), bitorder="little")
+    return bits[:rows].astype(bool)
 
 
 def _select_bool(c, hi, lo):

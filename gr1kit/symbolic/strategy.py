@@ -18,7 +18,6 @@ import time
 from dataclasses import dataclass, field
 
 from ..errors import InputError
-from ..logic.bitblast import value_of_bits
 from .backend import export_dag, import_dag
 from .fixpoint import Solution, goal_layers
 
@@ -107,19 +106,6 @@ def variables_doc(spec) -> list:
     return out
 
 
-def _decode(game, assignment: dict, primed: bool = False) -> dict:
-    """Bits (a dict of BDD variable names) -> spec valuation."""
-    suffix = "'" if primed else ""
-    out = {}
-    for v in game.spec.variables:
-        if v.is_bool:
-            out[v.name] = bool(assignment[v.name + suffix])
-        else:
-            bits = [bool(assignment[b + suffix]) for b in game.layout.bits(v.name)]
-            out[v.name] = value_of_bits(bits, v.lo)
-    return out
-
-
 def _strategy_doc(game, sol, init_ids, states) -> dict:
     return {
         "format": "gr1kit-strategy", "version": 1,
@@ -197,7 +183,7 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
     beyond ``max_states`` states or ``50 * max_states`` transitions."""
     import numpy as np
 
-    from .batch import CompiledBDDs
+    from .batch import CompiledBDDs, pack_words, unpack_words
 
     game = strategy.game
     sol = strategy.solution
@@ -224,6 +210,7 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
     n_in = (1 << nx) if small_inputs else 64
     inputs_t = (((np.arange(n_in)[None, :] >> np.arange(nx)[:, None]) & 1).astype(bool)
                 if small_inputs else None)
+    inputs_w = pack_words(inputs_t) if small_inputs and n_in % 64 == 0 else None
     max_transitions = _TRANSITIONS_PER_STATE * max_states
     # Admissible inputs depend on a state only through env safety's support:
     # per distinct projection, their number (known as soon as a state is
@@ -245,14 +232,22 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
         keys, p_first, p_inv = projections(S)
         new = [k for k, key in enumerate(keys) if key not in n_admissible]
         if small_inputs:
-            # Env safety evaluated on every input, a batch's worth of columns at a time.
+            # Env safety evaluated on every input, a batch's worth of columns
+            # at a time, built packed: a state bit is a constant word.
             chunk = max(1, _BATCH_ROWS // n_in)
             for c0 in range(0, len(new), chunk):
                 part = new[c0:c0 + chunk]
                 reps = S[p_first[part]]
-                E = np.vstack([np.repeat(reps.T, n_in, axis=1),
-                               np.tile(inputs_t, (1, len(part)))])
-                ok = env_c.evaluate(E)["env"].reshape(len(part), n_in)
+                if inputs_w is None:
+                    E = np.vstack([np.repeat(reps.T, n_in, axis=1),
+                                   np.tile(inputs_t, (1, len(part)))])
+                    ok = env_c.evaluate(E)["env"]
+                else:
+                    W = inputs_w.shape[1]
+                    state_w = np.repeat(np.where(reps.T, ~np.uint64(0), np.uint64(0)), W, axis=1)
+                    E = np.vstack([state_w, np.tile(inputs_w, (1, len(part)))])
+                    ok = unpack_words(env_c.evaluate_words(E)["env"], len(part) * n_in)
+                ok = ok.reshape(len(part), n_in)
                 for r, k in enumerate(part):
                     inputs_of[keys[k]] = inputs_t[:, ok[r]]
                     n_admissible[keys[k]] = int(ok[r].sum())
@@ -296,20 +291,28 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
     # Every state found will be expanded, so the transitions of all states
     # found so far are a lower bound of the automaton's: stop as soon as it
     # passes the bound, before paying for the outputs of those transitions.
-    known_transitions = 0
+    # A batch is as many states as have about _BATCH_ROWS transitions in
+    # all (their admissible inputs are counted when they are found), not
+    # _BATCH_ROWS / 2^nx: GenBuf's states admit a few dozen of 2^14 inputs,
+    # and batches of 8 states spent the time in Python per BDD node.
+    n_trans = []       # per state: number of admissible inputs
     if bits_of:
-        known_transitions = int(count_inputs(np.array(bits_of, dtype=bool)
-                                             .reshape(len(bits_of), width))[2].sum())
+        n_trans.extend(count_inputs(np.array(bits_of, dtype=bool)
+                                    .reshape(len(bits_of), width))[2].tolist())
+    known_transitions = sum(n_trans)
     if known_transitions > max_transitions:
         return too_many()
-    per_batch = max(1, _BATCH_ROWS // n_in)
     head = 0
     while head < len(bits_of):
         if len(bits_of) > max_states:
             return ExplicitStrategy(None, False, len(bits_of), time.perf_counter() - t0,
                                     f"more than {max_states} reachable states (--max-states)")
-        batch = list(range(head, min(len(bits_of), head + per_batch)))
-        head = batch[-1] + 1
+        end, rows_in = head + 1, n_trans[head]
+        while end < len(bits_of) and rows_in + n_trans[end] <= _BATCH_ROWS:
+            rows_in += n_trans[end]
+            end += 1
+        batch = list(range(head, end))
+        head = end
         S = np.array([bits_of[i] for i in batch], dtype=bool).reshape(len(batch), width)
         G = np.array([goal_of[i] for i in batch], dtype=np.int64)
         # One column per (state, admissible input); rows x, y, then x'.
@@ -357,7 +360,9 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
         fresh = [k for k in range(len(uniq)) if uid[k] >= n_before]
         if fresh:
             rows = nxt[first[fresh]]
-            known_transitions += int(count_inputs(rows)[2].sum())
+            counts_new = count_inputs(rows)[2].tolist()
+            n_trans.extend(counts_new)
+            known_transitions += sum(counts_new)
             if known_transitions > max_transitions:
                 return too_many()
         dst = uid[inv.ravel()].tolist()
@@ -370,12 +375,21 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
     if len(bits_of) > max_states:
         return ExplicitStrategy(None, False, len(bits_of), time.perf_counter() - t0,
                                 f"more than {max_states} reachable states (--max-states)")
-    states = []
-    names = list(game.x + game.y)
-    for sid, row in enumerate(bits_of):
-        a = dict(zip(names, row.tolist()))
-        states.append({"id": sid, "valuation": _decode(game, a), "goal": goal_of[sid],
-                       "successors": successors[sid]})
+    # Valuations decoded column by column: integers LSB first, from lo.
+    B = np.array(bits_of, dtype=bool).reshape(len(bits_of), width)
+    col = {b: k for k, b in enumerate(game.x + game.y)}
+    names, columns = [], []
+    for v in game.spec.variables:
+        names.append(v.name)
+        if v.is_bool:
+            columns.append(B[:, col[v.name]].tolist())
+        else:
+            ks = [col[b] for b in game.layout.bits(v.name)]
+            weights = np.int64(1) << np.arange(len(ks), dtype=np.int64)
+            columns.append((B[:, ks].astype(np.int64) @ weights + v.lo).tolist())
+    rows = zip(*columns) if columns else [()] * len(bits_of)
+    states = [{"id": sid, "valuation": dict(zip(names, row)), "goal": goal_of[sid],
+               "successors": successors[sid]} for sid, row in enumerate(rows)]
     return ExplicitStrategy(_strategy_doc(game, sol, init_ids, states), True, len(states),
                             time.perf_counter() - t0)
 

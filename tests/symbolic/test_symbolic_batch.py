@@ -1,6 +1,7 @@
 """Batch evaluation of BDDs (explicit extraction's inner loop) against the BDD
 package, on both code paths (bool rows, and 64 assignments per word)."""
 import numpy as np
+import pytest
 from hypothesis import given, settings, strategies as st
 
 from gr1kit.symbolic import make_manager
@@ -47,3 +48,35 @@ def test_evaluate_matches_bdd(formulas, rows, seed):
         for k in range(rows):
             value = bdd.let({n: bool(columns[i, k]) for i, n in enumerate(NAMES)}, u)
             assert got[name][k] == (value == bdd.true)
+
+
+@pytest.mark.parametrize("n_env", [5, 6, 7])
+def test_explicit_extraction_counts_admissible_inputs(n_env):
+    # 2^n_env inputs: below 64 env safety is evaluated on bool rows, from 64
+    # on on packed words (and batches are sized by admissible inputs).  Every
+    # state must have one successor per input env safety allows from it,
+    # counted here by brute force over the constraints written in Python.
+    from itertools import product
+
+    from gr1kit.check import verify_strategy
+    from gr1kit.formats.structuredslugs import parse_structuredslugs
+    from gr1kit.symbolic import extract_explicit, solve_gr1, synthesize_strategy
+
+    env = [f"e{k}" for k in range(n_env)]
+    text = "\n".join(["[INPUT]", *env, "[OUTPUT]", "s", "t",
+                      "[ENV_TRANS]", "e0' -> !e1'", "s -> !e2'", "t -> (e4' | !e3')",
+                      "[SYS_TRANS]", "s' <-> e0'", "t' <-> !t",
+                      "[ENV_LIVENESS]", "e0", "[SYS_LIVENESS]", "s", ""])
+    spec = parse_structuredslugs(text, "batch.structuredslugs")
+    ex = extract_explicit(synthesize_strategy(solve_gr1(spec)))
+    assert ex.complete
+    res = verify_strategy(spec, ex.doc)
+    assert res.ok, res
+
+    def allowed(state, nxt):
+        return ((not nxt[0] or not nxt[1]) and (not state["s"] or not nxt[2])
+                and (not state["t"] or nxt[4] or not nxt[3]))
+
+    for st_ in ex.doc["states"]:
+        want = sum(allowed(st_["valuation"], x) for x in product([False, True], repeat=n_env))
+        assert len(st_["successors"]) == want
