@@ -180,7 +180,12 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
                 x = z & (old_layers[step][1][i] if step < len(old_layers) else old_final[i])
             else:
                 x = z
-            while True:
+            if not_env == mgr.false:
+                # Env liveness i is ``true``: the iterate does not read X, so
+                # one step is the fixpoint (grid_int_1024: 3 steps per Y -> 1).
+                iters["X"] += 1
+                x = z & cpre(game, start)
+            while not_env != mgr.false:
                 iters["X"] += 1
                 # Intersected with Z so that the iteration decreases from
                 # its start (proofs/gr1-fixpoint.md, section 1).

@@ -81,6 +81,8 @@ def _strategy_relations(game, solution, z, z_next, relations, all_layers):
 
         def add(cand):
             nonlocal rel, covered
+            if cand == mgr.false:    # e.g. a stay move when env liveness i is true
+                return
             rel = rel | (cand & ~covered)
             covered = covered | mgr.exist(game.yp, cand)
 
