@@ -202,7 +202,7 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
 
     def compiled(j):
         if out_c[j] is None:
-            funcs = output_functions(strategy, j)
+            funcs = output_functions(strategy, j, small=False)
             out_c[j] = (CompiledBDDs(bdd, dict(funcs), cols3), [b for b, _ in funcs])
             goal_c[j] = CompiledBDDs(bdd, {"J": game.sys_live[j]}, cols4)
         return out_c[j], goal_c[j]
@@ -464,17 +464,26 @@ def _certificate(strategy):
     }
 
 
-def output_functions(strategy: SymbolicStrategy, j: int) -> list:
+def output_functions(strategy: SymbolicStrategy, j: int, small: bool = True) -> list:
     """The output functions ``[(bit, f)]`` of goal ``j`` (see
-    :func:`_skolem_functions`), computed once per strategy: explicit
-    extraction and the certificate share them."""
-    funcs = strategy.outputs.get(j)
+    :func:`_skolem_functions`), computed once per strategy and kind.
+
+    Both kinds take the same value wherever the choice matters (a winning
+    state and an input env safety allows), so they define one strategy.
+    ``small`` (the certificate's) are the smaller BDDs, which z3 checks
+    faster; ``small=False`` (explicit extraction's, which only evaluates
+    them on that care set) are computed 4-6x sooner (docs/performance.md,
+    "Output functions").
+    """
+    key = j if small else ("fast", j)
+    funcs = strategy.outputs.get(key)
     if funcs is None:
-        funcs = strategy.outputs[j] = _skolem_functions(strategy.game, strategy.relations[j])
+        funcs = strategy.outputs[key] = _skolem_functions(
+            strategy.game, strategy.relations[j], simplify_first=not small)
     return funcs
 
 
-def _skolem_functions(game, rel, care=None):
+def _skolem_functions(game, rel, care=None, simplify_first=False):
     """Output functions ``[(bit, f)]`` choosing one ``y'`` allowed by ``rel``.
 
     Each function is over ``x, y, x'`` only: the choice made for a bit is
@@ -483,7 +492,10 @@ def _skolem_functions(game, rel, care=None):
     whenever some completion allows it (the controller does nothing it
     need not).  Where ``rel`` allows nothing the choice is arbitrary, so
     each function is simplified (CUDD's restrict) against ``care``, by
-    default the winning states with an admissible input.
+    default the winning states with an admissible input.  With
+    ``simplify_first`` the relation itself is first simplified against
+    ``care`` (it keeps every move of a pair in ``care``, so the functions
+    agree there): much faster, but the functions' BDDs come out larger.
     """
     bdd = game.bdd
     mgr = game.mgr
@@ -491,7 +503,7 @@ def _skolem_functions(game, rel, care=None):
         care = strategy_care_set(game, rel)
     yp = list(game.yp)
     out = []
-    r = rel
+    r = mgr.restrict(rel, care) if simplify_first else rel
     for k, b in enumerate(yp):
         v = bdd.var(b)
         f = ~mgr.and_exists(r, ~v, [b] + yp[k + 1:])

@@ -47,8 +47,8 @@ def test_strategies_verify(name, semantics):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_cut_off_explicit_then_certificate(name):
-    # Output functions are computed per goal as reached and shared with
-    # the certificate: a run stopped early must leave nothing half-done.
+    # Output functions are computed per goal as reached and cached: a run
+    # stopped early must leave nothing half-done.
     spec = zoo_spec(name)
     sol = solve_gr1(spec)
     if not sol.realizable:
@@ -61,6 +61,29 @@ def test_cut_off_explicit_then_certificate(name):
     assert extract_explicit(synthesize_strategy(sol)).doc == full.doc
     res = verify_certificate(spec, json.loads(json.dumps(certificate(strat))), "standard")
     assert res.ok, res
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_output_function_kinds_agree_where_the_choice_matters(name):
+    # Explicit extraction's output functions (relation simplified first)
+    # and the certificate's must pick the same move, one of the relation's,
+    # on every winning state with an admissible input that has a move.
+    from gr1kit.symbolic.strategy import output_functions, strategy_care_set
+    spec = zoo_spec(name)
+    sol = solve_gr1(spec)
+    if not sol.realizable:
+        return
+    strat = synthesize_strategy(sol)
+    bdd = sol.game.bdd
+    for j, rel in enumerate(strat.relations):
+        care = strategy_care_set(sol.game, rel)
+        small = output_functions(strat, j)
+        fast = output_functions(strat, j, small=False)
+        assert [b for b, _ in small] == [b for b, _ in fast]
+        for (b, f), (_, g) in zip(small, fast):
+            assert bdd.apply("xor", f, g) & care == bdd.false, (j, b)
+        chosen = bdd.let({b + "'": f for b, f in fast}, rel)
+        assert care & ~chosen == bdd.false, j
 
 
 @pytest.mark.parametrize("name", NAMES)
