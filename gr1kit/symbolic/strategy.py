@@ -72,6 +72,13 @@ def synthesize_strategy(solution: Solution) -> SymbolicStrategy:
                             time.perf_counter() - t0)
 
 
+# Above this many layers of a goal, its layer candidates are merged (see
+# _strategy_relations); measured in docs/performance.md, "Merged candidates":
+# grid_int_1024 (2047 layers) 2.2x faster, jcss12_4 (6) 1.2x faster, but
+# synt15_40 (6) and genbuf_40 (3) 1.4x slower.
+_MERGE_LAYERS = 8
+
+
 def _strategy_relations(game, solution, z, z_next, relations, all_layers):
     mgr = game.mgr
     for j, goal in enumerate(game.sys_live):
@@ -87,13 +94,32 @@ def _strategy_relations(game, solution, z, z_next, relations, all_layers):
             covered = covered | mgr.exist(game.yp, cand)
 
         add(game.sys_trans & goal & z_next)
-        prev_y = None
-        for y_r, xs in layers:
-            if prev_y is not None:
-                add(game.sys_trans & y_r & game.prime(prev_y))
-            for i, x_ri in enumerate(xs):
-                add(game.sys_trans & x_ri & ~game.env_live[i] & game.prime(x_ri))
-            prev_y = y_r
+        if len(layers) > _MERGE_LAYERS:
+            # Many layers: one candidate per kind of move over all layers,
+            # each restricted to the states whose least layer it is (those
+            # sets are disjoint, so the preference order within a state is
+            # the same), instead of one conjunction with sys_trans per layer.
+            desc = mgr.false
+            stays = [mgr.false] * len(game.env_live)
+            prev_y = None
+            for y_r, xs in layers:
+                exact = y_r if prev_y is None else y_r & ~prev_y
+                if prev_y is not None:
+                    desc = desc | (exact & game.prime(prev_y))
+                for i, x_ri in enumerate(xs):
+                    stays[i] = stays[i] | (exact & x_ri & game.prime(x_ri))
+                prev_y = y_r
+            add(game.sys_trans & desc)
+            for i, stay in enumerate(stays):
+                add(game.sys_trans & stay & ~game.env_live[i])
+        else:
+            prev_y = None
+            for y_r, xs in layers:
+                if prev_y is not None:
+                    add(game.sys_trans & y_r & game.prime(prev_y))
+                for i, x_ri in enumerate(xs):
+                    add(game.sys_trans & x_ri & ~game.env_live[i] & game.prime(x_ri))
+                prev_y = y_r
         relations.append(rel & z)
         all_layers.append(tuple((y, tuple(xs)) for y, xs in layers))
 

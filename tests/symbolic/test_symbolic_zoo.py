@@ -46,6 +46,57 @@ def test_strategies_verify(name, semantics):
 
 
 @pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("semantics", SEMANTICS)
+def test_merged_layer_candidates_verify(name, semantics, monkeypatch):
+    # The strategy with every goal's layer candidates merged (the path taken
+    # above strategy._MERGE_LAYERS layers) must verify too.
+    from gr1kit.symbolic import strategy as strategy_module
+    monkeypatch.setattr(strategy_module, "_MERGE_LAYERS", 0)
+    spec = zoo_spec(name)
+    sol = solve_gr1(spec, semantics)
+    if not sol.realizable:
+        return
+    strat = synthesize_strategy(sol)
+    ex = extract_explicit(strat)
+    assert ex.complete
+    assert verify_strategy(spec, ex.doc, semantics).ok
+    res = verify_certificate(spec, json.loads(json.dumps(certificate(strat))), semantics)
+    assert res.ok, res
+
+
+def test_many_layers_take_the_merged_path():
+    # A counter the system must drive from 0 to 20 one step at a time, while
+    # the environment may hold it back: 21 layers for the goal.
+    from gr1kit.formats.structuredslugs import parse_structuredslugs
+    from gr1kit.symbolic import strategy as strategy_module
+    from gr1kit.symbolic.fixpoint import goal_layers
+    spec = parse_structuredslugs("""
+[INPUT]
+hold
+[OUTPUT]
+c:0...20
+[SYS_INIT]
+c = 0
+[SYS_TRANS]
+hold' -> c' = c
+!hold' & c < 20 -> c' = c + 1
+!hold' & c = 20 -> c' = 0
+[ENV_LIVENESS]
+!hold
+[SYS_LIVENESS]
+c = 20
+""", "counter.structuredslugs")
+    sol = solve_gr1(spec)
+    assert sol.realizable
+    assert len(goal_layers(sol, 0)) > strategy_module._MERGE_LAYERS
+    strat = synthesize_strategy(sol)
+    ex = extract_explicit(strat)
+    assert ex.complete and ex.states >= 21
+    assert verify_strategy(spec, ex.doc).ok
+    assert verify_certificate(spec, json.loads(json.dumps(certificate(strat)))).ok
+
+
+@pytest.mark.parametrize("name", NAMES)
 def test_cut_off_explicit_then_certificate(name):
     # Output functions are computed per goal as reached and cached: a run
     # stopped early must leave nothing half-done.
