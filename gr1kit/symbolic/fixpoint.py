@@ -182,17 +182,18 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
                 x = z
             if not_env == mgr.false:
                 # Env liveness i is ``true``: the iterate does not read X, so
-                # one step is the fixpoint (grid_int_1024: 3 steps per Y -> 1).
+                # its first step is the fixpoint (not a second one to see it).
                 iters["X"] += 1
                 x = z & cpre(game, start)
-            while not_env != mgr.false:
-                iters["X"] += 1
-                # Intersected with Z so that the iteration decreases from
-                # its start (proofs/gr1-fixpoint.md, section 1).
-                x_new = z & cpre(game, start | (not_env & game.prime(x)))
-                if x_new == x:
-                    break
-                x = x_new
+            else:
+                while True:
+                    iters["X"] += 1
+                    # Intersected with Z so that the iteration decreases from
+                    # its start (proofs/gr1-fixpoint.md, section 1).
+                    x_new = z & cpre(game, start | (not_env & game.prime(x)))
+                    if x_new == x:
+                        break
+                    x = x_new
             xs.append(x)
             y_new = y_new | x
         if y_new == y:
