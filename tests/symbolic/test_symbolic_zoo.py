@@ -15,6 +15,25 @@ NAMES = sorted(ZOO)
 SEMANTICS = ("standard", "robotics")
 
 
+def _zoo_strategy(name, semantics="standard"):
+    """``(spec, solution, strategy)`` of zoo entry ``name``, or None when
+    it is unrealizable under ``semantics``."""
+    spec = zoo_spec(name)
+    sol = solve_gr1(spec, semantics)
+    return (spec, sol, synthesize_strategy(sol)) if sol.realizable else None
+
+
+def _assert_verified(spec, strat, semantics="standard"):
+    """The explicit strategy and the certificate both pass the z3 checker."""
+    ex = extract_explicit(strat)
+    assert ex.complete
+    res = verify_strategy(spec, ex.doc, semantics)
+    assert res.ok, res
+    res = verify_certificate(spec, json.loads(json.dumps(certificate(strat))), semantics)
+    assert res.ok, res
+    return ex
+
+
 @pytest.mark.parametrize("name", NAMES)
 @pytest.mark.parametrize("backend", available_backends())
 def test_verdicts(name, backend):
@@ -35,14 +54,7 @@ def test_strategies_verify(name, semantics):
         with pytest.raises(ValueError):
             synthesize_strategy(sol)
         return
-    strat = synthesize_strategy(sol)
-    ex = extract_explicit(strat)
-    assert ex.complete
-    res = verify_strategy(spec, ex.doc, semantics)
-    assert res.ok, res
-    cert = certificate(strat)
-    res = verify_certificate(spec, json.loads(json.dumps(cert)), semantics)
-    assert res.ok, res
+    _assert_verified(spec, synthesize_strategy(sol), semantics)
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -52,16 +64,10 @@ def test_merged_layer_candidates_verify(name, semantics, monkeypatch):
     # above strategy._MERGE_LAYERS layers) must verify too.
     from gr1kit.symbolic import strategy as strategy_module
     monkeypatch.setattr(strategy_module, "_MERGE_LAYERS", 0)
-    spec = zoo_spec(name)
-    sol = solve_gr1(spec, semantics)
-    if not sol.realizable:
-        return
-    strat = synthesize_strategy(sol)
-    ex = extract_explicit(strat)
-    assert ex.complete
-    assert verify_strategy(spec, ex.doc, semantics).ok
-    res = verify_certificate(spec, json.loads(json.dumps(certificate(strat))), semantics)
-    assert res.ok, res
+    got = _zoo_strategy(name, semantics)
+    if got is not None:
+        spec, _, strat = got
+        _assert_verified(spec, strat, semantics)
 
 
 def test_many_layers_take_the_merged_path():
@@ -89,22 +95,18 @@ c = 20
     sol = solve_gr1(spec)
     assert sol.realizable
     assert len(goal_layers(sol, 0)) > strategy_module._MERGE_LAYERS
-    strat = synthesize_strategy(sol)
-    ex = extract_explicit(strat)
-    assert ex.complete and ex.states >= 21
-    assert verify_strategy(spec, ex.doc).ok
-    assert verify_certificate(spec, json.loads(json.dumps(certificate(strat)))).ok
+    ex = _assert_verified(spec, synthesize_strategy(sol))
+    assert ex.states >= 21
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_cut_off_explicit_then_certificate(name):
     # Output functions are computed per goal as reached and cached: a run
     # stopped early must leave nothing half-done.
-    spec = zoo_spec(name)
-    sol = solve_gr1(spec)
-    if not sol.realizable:
+    got = _zoo_strategy(name)
+    if got is None:
         return
-    strat = synthesize_strategy(sol)
+    spec, sol, strat = got
     short = extract_explicit(strat, max_states=1)
     full = extract_explicit(strat)
     assert full.complete
@@ -120,11 +122,10 @@ def test_output_function_kinds_agree_where_the_choice_matters(name):
     # and the certificate's must pick the same move, one of the relation's,
     # on every winning state with an admissible input that has a move.
     from gr1kit.symbolic.strategy import output_functions, strategy_care_set
-    spec = zoo_spec(name)
-    sol = solve_gr1(spec)
-    if not sol.realizable:
+    got = _zoo_strategy(name)
+    if got is None:
         return
-    strat = synthesize_strategy(sol)
+    _, sol, strat = got
     bdd = sol.game.bdd
     for j, rel in enumerate(strat.relations):
         care = strategy_care_set(sol.game, rel)
@@ -147,11 +148,10 @@ def test_slugsin_round_trip_keeps_verdicts(name):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_symbolic_strategy_file_round_trip(name):
-    spec = zoo_spec(name)
-    sol = solve_gr1(spec)
-    if not sol.realizable:
+    got = _zoo_strategy(name)
+    if got is None:
         return
-    strat = synthesize_strategy(sol)
+    _, sol, strat = got
     text = dump_symbolic_strategy(strat)
     # Load into the same manager: the BDDs must be the very same nodes.
     loaded = load_symbolic_strategy(text, sol.game.mgr)
