@@ -66,9 +66,13 @@ PHASES = ("load", "encode", "fixpoint", "initial", "strategy", "explicit",
 SYNTHESIS = ("load", "encode", "fixpoint", "initial", "strategy", "explicit")
 VERIFICATION = ("certificate", "verify")
 
+# Per-phase columns are named after the phase, except that the z3 phase
+# ("verify") is z3_check_s: verify_s is the sum of export and z3 check.
+PHASE_COLUMNS = {p: ("z3_check_s" if p == "verify" else f"{p}_s") for p in PHASES}
+
 COLUMNS = (["file", "family", "series", "param", "verdict", "expected", "status",
             "wall_s", "synthesis_s", "verify_s"]
-           + [f"{p}_s" for p in PHASES]
+           + [PHASE_COLUMNS[p] for p in PHASES]
            + ["peak_rss_mb", "bdd_nodes", "bdd_reorderings", "strategy_states",
               "explicit_complete", "verified", "phase_at_timeout", "note"])
 
@@ -216,7 +220,7 @@ def run_one(args, path, rel, key, family, series, param, expectations):
         secs = report.get("seconds", {})
         for p in PHASES:
             if p in secs:
-                row[f"{p}_s"] = f"{secs[p]:.4f}"
+                row[PHASE_COLUMNS[p]] = f"{secs[p]:.4f}"
         row["synthesis_s"] = f"{sum(secs.get(p, 0.0) for p in SYNTHESIS):.4f}"
         if any(p in secs for p in VERIFICATION):
             row["verify_s"] = f"{sum(secs.get(p, 0.0) for p in VERIFICATION):.4f}"

@@ -39,6 +39,23 @@ Variants (``--variants a,b,...``):
 ``growthG``
     CUDD's ``max_growth`` (how much sifting lets a BDD grow while moving
     one variable) set to ``G``, e.g. ``growth1.05``; CUDD's default is 1.2.
+``mem64m``
+    CUDD created with a 64 MiB memory estimate (``base``: 1 GiB) and the
+    same ``loose_up_to``: a smaller start-up allocation, but CUDD's soft
+    memory limit (nine tenths of the estimate) then switches its garbage
+    collection to the aggressive setting much sooner.
+``sift_strategy``
+    one group sifting of the manager after the solve, before
+    ``synthesize_strategy`` (which runs with reordering paused).
+``skolem_compose``
+    with ``--skolem``: each chosen bit substituted into the relation with
+    CUDD's compose (``BDD.let``) instead of the relational product
+    ``exists b. rel & (b <-> f)``; the same functions.
+``skolem_chain``
+    with ``--skolem``: the projections ``P_k = exists y'_(>k). rel``
+    computed once, backwards, and each function read off its projection
+    after one vector compose of the choices before it (CUDD's
+    ``Cudd_bddVectorCompose``); the same functions.
 ``eval_v1``
     the batch evaluator of explicit extraction as before issue 6, part 2
     (a dict of values, the free list rebuilt on every call).
@@ -62,7 +79,8 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 BENCH = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "benchmarks"))
 VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
-            "mem8g", "mem1g", "reorder_explicit", "eval_v1", "nolayers")
+            "mem8g", "mem1g", "mem64m", "reorder_explicit", "eval_v1", "nolayers",
+            "sift_strategy", "skolem_compose", "skolem_chain")
 
 
 def _evaluate_v1(self, columns, names=None):
@@ -93,6 +111,37 @@ def _evaluate_v1(self, columns, names=None):
     return {n: vals[self.refs[n]] for n in names}
 
 
+def _skolem_by_compose(game, rel):
+    from gr1kit.symbolic.strategy import strategy_care_set
+    bdd, mgr = game.bdd, game.mgr
+    care = strategy_care_set(game, rel)
+    yp = list(game.yp)
+    out = []
+    for k, b in enumerate(yp):
+        f = mgr.restrict(~mgr.and_exists(rel, ~bdd.var(b), [b] + yp[k + 1:]), care)
+        out.append((b[:-1], f))
+        rel = bdd.let({b: f}, rel)
+    return out
+
+
+def _skolem_by_chain(game, rel):
+    from gr1kit.symbolic.strategy import strategy_care_set
+    bdd, mgr = game.bdd, game.mgr
+    care = strategy_care_set(game, rel)
+    yp = list(game.yp)
+    proj = [rel]
+    for b in reversed(yp[1:]):
+        proj.append(mgr.exist([b], proj[-1]))
+    proj.reverse()
+    out, chosen = [], {}
+    for k, b in enumerate(yp):
+        q = bdd.let({b: False}, proj[k])
+        f = mgr.restrict(~(bdd.let(chosen, q) if chosen else q), care)
+        chosen[b] = f
+        out.append((b[:-1], f))
+    return out
+
+
 def child(path, variant, skolem, explicit=None):
     from gr1kit.formats import load_spec, spec_semantics
     from gr1kit.symbolic import encode_spec, solve_game, synthesize_strategy
@@ -103,6 +152,8 @@ def child(path, variant, skolem, explicit=None):
     elif variant == "mem1g":
         backend._INITIAL_MEMORY = 2**30
         backend._memory_estimate = lambda: 2**30
+    elif variant == "mem64m":
+        backend._INITIAL_MEMORY = 2**26
     if variant.startswith("growth"):
         make = backend.Manager.__init__
 
@@ -130,6 +181,10 @@ def child(path, variant, skolem, explicit=None):
     out["z_nodes"] = len(sol.winning)
     if sol.realizable:
         t = time.perf_counter()
+        if variant == "sift_strategy":
+            import gc
+            gc.collect()
+            game.bdd.reorder()
         if variant == "reorder_strategy":
             import contextlib
             game.mgr.reordering_paused = contextlib.nullcontext
@@ -154,7 +209,12 @@ def child(path, variant, skolem, explicit=None):
             t = time.perf_counter()
             with game.mgr.reordering_paused():
                 for rel in strat.relations:
-                    _skolem_functions(game, rel)
+                    if variant == "skolem_compose":
+                        _skolem_by_compose(game, rel)
+                    elif variant == "skolem_chain":
+                        _skolem_by_chain(game, rel)
+                    else:
+                        _skolem_functions(game, rel)
             out["skolem"] = time.perf_counter() - t
     out["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
     print(json.dumps(out))

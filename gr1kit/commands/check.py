@@ -36,8 +36,8 @@ def add_parser(sub):
     p.add_argument("--timeout", type=positive_float, default=None, metavar="S",
                    help="give up after S seconds (exit 3)")
     p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
-                   help="processes for certificate verification (default: one per CPU"
-                        " for large certificates)")
+                   help="processes for the certificate's output functions and its"
+                        " verification (default: one per CPU for large ones)")
     p.add_argument("--backend", choices=("auto", "cudd", "autoref"), default="auto",
                    help="BDD package (default: dd.cudd, else dd.autoref)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
@@ -112,7 +112,7 @@ def _run(args, report, seconds, say) -> int:
         if args.certificate or (not args.no_verify and not explicit.complete):
             report["phase"] = "certificate"
             t = time.perf_counter()
-            cert = certificate(strat)
+            cert = certificate(strat, jobs=args.jobs, progress=say)
             seconds["certificate"] = time.perf_counter() - t
             if args.certificate:
                 write_output(args.certificate, json.dumps(cert, separators=(",", ":")))

@@ -67,11 +67,19 @@ class Game:
 
     @property
     def xp(self) -> tuple:
-        return tuple(b + "'" for b in self.env_bits)
+        return self._cached("_xp", lambda: tuple(b + "'" for b in self.env_bits))
 
     @property
     def yp(self) -> tuple:
-        return tuple(b + "'" for b in self.sys_bits)
+        # Cached: the fixpoint asks for it on every Cpre.
+        return self._cached("_yp", lambda: tuple(b + "'" for b in self.sys_bits))
+
+    def _cached(self, key, make):
+        d = self.__dict__.get(key)
+        if d is None:
+            d = make()
+            object.__setattr__(self, key, d)
+        return d
 
     def prime(self, u):
         """``u`` over current bits, moved to the primed bits."""
@@ -82,19 +90,11 @@ class Game:
 
     @property
     def _to_primed(self) -> dict:
-        d = self.__dict__.get("_tp")
-        if d is None:
-            d = {b: b + "'" for b in self.env_bits + self.sys_bits}
-            object.__setattr__(self, "_tp", d)
-        return d
+        return self._cached("_tp", lambda: {b: b + "'" for b in self.env_bits + self.sys_bits})
 
     @property
     def _to_current(self) -> dict:
-        d = self.__dict__.get("_tc")
-        if d is None:
-            d = {b + "'": b for b in self.env_bits + self.sys_bits}
-            object.__setattr__(self, "_tc", d)
-        return d
+        return self._cached("_tc", lambda: {b + "'": b for b in self.env_bits + self.sys_bits})
 
 
 def formula_to_bdd(mgr: Manager, formula, layout: IntLayout):

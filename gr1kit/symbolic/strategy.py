@@ -14,6 +14,8 @@ transition (``docs/formats/strategy.md``).
 from __future__ import annotations
 
 import json
+import multiprocessing
+import os
 import time
 from dataclasses import dataclass, field
 
@@ -442,22 +444,99 @@ def _bits_doc(game):
             for v in game.spec.variables}
 
 
-def certificate(strategy: SymbolicStrategy) -> dict:
+def certificate(strategy: SymbolicStrategy, jobs: int | None = None,
+                progress=None) -> dict:
     """The ``gr1kit-certificate`` document (``docs/formats/certificate.md``).
 
-    Dynamic reordering is paused while the output functions are computed
-    (as in :func:`extract_explicit`).
+    The output functions of the goals (most of the cost) are computed in
+    ``jobs`` forked processes, each exporting its goals' functions as a DAG
+    that this process merges node by node (the same variable order, so the
+    same shared DAG as one process writes, up to the numbering of its
+    nodes).  Default: one process per CPU when the strategy relations have
+    at least ``PARALLEL_EXPORT_NODES`` nodes and there is more than one
+    goal, else 1; without the ``fork`` start method, 1.  ``progress`` is
+    called as ``progress(message)`` after each goal.  Dynamic reordering is
+    paused throughout (as in :func:`extract_explicit`).
     """
+    n = len(strategy.relations)
+    if jobs is None:
+        big = sum(len(r) for r in strategy.relations) >= PARALLEL_EXPORT_NODES
+        jobs = (os.cpu_count() or 1) if big else 1
+    if "fork" not in multiprocessing.get_all_start_methods():  # pragma: no cover
+        jobs = 1
+    jobs = max(1, min(int(jobs), n))
     with strategy.game.mgr.reordering_paused():
-        return _certificate(strategy)
+        return _certificate(strategy, jobs, progress or (lambda msg: None))
 
 
-def _certificate(strategy):
+PARALLEL_EXPORT_NODES = 200_000
+"""Strategies whose relations have fewer nodes are exported in one process
+by default (their output functions take a few seconds at most)."""
+
+_FORKED_STRATEGY = None  # the strategy a forked export worker inherits
+
+
+def _outputs_in_worker(j):
+    funcs = output_functions(_FORKED_STRATEGY, j)
+    nodes, refs = export_dag(_FORKED_STRATEGY.game.bdd, dict(funcs))
+    return j, [b for b, _ in funcs], nodes, refs
+
+
+def _goal_output_dags(strategy, jobs, say):
+    """Per goal ``(bits, nodes, refs)``: its output functions as a DAG of
+    :func:`~gr1kit.symbolic.backend.export_dag`."""
+    n = len(strategy.relations)
+    out = [None] * n
+    if jobs <= 1:
+        for j in range(n):
+            funcs = output_functions(strategy, j)
+            out[j] = ([b for b, _ in funcs],) + export_dag(strategy.game.bdd, dict(funcs))
+            say(f"certificate: output functions of goal {j + 1}/{n}")
+        return out
+    global _FORKED_STRATEGY
+    _FORKED_STRATEGY = strategy
+    try:
+        ctx = multiprocessing.get_context("fork")
+        with ctx.Pool(jobs) as pool:
+            for k, (j, bits, nodes, refs) in enumerate(
+                    pool.imap_unordered(_outputs_in_worker, range(n))):
+                out[j] = (bits, nodes, refs)
+                say(f"certificate: output functions of goal {k + 1}/{n} ({jobs} processes)")
+    finally:
+        _FORKED_STRATEGY = None
+    return out
+
+
+def _merge_dags(parts):
+    """One shared DAG from several :func:`export_dag` results.
+
+    ``parts`` is a list of ``(nodes, refs)``; returns ``(nodes, [refs])``
+    with every node ``(var, low, high)`` written once.  Each part is reduced
+    and all use one variable order, so structural hashing shares exactly
+    the subgraphs one export of all roots would share.
+    """
+    table = {}
+    nodes = []
+    all_refs = []
+    for part_nodes, refs in parts:
+        local = [0, 1]
+        for name, lo, hi in part_nodes:
+            key = (name, local[lo], local[hi])
+            g = table.get(key)
+            if g is None:
+                nodes.append([name, key[1], key[2]])
+                g = table[key] = len(nodes) + 1
+            local.append(g)
+        all_refs.append({k: local[r] for k, r in refs.items()})
+    return nodes, all_refs
+
+
+def _certificate(strategy, jobs, say):
     game = strategy.game
     z = strategy.solution.winning
     roots = {"invariant": z}
-    skolems = []
-    for j in range(len(strategy.relations)):
+    n = len(strategy.relations)
+    for j in range(n):
         # The checker needs the layers inside the invariant only (it proves
         # closure first and then assumes s' in Z), so each is simplified
         # against Z: smaller DAGs, measured 35% less z3 time on jcss12_3.
@@ -465,19 +544,23 @@ def _certificate(strategy):
             roots[f"g{j}.y{r}"] = game.mgr.restrict(y, z)
             for i, x in enumerate(xs):
                 roots[f"g{j}.y{r}.x{i}"] = game.mgr.restrict(x, z)
-        funcs = output_functions(strategy, j)
-        skolems.append(funcs)
-        for b, f in funcs:
-            roots[f"g{j}.out.{b}"] = f
-    nodes, refs = _dag_doc(game, roots)
+    sets = export_dag(game.bdd, roots)
+    outputs = _goal_output_dags(strategy, jobs, say)
+    merged, all_refs = _merge_dags([sets] + [(nodes, refs) for _, nodes, refs in outputs])
+    refs = all_refs[0]
     goals = []
-    for j in range(len(strategy.relations)):
+    for j in range(n):
         layers = []
         for r, (y, xs) in enumerate(strategy.layers[j]):
             layers.append({"y": refs[f"g{j}.y{r}"],
                            "x": [refs[f"g{j}.y{r}.x{i}"] for i in range(len(xs))]})
+        out_refs = all_refs[1 + j]
         goals.append({"layers": layers,
-                      "outputs": {b: refs[f"g{j}.out.{b}"] for b, _ in skolems[j]}})
+                      "outputs": {b: out_refs[b] for b in outputs[j][0]}})
+    nodes = []
+    for name, lo, hi in merged:
+        bit, primed = _split_prime(name)
+        nodes.append([bit, primed, lo, hi])
     return {
         "format": "gr1kit-certificate", "version": 1,
         "spec": game.spec.name,

@@ -11,6 +11,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 REPO = Path(__file__).resolve().parents[2]
 RUNNER = REPO / "benchmarks" / "run_benchmarks.py"
 PEERS = REPO / "benchmarks" / "compare_peers.py"
@@ -79,8 +81,14 @@ def test_runner_records_each_instance(tmp_path):
     assert copy1["verified"] == "True"
     assert int(copy1["strategy_states"]) >= 1
     assert float(copy1["peak_rss_mb"]) > 0
-    for col in ("wall_s", "synthesis_s", "verify_s", "fixpoint_s"):
+    for col in ("wall_s", "synthesis_s", "verify_s", "fixpoint_s", "z3_check_s"):
         assert float(copy1[col]) >= 0
+    # verify_s is the export plus the z3 check, each also in its own column.
+    assert float(copy1["verify_s"]) == pytest.approx(
+        float(copy1["certificate_s"] or 0) + float(copy1["z3_check_s"]), abs=2e-4)
+    with open(out / "t.csv", newline="") as fh:
+        header = next(csv.reader(fh))
+    assert len(header) == len(set(header)), "duplicate CSV columns"
     unreal = rows["slugs_examples/unrealizable1.slugsin"]
     assert unreal["param"] == ""
     assert unreal["verdict"] == unreal["expected"] == "unrealizable"

@@ -79,3 +79,36 @@ def test_larger_certificates_verify(name):
     path = os.path.join(BENCH, name)
     sol, res_e, res_c = _check_both(load_spec(path), "standard", max_states=2000)
     assert sol.realizable and res_c.ok, res_c.describe()
+
+
+def _canonical(cert):
+    """Each root of a certificate as a canonical key (the DAG hash-consed
+    by (bit, primed, low, high)), and the number of distinct nodes."""
+    intern = {}
+    keys = [0, 1]
+    for bit, primed, lo, hi in cert["nodes"]:
+        keys.append(intern.setdefault((bit, primed, keys[lo], keys[hi]), len(intern) + 2))
+    goals = [([(keys[layer["y"]], [keys[x] for x in layer["x"]]) for layer in g["layers"]],
+              {b: keys[u] for b, u in g["outputs"].items()}) for g in cert["goals"]]
+    return keys[cert["invariant"]], goals, len(intern)
+
+
+@pytest.mark.parametrize("name", ["genbuf/genbuf_3.slugsin", "amba_synt15/synt15_2.slugsin",
+                                  "slugs_examples/multi_robot_scenario.slugsin"])
+def test_parallel_certificate_export_equals_serial(name):
+    path = os.path.join(BENCH, name)
+    if not os.path.exists(path):
+        pytest.skip("benchmarks not present")
+    spec = load_spec(path)
+    strat = synthesize_strategy(solve_gr1(spec, "standard"))
+    serial = certificate(strat, jobs=1)
+    messages = []
+    strat.outputs.clear()     # the workers compute their goals' functions afresh
+    parallel = certificate(strat, jobs=2, progress=messages.append)
+    assert len(strat.relations) > 1
+    assert len(messages) == len(strat.relations) and "2 processes" in messages[-1]
+    assert _canonical(parallel) == _canonical(serial)
+    # Every node written once: as many nodes as distinct ones.
+    assert len(parallel["nodes"]) == _canonical(parallel)[2]
+    res = verify_certificate(spec, parallel, "standard")
+    assert res.ok, res.describe()
