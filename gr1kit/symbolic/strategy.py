@@ -432,11 +432,13 @@ def _split_prime(name):
 
 def _dag_doc(game, roots):
     nodes, refs = export_dag(game.bdd, roots)
-    out = []
-    for name, lo, hi in nodes:
-        bit, primed = _split_prime(name)
-        out.append([bit, primed, lo, hi])
-    return out, refs
+    return _doc_nodes(nodes), refs
+
+
+def _doc_nodes(nodes):
+    """:func:`export_dag` nodes ``[name, low, high]`` as the documents'
+    ``[bit, primed, low, high]``."""
+    return [[*_split_prime(name), lo, hi] for name, lo, hi in nodes]
 
 
 def _bits_doc(game):
@@ -557,17 +559,13 @@ def _certificate(strategy, jobs, say):
         out_refs = all_refs[1 + j]
         goals.append({"layers": layers,
                       "outputs": {b: out_refs[b] for b in outputs[j][0]}})
-    nodes = []
-    for name, lo, hi in merged:
-        bit, primed = _split_prime(name)
-        nodes.append([bit, primed, lo, hi])
     return {
         "format": "gr1kit-certificate", "version": 1,
         "spec": game.spec.name,
         "semantics": strategy.solution.semantics,
         "variables": variables_doc(game.spec),
         "bits": _bits_doc(game),
-        "nodes": nodes,
+        "nodes": _doc_nodes(merged),
         "invariant": refs["invariant"],
         "goals": goals,
     }
