@@ -454,16 +454,17 @@ def certificate(strategy: SymbolicStrategy, jobs: int | None = None,
     ``jobs`` forked processes, each exporting its goals' functions as a DAG
     that this process merges node by node (the same variable order, so the
     same shared DAG as one process writes, up to the numbering of its
-    nodes).  Default: one process per CPU when the strategy relations have
-    at least ``PARALLEL_EXPORT_NODES`` nodes and there is more than one
-    goal, else 1; without the ``fork`` start method, 1.  ``progress`` is
+    nodes).  Default: one process per CPU, at most ``MAX_EXPORT_JOBS``,
+    when the strategy relations have at least ``PARALLEL_EXPORT_NODES``
+    nodes and there is more than one goal, else 1; without the ``fork``
+    start method, 1.  ``progress`` is
     called as ``progress(message)`` after each goal.  Dynamic reordering is
     paused throughout (as in :func:`extract_explicit`).
     """
     n = len(strategy.relations)
     if jobs is None:
         big = sum(len(r) for r in strategy.relations) >= PARALLEL_EXPORT_NODES
-        jobs = (os.cpu_count() or 1) if big else 1
+        jobs = min(os.cpu_count() or 1, MAX_EXPORT_JOBS) if big else 1
     if "fork" not in multiprocessing.get_all_start_methods():  # pragma: no cover
         jobs = 1
     jobs = max(1, min(int(jobs), n))
@@ -474,6 +475,11 @@ def certificate(strategy: SymbolicStrategy, jobs: int | None = None,
 PARALLEL_EXPORT_NODES = 200_000
 """Strategies whose relations have fewer nodes are exported in one process
 by default (their output functions take a few seconds at most)."""
+
+MAX_EXPORT_JOBS = 4
+"""A forked export worker may come to copy every BDD page it touches (on
+genbuf_50 each worker's resident set was about 1 GB, the parent's 1.1 GB),
+so the default does not grow with the CPUs beyond this."""
 
 _FORKED_STRATEGY = None  # the strategy a forked export worker inherits
 
