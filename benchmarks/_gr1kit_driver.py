@@ -40,9 +40,13 @@ def run(path, until, max_states):
     from gr1kit.symbolic import (available_backends, certificate, encode_spec,
                                  extract_explicit, solve_game, synthesize_strategy)
     # Import the BDD package (dd.cudd, which imports networkx: about 0.1 s)
-    # before the clocks start, as _omega_driver.py does for omega and dd;
-    # the wall time in the runners' CSV still includes it.
+    # and the slugs readers (which load_spec imports on first use; 3-4 ms
+    # of compiling where PYTHONDONTWRITEBYTECODE is set, as on the
+    # benchmark machine) before the clocks start, as _omega_driver.py does
+    # for omega and dd; the wall time in the runners' CSV still includes it.
     available_backends()
+    import gr1kit.formats.slugsin  # noqa: F401
+    import gr1kit.formats.structuredslugs  # noqa: F401
     seconds = {}
     out = {"file": path}
     _phase("load")
