@@ -457,9 +457,9 @@ def certificate(strategy: SymbolicStrategy, jobs: int | None = None,
     nodes).  Default: one process per CPU, at most ``MAX_EXPORT_JOBS``,
     when the strategy relations have at least ``PARALLEL_EXPORT_NODES``
     nodes and there is more than one goal, else 1; without the ``fork``
-    start method, 1.  ``progress`` is
-    called as ``progress(message)`` after each goal.  Dynamic reordering is
-    paused throughout (as in :func:`extract_explicit`).
+    start method, 1.  ``progress`` is called as ``progress(message)`` after
+    each goal.  Dynamic reordering is paused throughout (as in
+    :func:`extract_explicit`).
     """
     n = len(strategy.relations)
     if jobs is None:
@@ -474,7 +474,8 @@ def certificate(strategy: SymbolicStrategy, jobs: int | None = None,
 
 PARALLEL_EXPORT_NODES = 200_000
 """Strategies whose relations have fewer nodes are exported in one process
-by default (their output functions take a few seconds at most)."""
+by default: a worker costs a fork and a pipe, and such output functions take
+little time (genbuf_10, 61723 relation nodes: 0.6 s)."""
 
 MAX_EXPORT_JOBS = 4
 """A forked export worker may come to copy every BDD page it touches (on
@@ -484,21 +485,24 @@ so the default does not grow with the CPUs beyond this."""
 _FORKED_STRATEGY = None  # the strategy a forked export worker inherits
 
 
+def _goal_output_dag(strategy, j):
+    """``(bits, nodes, refs)``: goal ``j``'s output functions as a DAG of
+    :func:`~gr1kit.symbolic.backend.export_dag`."""
+    funcs = output_functions(strategy, j)
+    return ([b for b, _ in funcs],) + export_dag(strategy.game.bdd, dict(funcs))
+
+
 def _outputs_in_worker(j):
-    funcs = output_functions(_FORKED_STRATEGY, j)
-    nodes, refs = export_dag(_FORKED_STRATEGY.game.bdd, dict(funcs))
-    return j, [b for b, _ in funcs], nodes, refs
+    return (j,) + _goal_output_dag(_FORKED_STRATEGY, j)
 
 
 def _goal_output_dags(strategy, jobs, say):
-    """Per goal ``(bits, nodes, refs)``: its output functions as a DAG of
-    :func:`~gr1kit.symbolic.backend.export_dag`."""
+    """:func:`_goal_output_dag` of every goal, in ``jobs`` processes."""
     n = len(strategy.relations)
     out = [None] * n
     if jobs <= 1:
         for j in range(n):
-            funcs = output_functions(strategy, j)
-            out[j] = ([b for b, _ in funcs],) + export_dag(strategy.game.bdd, dict(funcs))
+            out[j] = _goal_output_dag(strategy, j)
             say(f"certificate: output functions of goal {j + 1}/{n}")
         return out
     global _FORKED_STRATEGY

@@ -16,6 +16,8 @@ from explicit_game import Game
 from gr1kit.check import verify_certificate, verify_strategy
 from gr1kit.formats import load_spec
 from gr1kit.symbolic import certificate, extract_explicit, solve_gr1, synthesize_strategy
+from gr1kit.symbolic.backend import export_dag
+from gr1kit.symbolic.strategy import output_functions
 from specgen import specs
 
 BENCH = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "benchmarks")
@@ -81,10 +83,11 @@ def test_larger_certificates_verify(name):
     assert sol.realizable and res_c.ok, res_c.describe()
 
 
-def _canonical(cert):
+def _canonical(cert, intern=None):
     """Each root of a certificate as a canonical key (the DAG hash-consed
-    by (bit, primed, low, high)), and the number of distinct nodes."""
-    intern = {}
+    by (bit, primed, low, high) in ``intern``, by default a new table),
+    and the number of distinct nodes seen."""
+    intern = {} if intern is None else intern
     keys = [0, 1]
     for bit, primed, lo, hi in cert["nodes"]:
         keys.append(intern.setdefault((bit, primed, keys[lo], keys[hi]), len(intern) + 2))
@@ -108,6 +111,21 @@ def test_parallel_certificate_export_equals_serial(name):
     assert len(strat.relations) > 1
     assert len(messages) == len(strat.relations) and "2 processes" in messages[-1]
     assert _canonical(parallel) == _canonical(serial)
+    # ... and to one export of the invariant and all output functions at
+    # once (no merge involved), in the same variable order.
+    roots = {"invariant": strat.solution.winning}
+    with strat.game.mgr.reordering_paused():
+        for j in range(len(strat.relations)):
+            roots.update(((j, b), f) for b, f in output_functions(strat, j))
+        nodes, refs = export_dag(strat.game.bdd, roots)
+    intern, keys = {}, [0, 1]
+    for name, lo, hi in nodes:
+        bit, primed = (name[:-1], True) if name.endswith("'") else (name, False)
+        keys.append(intern.setdefault((bit, primed, keys[lo], keys[hi]), len(intern) + 2))
+    inv, goals, _ = _canonical(parallel, intern)
+    assert inv == keys[refs["invariant"]]
+    assert [g[1] for g in goals] == [{b: keys[refs[(j, b)]] for b in g[1]}
+                                     for j, g in enumerate(goals)]
     # Every node written once: as many nodes as distinct ones.
     assert len(parallel["nodes"]) == _canonical(parallel)[2]
     res = verify_certificate(spec, parallel, "standard")
