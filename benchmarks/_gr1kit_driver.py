@@ -17,7 +17,13 @@ reported use the same keys.
 
 Usage::
 
-    python _gr1kit_driver.py FILE [--until PHASE] [--max-states N]
+    python _gr1kit_driver.py FILE [--until PHASE] [--max-states N] [--jobs N]
+
+``--jobs`` is passed to the strategy, the certificate and its check, as
+``gr1kit check --jobs`` does (default: their own choice, which forks for
+large games).  ``peak_rss_mb`` is this process's peak;
+``workers_peak_rss_mb`` the largest forked process's (shared pages count in
+both), 0 when none ran.
 """
 from __future__ import annotations
 
@@ -35,7 +41,7 @@ def _phase(name):
     sys.stderr.flush()
 
 
-def run(path, until, max_states):
+def run(path, until, max_states, jobs=None):
     from gr1kit.formats import load_spec, spec_semantics
     from gr1kit.symbolic import (available_backends, certificate, encode_spec,
                                  extract_explicit, solve_game, synthesize_strategy)
@@ -70,7 +76,7 @@ def run(path, until, max_states):
     if sol.realizable and stop >= 1:
         _phase("strategy")
         t = time.perf_counter()
-        strat = synthesize_strategy(sol)
+        strat = synthesize_strategy(sol, jobs=jobs)
         seconds["strategy"] = time.perf_counter() - t
         if stop >= 2:
             _phase("explicit")
@@ -88,11 +94,11 @@ def run(path, until, max_states):
                 else:
                     _phase("certificate")
                     t = time.perf_counter()
-                    cert = certificate(strat)
+                    cert = certificate(strat, jobs=jobs)
                     seconds["certificate"] = time.perf_counter() - t
                     _phase("verify")
                     t = time.perf_counter()
-                    res = verify_certificate(spec, cert, semantics)
+                    res = verify_certificate(spec, cert, semantics, jobs=jobs)
                 seconds["verify"] = time.perf_counter() - t
                 out["verified"] = bool(res.ok)
     _phase("done")
@@ -106,9 +112,12 @@ def main(argv=None):
     p.add_argument("file")
     p.add_argument("--until", choices=UNTIL, default="strategy")
     p.add_argument("--max-states", type=int, default=100_000)
+    p.add_argument("--jobs", type=int, default=None)
     a = p.parse_args(argv)
-    out = run(a.file, a.until, a.max_states)
+    out = run(a.file, a.until, a.max_states, a.jobs)
     out["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
+    out["workers_peak_rss_mb"] = round(
+        resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024, 1)
     print(json.dumps(out))
     return 0
 

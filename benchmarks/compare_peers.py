@@ -6,7 +6,10 @@ for every instance so that a slow spell of the machine hits both):
 
 ``gr1kit``  ``benchmarks/_gr1kit_driver.py`` in this Python: load, encode,
             fixpoint, initial check and (mode ``strategy``) the symbolic
-            strategy -- the work omega's solver does.  ``gr1kit check`` also
+            strategy -- the work omega's solver does (``--gr1kit-jobs N``:
+            processes for the strategy relations; default gr1kit's own
+            choice, which forks for large games, so on this 2-core machine
+            gr1kit may use both cores where omega uses one).  ``gr1kit check`` also
             enumerates and verifies an explicit strategy, which the peers do
             not; ``--with-check`` adds ``check --no-verify`` runs as a third
             gr1kit column for reference.
@@ -85,6 +88,9 @@ def parse_args(argv=None):
                    help="comma-separated: realizability,strategy (default both)")
     p.add_argument("--tools", default="gr1kit,omega,slugs",
                    help="comma-separated; a peer that is not installed is skipped")
+    p.add_argument("--gr1kit-jobs", type=int, default=None, metavar="N",
+                   help="processes gr1kit may use for the strategy relations"
+                        " (default: its own choice)")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--timeout", type=float, default=300.0, help="seconds per run")
     p.add_argument("--peer-python", type=Path, default=DEFAULT_PEER_PYTHON,
@@ -129,10 +135,11 @@ class Tool:
 class Gr1kit(Tool):
     name = "gr1kit"
     peer = False
+    jobs = None
 
     def command(self, path, mode, tmp):
-        return [sys.executable, str(HERE / "_gr1kit_driver.py"), str(path),
-                "--until", mode]
+        return ([sys.executable, str(HERE / "_gr1kit_driver.py"), str(path),
+                 "--until", mode] + ([] if self.jobs is None else ["--jobs", str(self.jobs)]))
 
     def interpret(self, res, mode):
         d = last_json_line(res.stdout)
@@ -573,6 +580,11 @@ def write_docs(path, summary, tools, info, command, skipped_tools, args, started
                            f"{big[0]:.2f} to {big[-1]:.2f} (median {statistics.median(big):.2f}).")
         ratio_line += "\n"
     not_run = "".join(f"- {n}: {why}\n" for n, why in skipped_tools)
+    jobs_line = ("gr1kit's strategy relations: "
+                 + ("its default process count (large multi-goal games in up to one"
+                    " process per CPU, here 2; omega uses one; the memory column is"
+                    " then the largest process's)" if args.gr1kit_jobs is None
+                    else f"{args.gr1kit_jobs} process(es) (`--gr1kit-jobs`)") + ".")
     text = f"""# Performance: gr1kit and peer GR(1) solvers
 
 This page is written by `benchmarks/compare_peers.py`; edit the script, not
@@ -588,7 +600,7 @@ omega: slugsin parsing to BDDs, fixpoint, initial check, strategy), without
 interpreter start-up; wall times with start-up are in the CSV.  Memory is the
 peak RSS of the process (MiB), the largest over the runs.  Neither side
 enumerates or verifies an explicit strategy here (that is `gr1kit check`;
-see `benchmarks/run_benchmarks.py`).
+see `benchmarks/run_benchmarks.py`).  {jobs_line}
 
 Reproduce (from the repository root, after `bash benchmarks/install_peers.sh`):
 
@@ -623,7 +635,9 @@ def main(argv=None):
     started = _dt.datetime.now().strftime("%Y-%m-%d %H:%M")
     wanted = [t.strip() for t in args.tools.split(",") if t.strip()]
     omega = Omega(args.peer_python)
-    catalog = {"gr1kit": Gr1kit(), "omega": omega, "slugs": Slugs()}
+    gr1kit = Gr1kit()
+    gr1kit.jobs = args.gr1kit_jobs
+    catalog = {"gr1kit": gr1kit, "omega": omega, "slugs": Slugs()}
     tools, skipped = [], []
     for name in wanted:
         if name == "gr1c":

@@ -56,6 +56,10 @@ Variants (``--variants a,b,...``):
     computed once, backwards, and each function read off its projection
     after one vector compose of the choices before it (CUDD's
     ``Cudd_bddVectorCompose``); the same functions.
+``serial_strategy``
+    ``synthesize_strategy(jobs=1)``: the strategy relations in one process
+    (``base`` lets large multi-goal games use one process per CPU).  The
+    peak memory printed is this process's only.
 ``eval_v1``
     the batch evaluator of explicit extraction as before issue 6, part 2
     (a dict of values, the free list rebuilt on every call).
@@ -80,7 +84,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 BENCH = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "benchmarks"))
 VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "mem8g", "mem1g", "mem64m", "reorder_explicit", "eval_v1", "nolayers",
-            "sift_strategy", "skolem_compose", "skolem_chain")
+            "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy")
 
 
 def _evaluate_v1(self, columns, names=None):
@@ -190,7 +194,7 @@ def child(path, variant, skolem, explicit=None):
             game.mgr.reordering_paused = contextlib.nullcontext
             strat = synthesize_strategy(sol)
         else:
-            strat = synthesize_strategy(sol)
+            strat = synthesize_strategy(sol, jobs=1 if variant == "serial_strategy" else None)
         out["strategy"] = time.perf_counter() - t
         out["rel_nodes"] = sum(len(r) for r in strat.relations)
         if variant == "reorder_explicit":

@@ -3,13 +3,17 @@
 Each subcommand lives in :mod:`gr1kit.commands` as a module with
 ``add_parser(subparsers)`` and ``run(args) -> int``; register it in
 :data:`COMMANDS`.  Exit codes: 0 realizable / success, 1 unrealizable,
-2 bad input or usage, 3 over budget, 4 a strategy failed verification.
-Every :class:`~gr1kit.errors.Gr1kitError` becomes one line on stderr.
+2 bad input or usage, 3 over budget, 4 a strategy failed verification,
+5 an internal error (a bug of gr1kit's).  Every
+:class:`~gr1kit.errors.Gr1kitError` becomes one line on stderr, and so does
+any other exception (with ``GR1KIT_TRACEBACK=1`` in the environment it is
+raised instead, traceback and all).
 """
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from .errors import Gr1kitError
@@ -61,6 +65,18 @@ def main(argv=None) -> int:
     except RecursionError:
         sys.stderr.write("gr1kit: formula too deeply nested\n")
         return 2
+    except Exception as exc:
+        if os.environ.get("GR1KIT_TRACEBACK"):
+            raise
+        where = exc.__traceback__
+        while where.tb_next is not None:
+            where = where.tb_next
+        frame = where.tb_frame.f_code
+        sys.stderr.write(f"gr1kit: internal error (a bug of gr1kit's, please report it):"
+                         f" {type(exc).__name__}: {exc} [{os.path.basename(frame.co_filename)}:"
+                         f"{where.tb_lineno} in {frame.co_name}; GR1KIT_TRACEBACK=1 shows the"
+                         " traceback]\n")
+        return 5
 
 
 if __name__ == "__main__":  # pragma: no cover

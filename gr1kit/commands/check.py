@@ -36,8 +36,9 @@ def add_parser(sub):
     p.add_argument("--timeout", type=positive_float, default=None, metavar="S",
                    help="give up after S seconds (exit 3)")
     p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
-                   help="processes for the certificate's output functions and its"
-                        " verification (default: one per CPU for large ones)")
+                   help="processes for the strategy relations, the certificate's output"
+                        " functions and its verification (default: one per CPU,"
+                        " at most 4, for large ones)")
     p.add_argument("--backend", choices=("auto", "cudd", "autoref"), default="auto",
                    help="BDD package (default: dd.cudd, else dd.autoref)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
@@ -87,7 +88,7 @@ def _run(args, report, seconds, say) -> int:
     if sol.realizable:
         report["phase"] = "strategy"
         t = time.perf_counter()
-        strat = synthesize_strategy(sol)
+        strat = synthesize_strategy(sol, jobs=args.jobs, progress=say)
         seconds["strategy"] = time.perf_counter() - t
         if args.symbolic_strategy:
             write_output(args.symbolic_strategy, dump_symbolic_strategy(strat))

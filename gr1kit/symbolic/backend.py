@@ -111,6 +111,14 @@ class Manager:
     def node_count(self) -> int:
         return len(self.bdd)
 
+    def shared_size(self, us) -> int:
+        """Nodes of the BDDs ``us`` together, shared nodes counted once
+        (on ``dd.autoref``, an upper bound: each BDD's own count summed)."""
+        us = list(us)
+        if self.name == "cudd":
+            return self._mod.count_nodes(us)
+        return sum(len(u) for u in us)
+
     def statistics(self) -> dict:
         """Backend statistics: nodes, peak nodes (live ones and all in the
         unique table, dead ones included), reorderings (when known)."""

@@ -58,72 +58,197 @@ class ExplicitStrategy:
     reason: str = ""
 
 
-def synthesize_strategy(solution: Solution) -> SymbolicStrategy:
-    """Build the symbolic strategy of a realizable ``solution``."""
+def synthesize_strategy(solution: Solution, jobs: int | None = None,
+                        progress=None) -> SymbolicStrategy:
+    """Build the symbolic strategy of a realizable ``solution``.
+
+    The goals' relations are independent of each other: with ``jobs`` > 1
+    this process and ``jobs - 1`` forked ones take goals from a shared
+    counter, and each forked one hands its relations back as DDDMP files
+    (CUDD's own format, written and read in C), so the relations are the
+    same functions as with one process.  Default: one process per CPU, at
+    most ``MAX_BDD_JOBS``, when the iterates have at least
+    ``PARALLEL_STRATEGY_NODES`` nodes and there is more than one goal, else
+    1; 1 without the ``fork`` start method or on a backend other than
+    CUDD.  ``progress`` is called as ``progress(message)`` after each goal
+    this process computes.  Dynamic reordering is paused throughout.
+    """
     if not solution.realizable:
         raise ValueError("no strategy: the specification is unrealizable")
     t0 = time.perf_counter()
     game = solution.game
     mgr = game.mgr
-    z = solution.winning
-    z_next = game.prime(z)
-    relations, all_layers = [], []
+    say = progress or (lambda msg: None)
+    n = len(game.sys_live)
     with mgr.reordering_paused():
-        _strategy_relations(game, solution, z, z_next, relations, all_layers)
-    return SymbolicStrategy(solution, tuple(relations), tuple(all_layers),
+        z = solution.winning
+        z_next = game.prime(z)
+        layers = [goal_layers(solution, j) for j in range(n)]
+        jobs = _strategy_jobs(mgr, layers, jobs)
+        if jobs <= 1:
+            relations = []
+            for j in range(n):
+                relations.append(_goal_relation(game, j, layers[j], z, z_next))
+                say(f"strategy: goal {j + 1}/{n}")
+        else:
+            relations = _relations_in_processes(game, layers, z, z_next, jobs, say)
+    all_layers = tuple(tuple((y, tuple(xs)) for y, xs in ls) for ls in layers)
+    return SymbolicStrategy(solution, tuple(relations), all_layers,
                             time.perf_counter() - t0)
 
 
+PARALLEL_STRATEGY_NODES = 1_000
+"""Strategies whose iterates (``Y_r`` and ``X_r_i`` of all goals, nodes
+counted with sharing) have fewer nodes are built in one process by default
+(docs/performance.md, "Strategy relations in parallel")."""
+
+
+def _goal_jobs(jobs, n, big) -> int:
+    """Processes for ``n`` per-goal BDD tasks: ``jobs`` if given, else one
+    per CPU (at most ``MAX_BDD_JOBS``) when ``big()``, else 1; never more
+    than ``n``, and 1 without the ``fork`` start method."""
+    if n < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        return 1
+    if jobs is None:
+        jobs = min(os.cpu_count() or 1, MAX_BDD_JOBS) if big() else 1
+    return max(1, min(int(jobs), n))
+
+
+def _strategy_jobs(mgr, layers, jobs):
+    if mgr.name != "cudd":  # the relations come back as DDDMP files
+        return 1
+    return _goal_jobs(jobs, len(layers), lambda: mgr.shared_size(
+        [u for ls in layers for y, xs in ls for u in (y, *xs)]) >= PARALLEL_STRATEGY_NODES)
+
+
 # Above this many layers of a goal, its layer candidates are merged (see
-# _strategy_relations); measured in docs/performance.md, "Merged candidates":
+# _goal_relation); measured in docs/performance.md, "Merged candidates":
 # grid_int_1024 (2047 layers) 2.2x faster, jcss12_4 (6) 1.2x faster, but
 # synt15_40 (6) and genbuf_40 (3) 1.4x slower.
 _MERGE_LAYERS = 8
 
 
-def _strategy_relations(game, solution, z, z_next, relations, all_layers):
+def _goal_relation(game, j, layers, z, z_next):
+    """The strategy relation ``rho_j`` of goal ``j`` from its iterates."""
     mgr = game.mgr
-    for j, goal in enumerate(game.sys_live):
-        layers = goal_layers(solution, j)
-        rel = mgr.false
-        covered = mgr.false
+    goal = game.sys_live[j]
+    rel = mgr.false
+    covered = mgr.false
 
-        def add(cand):
-            nonlocal rel, covered
-            if cand == mgr.false:    # e.g. a stay move when env liveness i is true
-                return
-            rel = rel | (cand & ~covered)
-            covered = covered | mgr.exist(game.yp, cand)
+    def add(cand):
+        nonlocal rel, covered
+        if cand == mgr.false:    # e.g. a stay move when env liveness i is true
+            return
+        rel = rel | (cand & ~covered)
+        covered = covered | mgr.exist(game.yp, cand)
 
-        add(game.sys_trans & goal & z_next)
-        if len(layers) > _MERGE_LAYERS:
-            # Many layers: one candidate per kind of move over all layers,
-            # each restricted to the states whose least layer it is (those
-            # sets are disjoint, so the preference order within a state is
-            # the same), instead of one conjunction with sys_trans per layer.
-            desc = mgr.false
-            stays = [mgr.false] * len(game.env_live)
-            prev_y = None
-            for y_r, xs in layers:
-                exact = y_r if prev_y is None else y_r & ~prev_y
-                if prev_y is not None:
-                    desc = desc | (exact & game.prime(prev_y))
-                for i, x_ri in enumerate(xs):
-                    stays[i] = stays[i] | (exact & x_ri & game.prime(x_ri))
-                prev_y = y_r
-            add(game.sys_trans & desc)
-            for i, stay in enumerate(stays):
-                add(game.sys_trans & stay & ~game.env_live[i])
-        else:
-            prev_y = None
-            for y_r, xs in layers:
-                if prev_y is not None:
-                    add(game.sys_trans & y_r & game.prime(prev_y))
-                for i, x_ri in enumerate(xs):
-                    add(game.sys_trans & x_ri & ~game.env_live[i] & game.prime(x_ri))
-                prev_y = y_r
-        relations.append(rel & z)
-        all_layers.append(tuple((y, tuple(xs)) for y, xs in layers))
+    add(game.sys_trans & goal & z_next)
+    if len(layers) > _MERGE_LAYERS:
+        # Many layers: one candidate per kind of move over all layers,
+        # each restricted to the states whose least layer it is (those
+        # sets are disjoint, so the preference order within a state is
+        # the same), instead of one conjunction with sys_trans per layer.
+        desc = mgr.false
+        stays = [mgr.false] * len(game.env_live)
+        prev_y = None
+        for y_r, xs in layers:
+            exact = y_r if prev_y is None else y_r & ~prev_y
+            if prev_y is not None:
+                desc = desc | (exact & game.prime(prev_y))
+            for i, x_ri in enumerate(xs):
+                stays[i] = stays[i] | (exact & x_ri & game.prime(x_ri))
+            prev_y = y_r
+        add(game.sys_trans & desc)
+        for i, stay in enumerate(stays):
+            add(game.sys_trans & stay & ~game.env_live[i])
+    else:
+        prev_y = None
+        for y_r, xs in layers:
+            if prev_y is not None:
+                add(game.sys_trans & y_r & game.prime(prev_y))
+            for i, x_ri in enumerate(xs):
+                add(game.sys_trans & x_ri & ~game.env_live[i] & game.prime(x_ri))
+            prev_y = y_r
+    return rel & z
+
+
+def _relations_in_processes(game, layers, z, z_next, jobs, say):
+    """:func:`_goal_relation` of every goal, in this process and ``jobs - 1``
+    forked ones sharing a goal counter.  A forked process writes each
+    relation it computes to a DDDMP file (a constant is sent as such) and
+    reports its index; any goal whose relation did not arrive (a process
+    that failed or died) is computed here after the others."""
+    import queue
+    import tempfile
+
+    n = len(layers)
+    bdd = game.bdd
+    ctx = multiprocessing.get_context("fork")
+    counter = ctx.Value("i", 0)
+    done = ctx.Queue()
+    relations = [None] * n
+
+    def take():
+        with counter.get_lock():
+            j = counter.value
+            counter.value = j + 1
+        return j
+
+    with tempfile.TemporaryDirectory(prefix="gr1kit-strategy-") as tmp:
+        def work():
+            code = 0
+            try:
+                j = take()
+                while j < n:
+                    rel = _goal_relation(game, j, layers[j], z, z_next)
+                    if rel == bdd.false or rel == bdd.true:
+                        done.put((j, rel == bdd.true))
+                    else:
+                        path = os.path.join(tmp, f"goal{j}.dddmp")
+                        bdd.dump(path, [rel], filetype="dddmp")
+                        done.put((j, path))
+                    j = take()
+            except BaseException:  # this process computes the goals left
+                code = 1
+            finally:
+                done.close()
+                done.join_thread()
+            os._exit(code)
+
+        procs = [ctx.Process(target=work, daemon=True) for _ in range(jobs - 1)]
+        try:
+            for p in procs:
+                p.start()
+            k = 0
+            j = take()
+            while j < n:
+                relations[j] = _goal_relation(game, j, layers[j], z, z_next)
+                k += 1
+                say(f"strategy: goal {k}/{n} ({jobs} processes)")
+                j = take()
+            while any(r is None for r in relations):
+                try:
+                    j, got = done.get(timeout=0.5)
+                except queue.Empty:
+                    if not any(p.is_alive() for p in procs) and done.empty():
+                        break
+                    continue
+                if isinstance(got, bool):
+                    relations[j] = bdd.true if got else bdd.false
+                else:
+                    relations[j] = bdd.load(got)[0]
+                    os.unlink(got)
+                k += 1
+                say(f"strategy: goal {k}/{n} ({jobs} processes)")
+        finally:
+            for p in procs:
+                if p.is_alive():
+                    p.terminate()
+                p.join()
+    for j in range(n):
+        if relations[j] is None:  # a forked process failed or died
+            relations[j] = _goal_relation(game, j, layers[j], z, z_next)
+    return relations
 
 
 def variables_doc(spec) -> list:
@@ -287,7 +412,10 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
                 row = S[p_first[k]]
                 a = {game.x[c] if c < nx else game.y[c - nx]: bool(row[c]) for c in env_cols}
                 u = bdd.let(a, game.env_trans) if a else game.env_trans
-                n_admissible[keys[k]] = int(bdd.count(u, nvars=nx)) if u != bdd.false else 0
+                # Capped beyond the budget (any count above it stops the
+                # enumeration): 2^nx need not fit the int64 counts below.
+                n_admissible[keys[k]] = (min(int(bdd.count(u, nvars=nx)), max_transitions + 1)
+                                         if u != bdd.false else 0)
                 inputs_of[keys[k]] = u
         per_key = np.array([n_admissible[key] for key in keys], dtype=np.int64)
         return keys, p_inv, per_key[p_inv]
@@ -454,20 +582,15 @@ def certificate(strategy: SymbolicStrategy, jobs: int | None = None,
     ``jobs`` forked processes, each exporting its goals' functions as a DAG
     that this process merges node by node (the same variable order, so the
     same shared DAG as one process writes, up to the numbering of its
-    nodes).  Default: one process per CPU, at most ``MAX_EXPORT_JOBS``,
+    nodes).  Default: one process per CPU, at most ``MAX_BDD_JOBS``,
     when the strategy relations have at least ``PARALLEL_EXPORT_NODES``
     nodes and there is more than one goal, else 1; without the ``fork``
     start method, 1.  ``progress`` is called as ``progress(message)`` after
     each goal.  Dynamic reordering is paused throughout (as in
     :func:`extract_explicit`).
     """
-    n = len(strategy.relations)
-    if jobs is None:
-        big = sum(len(r) for r in strategy.relations) >= PARALLEL_EXPORT_NODES
-        jobs = min(os.cpu_count() or 1, MAX_EXPORT_JOBS) if big else 1
-    if "fork" not in multiprocessing.get_all_start_methods():  # pragma: no cover
-        jobs = 1
-    jobs = max(1, min(int(jobs), n))
+    jobs = _goal_jobs(jobs, len(strategy.relations), lambda: sum(
+        len(r) for r in strategy.relations) >= PARALLEL_EXPORT_NODES)
     with strategy.game.mgr.reordering_paused():
         return _certificate(strategy, jobs, progress or (lambda msg: None))
 
@@ -477,10 +600,11 @@ PARALLEL_EXPORT_NODES = 200_000
 by default: a worker costs a fork and a pipe, and such output functions take
 little time (genbuf_10, 61723 relation nodes: 0.6 s)."""
 
-MAX_EXPORT_JOBS = 4
-"""A forked export worker may come to copy every BDD page it touches (on
-genbuf_50 each worker's resident set was about 1 GB, the parent's 1.1 GB),
-so the default does not grow with the CPUs beyond this."""
+MAX_BDD_JOBS = 4
+"""A forked process (strategy relations, certificate export) may come to
+copy every BDD page it touches (on genbuf_50 each export worker's resident
+set was about 1 GB, the parent's 1.1 GB), so the default does not grow with
+the CPUs beyond this."""
 
 _FORKED_STRATEGY = None  # the strategy a forked export worker inherits
 

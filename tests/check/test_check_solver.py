@@ -130,3 +130,72 @@ def test_parallel_certificate_export_equals_serial(name):
     assert len(parallel["nodes"]) == _canonical(parallel)[2]
     res = verify_certificate(spec, parallel, "standard")
     assert res.ok, res.describe()
+
+
+@pytest.mark.parametrize("name", ["genbuf/genbuf_3.slugsin", "amba_synt15/synt15_2.slugsin",
+                                  "slugs_examples/multi_robot_scenario.slugsin"])
+def test_parallel_strategy_relations_equal_serial(name):
+    path = os.path.join(BENCH, name)
+    if not os.path.exists(path):
+        pytest.skip("benchmarks not present")
+    spec = load_spec(path)
+    sol = solve_gr1(spec, "standard")
+    serial = synthesize_strategy(sol, jobs=1)
+    messages = []
+    parallel = synthesize_strategy(sol, jobs=2, progress=messages.append)
+    n = len(serial.relations)
+    assert n > 1
+    assert parallel.relations == serial.relations
+    # Progress counts every goal, this process's and the forked one's.
+    assert [m.split()[2] for m in messages] == [f"{k}/{n}" for k in range(1, n + 1)]
+    assert "2 processes" in messages[-1]
+    res = verify_certificate(spec, certificate(parallel, jobs=1), "standard")
+    assert res.ok, res.describe()
+    explicit = extract_explicit(parallel, 10_000)    # synt15_2 (23532 states) stops
+    if explicit.complete:
+        res = verify_strategy(spec, explicit.doc, "standard")
+        assert res.ok, res.describe()
+
+
+def test_parallel_strategy_constants_and_failed_process(monkeypatch, tmp_path):
+    """A constant relation comes back as such; goals a forked process failed
+    on are computed by the parent, so the relations are still the same."""
+    import time
+
+    from gr1kit.symbolic import strategy as mod
+
+    path = os.path.join(BENCH, "genbuf/genbuf_3.slugsin")
+    if not os.path.exists(path):
+        pytest.skip("benchmarks not present")
+    sol = solve_gr1(load_spec(path), "standard")
+    serial = synthesize_strategy(sol, jobs=1).relations
+    real = mod._goal_relation
+    parent = os.getpid()
+    bdd = sol.game.bdd
+
+    def in_child(kind, j):
+        """Record that the forked process took goal ``j``; slow the parent
+        down so that the forked process takes some goals."""
+        if os.getpid() == parent:
+            time.sleep(0.2)
+            return False
+        (tmp_path / f"{kind}{j}").write_text("")
+        return True
+
+    def constants(game, j, *rest):
+        in_child("const", j)
+        return bdd.true if j % 2 else bdd.false
+
+    monkeypatch.setattr(mod, "_goal_relation", constants)
+    got = synthesize_strategy(sol, jobs=2).relations
+    assert got == tuple(bdd.true if j % 2 else bdd.false for j in range(len(serial)))
+    assert list(tmp_path.glob("const*")), "the forked process took no goal"
+
+    def fails_when_forked(game, j, *rest):
+        if in_child("fail", j):
+            raise MemoryError("a forked process runs out of memory")
+        return real(game, j, *rest)
+
+    monkeypatch.setattr(mod, "_goal_relation", fails_when_forked)
+    assert synthesize_strategy(sol, jobs=2).relations == serial
+    assert list(tmp_path.glob("fail*")), "the forked process took no goal"

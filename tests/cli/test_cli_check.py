@@ -148,3 +148,23 @@ def test_compile_command_encodings_match_the_language():
     from gr1kit.commands import compile as compile_command
     from gr1kit.lang import ENCODINGS
     assert tuple(compile_command.ENCODINGS) == tuple(ENCODINGS)
+
+
+def test_internal_error_one_line_exit_5(capsys, monkeypatch):
+    # A bug of gr1kit's (here: the solver raising) is not "unrealizable"
+    # (exit 1, Python's code for an uncaught exception): one line, exit 5.
+    import gr1kit.symbolic
+
+    def broken(*args, **kw):
+        raise OverflowError("Python int too large to convert to C long")
+
+    monkeypatch.setattr(gr1kit.symbolic, "solve_gr1", broken)
+    monkeypatch.delenv("GR1KIT_TRACEBACK", raising=False)
+    code, out, err = run(capsys, "check", EXAMPLE)
+    assert code == 5
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert err.startswith("gr1kit: internal error") and "OverflowError" in err
+    assert "test_cli_check.py" in err and "in broken" in err
+    monkeypatch.setenv("GR1KIT_TRACEBACK", "1")
+    with pytest.raises(OverflowError):
+        main(["check", EXAMPLE])

@@ -80,3 +80,19 @@ def test_explicit_extraction_counts_admissible_inputs(n_env):
     for st_ in ex.doc["states"]:
         want = sum(allowed(st_["valuation"], x) for x in product([False, True], repeat=n_env))
         assert len(st_["successors"]) == want
+
+
+def test_explicit_extraction_stops_on_more_inputs_than_int64():
+    # 70 unconstrained inputs: 2^70 admissible inputs per state, more than an
+    # int64 holds (one initial state); the enumeration stops on the
+    # transitions budget.
+    from gr1kit.formats.structuredslugs import parse_structuredslugs
+    from gr1kit.symbolic import extract_explicit, solve_gr1, synthesize_strategy
+
+    env = [f"e{k}" for k in range(70)]
+    text = "\n".join(["[INPUT]", *env, "[OUTPUT]", "s", "[ENV_INIT]", *(f"!{e}" for e in env),
+                      "[SYS_TRANS]", "s' <-> e0'", "[SYS_LIVENESS]", "s | !s", ""])
+    spec = parse_structuredslugs(text, "wide.structuredslugs")
+    ex = extract_explicit(synthesize_strategy(solve_gr1(spec)), max_states=10)
+    assert not ex.complete and ex.doc is None
+    assert "more than 500 transitions" in ex.reason
