@@ -104,7 +104,8 @@ def initial_ok(game: Game, winning, semantics: str) -> bool:
 
 def solve_game(game: Game, semantics: str = "standard",
                progress: Callable[[str], None] | None = None,
-               recycle: bool = True, keep_layers: bool = True) -> Solution:
+               recycle: bool = True, keep_layers: bool = True,
+               reuse: bool = True) -> Solution:
     """Compute the winning set ``Z`` of ``game`` and decide realizability.
 
     Parameters
@@ -118,36 +119,50 @@ def solve_game(game: Game, semantics: str = "standard",
         Keep the iterates of the last ``Z`` round (computed at the final
         ``Z``) in :attr:`Solution.layers`, so that strategy extraction need
         not recompute them.
+    reuse : bool
+        Do not recompute a goal's ``mu Y`` in a round where it meets the
+        same ``Z`` as in its last computation (the result is the same;
+        ``proofs/gr1-fixpoint.md``, section 1 (d)).  Counted in
+        ``iterations["goals_reused"]``.
     """
     _check_semantics(semantics)
     mgr = game.mgr
     t0 = time.perf_counter()
     z = mgr.true
-    iters = {"Z": 0, "Y": 0, "X": 0}
-    hints = [None] * len(game.sys_live)
+    iters = {"Z": 0, "Y": 0, "X": 0, "goals_reused": 0}
+    n = len(game.sys_live)
+    hints = [None] * n
+    # Per goal, the Z its last mu Y was computed at, and what it gave:
+    # mu Y (and its iterates) is a function of Z alone (a hint changes only
+    # where the X iterations start), so a goal that meets the same Z again
+    # in the next round gives the same again and is not recomputed.  In
+    # the last round every goal meets the final Z; a goal after the last
+    # one that shrank Z in the round before meets the Z it had then.
+    z_at, y_at, layers_at = [None] * n, [None] * n, [None] * n
     while True:
         iters["Z"] += 1
         z_old = z
-        round_layers = []
-        round_hints = []
         for j, goal in enumerate(game.sys_live):
-            layers = [] if (recycle or keep_layers) else None
-            final_xs = [] if recycle else None
-            y = _mu_y(game, z, goal, iters, layers, hints[j] if recycle else None, final_xs)
-            z = z & y
-            round_layers.append(layers)
-            round_hints.append((layers, final_xs))
+            if reuse and z_at[j] is not None and z == z_at[j]:
+                iters["goals_reused"] += 1
+            else:
+                layers = [] if (recycle or keep_layers) else None
+                final_xs = [] if recycle else None
+                y_at[j] = _mu_y(game, z, goal, iters, layers,
+                                hints[j] if recycle else None, final_xs)
+                z_at[j], layers_at[j] = z, layers
+                if recycle:
+                    hints[j] = (layers, final_xs)
+            z = z & y_at[j]
             if progress is not None:
-                progress(f"Z iteration {iters['Z']}, goal {j + 1}/{len(game.sys_live)}")
-        if recycle:
-            hints = round_hints
+                progress(f"Z iteration {iters['Z']}, goal {j + 1}/{n}")
         if z == z_old:
             break
     t1 = time.perf_counter()
     realizable = initial_ok(game, z, semantics)
     vacuous = env_vacuous(game)
     t2 = time.perf_counter()
-    kept = tuple(tuple(ls) for ls in round_layers) if keep_layers else None
+    kept = tuple(tuple(ls) for ls in layers_at) if keep_layers else None
     return Solution(game=game, semantics=semantics, winning=z, realizable=realizable,
                     env_vacuous=vacuous,
                     seconds={"fixpoint": t1 - t0, "initial": t2 - t1},

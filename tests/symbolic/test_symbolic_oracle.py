@@ -1,6 +1,7 @@
 """The symbolic solver against the explicit-state oracle on random games."""
 import random
 
+import pytest
 from hypothesis import example, given, settings, strategies as st
 
 from gr1kit.logic.bitblast import value_of_bits
@@ -88,17 +89,39 @@ def _state_key(spec, val):
 @given(gr1_specs(max_bits=5))
 @example(zoo_spec("integer_counter"))
 def test_fixpoint_recycling_changes_nothing(spec):
-    """Warm-started X iterations and kept layers give the same Z and the
-    same iterates as the textbook iteration (and as the oracle)."""
+    """Warm-started X iterations, reused goals and kept layers give the same
+    Z and the same iterates as the textbook iteration (and as the oracle)."""
     from gr1kit.symbolic import encode_spec, goal_layers, solve_game
     game = encode_spec(spec)
-    plain = solve_game(game, recycle=False, keep_layers=False)
+    plain = solve_game(game, recycle=False, keep_layers=False, reuse=False)
     warm = solve_game(game, recycle=True, keep_layers=True)
     assert plain.winning == warm.winning
+    assert plain.iterations["goals_reused"] == 0
     assert warm.iterations["X"] <= plain.iterations["X"]
     for j in range(len(game.sys_live)):
         assert goal_layers(warm, j) == goal_layers(plain, j)
     assert symbolic_winning_states(warm) == ExplicitGame(spec).winning()
+    for recycle in (False, True):   # reuse alone, and reuse without recycling
+        other = solve_game(game, recycle=recycle, keep_layers=True, reuse=not recycle)
+        assert other.winning == plain.winning
+        for j in range(len(game.sys_live)):
+            assert goal_layers(other, j) == goal_layers(plain, j)
+
+
+@pytest.mark.parametrize("name", ["integer_counter", "integer_chase"])
+def test_reused_goals_are_exercised(name):
+    """These zoo games reuse a goal (so the property test above exercises
+    reuse on them), and give the oracle's Z and the textbook iterates."""
+    from gr1kit.symbolic import encode_spec, goal_layers, solve_game
+    spec = zoo_spec(name)
+    game = encode_spec(spec)
+    sol = solve_game(game)
+    plain = solve_game(game, recycle=False, keep_layers=False, reuse=False)
+    assert sol.iterations["goals_reused"] >= 1
+    assert sol.winning == plain.winning
+    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    for j in range(len(game.sys_live)):
+        assert goal_layers(sol, j) == goal_layers(plain, j)
 
 
 @settings(max_examples=40)
