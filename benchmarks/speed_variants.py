@@ -60,6 +60,11 @@ Variants (``--variants a,b,...``):
     ``synthesize_strategy(jobs=1)``: the strategy relations in one process
     (``base`` lets large multi-goal games use one process per CPU).  The
     peak memory printed is this process's only.
+``nobudget``
+    no reordering budget (``base`` turns dynamic reordering off for good
+    once sifting has taken at least 5 s and more than three quarters of the
+    time since the manager was made;
+    ``Manager.check_reordering_budget``).
 ``eval_v1``
     the batch evaluator of explicit extraction as before issue 6, part 2
     (a dict of values, the free list rebuilt on every call).
@@ -84,7 +89,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 BENCH = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "benchmarks"))
 VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "mem8g", "mem1g", "mem64m", "reorder_explicit", "eval_v1", "nolayers",
-            "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy")
+            "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy", "nobudget")
 
 
 def _evaluate_v1(self, columns, names=None):
@@ -158,6 +163,8 @@ def child(path, variant, skolem, explicit=None):
         backend._memory_estimate = lambda: 2**30
     elif variant == "mem64m":
         backend._INITIAL_MEMORY = 2**26
+    elif variant == "nobudget":
+        backend.REORDERING_BUDGET_MIN_SECONDS = float("inf")
     if variant.startswith("growth"):
         make = backend.Manager.__init__
 
@@ -220,6 +227,7 @@ def child(path, variant, skolem, explicit=None):
                     else:
                         _skolem_functions(game, rel)
             out["skolem"] = time.perf_counter() - t
+    out["reordering_stopped"] = game.mgr.reordering_stopped
     out["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
     print(json.dumps(out))
 
@@ -271,6 +279,9 @@ def main(argv=None):
                 extra = (f" real={ok[0]['realizable']} z_nodes={ok[0]['z_nodes']}"
                          f" rel_nodes={ok[0].get('rel_nodes')}"
                          f" MiB={max(r['peak_rss_mb'] for r in ok)}")
+                stopped = [r.get("reordering_stopped") for r in ok]
+                if any(v is not None for v in stopped):
+                    extra += f" reordering_stopped_at={stopped}"
                 if "states" in ok[0]:
                     extra += f" states={ok[0]['states']}"
             errs = len(runs[v]) - len(ok)

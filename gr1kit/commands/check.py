@@ -37,8 +37,8 @@ def add_parser(sub):
                    help="give up after S seconds (exit 3)")
     p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
                    help="processes for the strategy relations, the certificate's output"
-                        " functions and its verification (default: one per CPU,"
-                        " at most 4, for large ones)")
+                        " functions and its verification (default: one per CPU for"
+                        " large games, at most 4 for the first two)")
     p.add_argument("--backend", choices=("auto", "cudd", "autoref"), default="auto",
                    help="BDD package (default: dd.cudd, else dd.autoref)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")

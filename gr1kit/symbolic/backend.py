@@ -7,6 +7,7 @@ suite against each.  This package is the only place that imports ``dd``.
 from __future__ import annotations
 
 import contextlib
+import time
 from typing import Iterable, Protocol
 
 __all__ = ["BDDManager", "make_manager", "available_backends", "export_dag",
@@ -58,6 +59,34 @@ class Manager:
             self.bdd.configure(reordering=reordering)
         self.true = self.bdd.true
         self.false = self.bdd.false
+        self._started = time.perf_counter()
+        self._next_budget_check = self._started + _BUDGET_CHECK_SECONDS
+        self.reordering_stopped = None   # seconds into the solve, once stopped
+
+    # reordering budget ---------------------------------------------------
+    def check_reordering_budget(self) -> None:
+        """Turn dynamic reordering off for good once CUDD's sifting has
+        taken at least ``REORDERING_BUDGET_MIN_SECONDS`` and more than
+        ``REORDERING_BUDGET_FRACTION`` of the time since this manager was
+        made.  Cheap to call often: it reads CUDD's statistics at most
+        every ``_BUDGET_CHECK_SECONDS``.  The encoding and the fixpoints
+        call it; ``reordering_stopped`` records when it fired.
+        """
+        now = time.perf_counter()
+        if now < self._next_budget_check or self.name != "cudd" \
+                or self.reordering_stopped is not None:
+            return
+        self._next_budget_check = now + _BUDGET_CHECK_SECONDS
+        import warnings
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            if not self.bdd.configure().get("reordering", False):
+                return
+            spent = self.bdd.statistics()["reordering_time"]
+        elapsed = now - self._started
+        if spent >= REORDERING_BUDGET_MIN_SECONDS and spent > REORDERING_BUDGET_FRACTION * elapsed:
+            self.bdd.configure(reordering=False)
+            self.reordering_stopped = round(elapsed, 3)
 
     # relational products -------------------------------------------------
     def and_exists(self, u, v, qvars):
@@ -132,9 +161,16 @@ class Manager:
                        peak_live_nodes=s.get("peak_live_nodes"),
                        reorderings=s.get("n_reorderings"),
                        memory_mb=round(s.get("mem", 0) / 2**20, 1),
-                       reordering_seconds=s.get("reordering_time"))
+                       reordering_seconds=s.get("reordering_time"),
+                       reordering_stopped_at=self.reordering_stopped)
         return out
 
+
+REORDERING_BUDGET_MIN_SECONDS = 5.0
+REORDERING_BUDGET_FRACTION = 0.75
+"""See :meth:`Manager.check_reordering_budget`; measured in
+docs/performance.md, "Reordering budget"."""
+_BUDGET_CHECK_SECONDS = 0.5
 
 _INITIAL_MEMORY = 2**30   # dd's own default estimate
 _NODE_BYTES = 32          # sizeof(DdNode) on 64-bit platforms

@@ -113,11 +113,13 @@ def formula_to_bdd(mgr: Manager, formula, layout: IntLayout):
             u = kids[0]
             for k in kids[1:]:
                 u = u & k
+            mgr.check_reordering_budget()
             return u
         if isinstance(node, Or):
             u = kids[0]
             for k in kids[1:]:
                 u = u | k
+            mgr.check_reordering_budget()
             return u
         if isinstance(node, Xor):
             return bdd.apply("xor", kids[0], kids[1])
@@ -168,6 +170,7 @@ def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto"
         us = []
         for c in spec.part(part):
             u = formula_to_bdd(mgr, c.formula, layout)
+            mgr.check_reordering_budget()
             conj_bdds[c.id] = u
             us.append(u)
         parts[part] = us
@@ -176,6 +179,7 @@ def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto"
         u = start
         for w in us:
             u = u & w
+            mgr.check_reordering_budget()
         return u
 
     return Game(

@@ -206,6 +206,7 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
                     # Intersected with Z so that the iteration decreases from
                     # its start (proofs/gr1-fixpoint.md, section 1).
                     x_new = z & cpre(game, start | (not_env & game.prime(x)))
+                    mgr.check_reordering_budget()
                     if x_new == x:
                         break
                     x = x_new

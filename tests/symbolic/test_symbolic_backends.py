@@ -45,6 +45,18 @@ class BackendConformance:
         for name, lo, hi in nodes:  # children first, no complement edges
             assert isinstance(name, str) and 0 <= lo < len(table) and 0 <= hi < len(table)
 
+    def test_shared_size_counts_shared_nodes_once(self, mgr):
+        b = mgr.bdd
+        u = b.var("a") & b.var("b") & b.var("c")
+        v = b.var("a'") & b.var("b") & b.var("c")     # shares the b & c part
+        exact = len(export_dag(b, {"u": u, "v": v})[0])
+        got = mgr.shared_size([u, v])
+        if mgr.name == "cudd":
+            assert got == exact + 1            # CUDD counts its constant node
+            assert mgr.shared_size([u, u]) == mgr.shared_size([u])
+        else:
+            assert got >= exact                # an upper bound elsewhere
+
     def test_pick_iter_enumerates_care_vars(self, mgr):
         b = mgr.bdd
         u = b.var("a") | b.var("b")
@@ -58,3 +70,23 @@ class TestCudd(BackendConformance):
 
 class TestAutoref(BackendConformance):
     backend = "autoref"
+
+
+def test_reordering_budget_turns_reordering_off_for_good(monkeypatch):
+    from gr1kit.symbolic import backend
+    if "cudd" not in available_backends():
+        pytest.skip("dd.cudd not installed")
+    mgr = make_manager("cudd")
+    mgr.check_reordering_budget()
+    assert mgr.reordering_stopped is None      # not due yet, nothing spent
+    monkeypatch.setattr(backend, "_BUDGET_CHECK_SECONDS", 0.0)
+    monkeypatch.setattr(backend, "REORDERING_BUDGET_MIN_SECONDS", 0.0)
+    monkeypatch.setattr(backend, "REORDERING_BUDGET_FRACTION", -1.0)
+    mgr._next_budget_check = 0.0
+    mgr.check_reordering_budget()
+    assert mgr.reordering_stopped is not None
+    assert mgr.bdd.configure()["reordering"] is False
+    with mgr.reordering_paused():               # restores "off", not "on"
+        pass
+    assert mgr.bdd.configure()["reordering"] is False
+    assert mgr.statistics()["reordering_stopped_at"] == mgr.reordering_stopped

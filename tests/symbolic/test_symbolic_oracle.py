@@ -145,3 +145,34 @@ def test_grouped_bit_pairs_and_paused_reordering_change_nothing(spec, semantics)
         game.mgr.reordering_paused = contextlib.nullcontext
         live = synthesize_strategy(grouped)
         assert paused.relations == live.relations
+
+
+def _solve_with_budget_firing(spec):
+    """Solve with the reordering budget firing at its first check."""
+    import gr1kit.symbolic.backend as backend
+    from gr1kit.symbolic import encode_spec, solve_game
+    saved = (backend._BUDGET_CHECK_SECONDS, backend.REORDERING_BUDGET_MIN_SECONDS,
+             backend.REORDERING_BUDGET_FRACTION)
+    backend._BUDGET_CHECK_SECONDS, backend.REORDERING_BUDGET_MIN_SECONDS = 0.0, 0.0
+    backend.REORDERING_BUDGET_FRACTION = -1.0
+    try:
+        return solve_game(encode_spec(spec))
+    finally:
+        (backend._BUDGET_CHECK_SECONDS, backend.REORDERING_BUDGET_MIN_SECONDS,
+         backend.REORDERING_BUDGET_FRACTION) = saved
+
+
+@settings(max_examples=25)
+@given(gr1_specs(max_bits=5))
+def test_reordering_budget_changes_nothing(spec):
+    """With the budget firing at once (reordering off from the first check
+    on, wherever that falls) the solver gives the oracle's Z."""
+    sol = _solve_with_budget_firing(spec)
+    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+
+
+def test_reordering_budget_fires_in_the_encoding_and_fixpoint():
+    sol = _solve_with_budget_firing(zoo_spec("integer_counter"))
+    if sol.game.mgr.name == "cudd":
+        assert sol.game.mgr.reordering_stopped is not None
+    assert symbolic_winning_states(sol) == ExplicitGame(zoo_spec("integer_counter")).winning()
