@@ -553,7 +553,11 @@ produced by `compare_peers.py` and were not measured on the machine above.
 {REF_END}"""
 
 
-def write_docs(path, summary, tools, info, command, skipped_tools, args, started):
+PICTURE = "performance-peers.png"   # next to the docs page, shown on it
+
+
+def write_docs(path, summary, tools, info, command, skipped_tools, args, started,
+               picture=None):
     old = path.read_text(encoding="utf-8") if path.exists() else ""
     ref = DEFAULT_REFERENCE
     if REF_BEGIN in old and REF_END in old:
@@ -580,6 +584,9 @@ def write_docs(path, summary, tools, info, command, skipped_tools, args, started
                            f"{big[0]:.2f} to {big[-1]:.2f} (median {statistics.median(big):.2f}).")
         ratio_line += "\n"
     not_run = "".join(f"- {n}: {why}\n" for n, why in skipped_tools)
+    picture_line = (f"\n![Median time against the family parameter N, log-log: a panel"
+                    f" per mode, a colour per family, gr1kit solid, omega dashed]"
+                    f"({picture.name})\n" if picture else "")
     jobs_line = ("gr1kit's strategy relations: "
                  + ("its default process count (large multi-goal games in up to one"
                     " process per CPU, here 2; omega uses one; the memory column is"
@@ -601,7 +608,7 @@ interpreter start-up; wall times with start-up are in the CSV.  Memory is the
 peak RSS of the process (MiB), the largest over the runs.  Neither side
 enumerates or verifies an explicit strategy here (that is `gr1kit check`;
 see `benchmarks/run_benchmarks.py`).  {jobs_line}
-
+{picture_line}
 Reproduce (from the repository root, after `bash benchmarks/install_peers.sh`):
 
 ```
@@ -721,8 +728,13 @@ def _finish(args, argv, tools, skipped, runs, tag, started, omega):
         if args.from_runs and args.command:
             command = "\n".join(args.command)
         info = machine_info(omega, with_load=not args.from_runs)
+        picture = args.docs.parent / PICTURE
+        try:
+            write_plot(summary, picture)
+        except ImportError:
+            picture = None
         write_docs(args.docs, summary, tools, info, command.strip(),
-                   skipped, args, started)
+                   skipped, args, started, picture)
         print(f"docs: {args.docs}", file=sys.stderr)
     print(f"csv: {args.out / (tag + '-summary.csv')}", file=sys.stderr)
     return 1 if any(r["status"] == "DISAGREE" for r in summary) else 0

@@ -170,7 +170,6 @@ def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto"
         us = []
         for c in spec.part(part):
             u = formula_to_bdd(mgr, c.formula, layout)
-            mgr.check_reordering_budget()
             conj_bdds[c.id] = u
             us.append(u)
         parts[part] = us

@@ -200,6 +200,7 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
                 # its first step is the fixpoint (not a second one to see it).
                 iters["X"] += 1
                 x = z & cpre(game, start)
+                mgr.check_reordering_budget()
             else:
                 while True:
                     iters["X"] += 1

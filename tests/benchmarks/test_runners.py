@@ -139,6 +139,10 @@ def test_compare_peers_times_gr1kit_alone(tmp_path):
         assert s["ratio_vs_fastest_peer"] == ""  # no peer ran
     text = doc.read_text()
     assert "## Measured here" in text and "Reference numbers quoted in the issue" in text
+    # the plot is written next to the page and shown on it (matplotlib is in .[plot])
+    pytest.importorskip("matplotlib")
+    assert (tmp_path / "performance-peers.png").stat().st_size > 0
+    assert "](performance-peers.png)" in text
     # a second run keeps what was pasted between the reference markers
     marker = "<!-- reference-numbers:end -->"
     doc.write_text(text.replace(marker, "PASTED TABLE\n" + marker))
