@@ -7,6 +7,8 @@ neither ``shared/benchmarks`` nor a peer tool.
 from __future__ import annotations
 
 import csv
+import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -163,3 +165,19 @@ def test_omega_driver_reads_slugsin():
     assert sec["INPUT"] == ["a"] and sec["OUTPUT"] == ["b"]
     assert drv._rename("| & b' a' x", {"a": "v0", "b": "v1"}) == "| & v1' v0' x"
     assert drv._primed(sec["SYS_TRANS"]) and not drv._primed(sec["SYS_LIVENESS"])
+
+
+def test_gr1kit_driver_jobs_and_workers_memory():
+    """``--jobs 2`` forks for the strategy relations of a two-goal game (the
+    workers' peak is reported), ``--jobs 1`` does not; same verdict."""
+    spec = os.path.join(REPO, "..", "shared", "benchmarks", "slugs_examples",
+                        "multi_robot_scenario.slugsin")
+    if not os.path.exists(spec):
+        pytest.skip("benchmarks not present")
+    got = {}
+    for jobs in (1, 2):
+        r = _run(REPO / "benchmarks" / "_gr1kit_driver.py", spec, "--jobs", jobs)
+        assert r.returncode == 0, r.stderr
+        got[jobs] = json.loads(r.stdout.strip().splitlines()[-1])
+    assert got[1]["realizable"] is got[2]["realizable"] is True
+    assert got[1]["workers_peak_rss_mb"] == 0 < got[2]["workers_peak_rss_mb"]
