@@ -96,13 +96,20 @@ def _canonical(cert, intern=None):
     return keys[cert["invariant"]], goals, len(intern)
 
 
-@pytest.mark.parametrize("name", ["genbuf/genbuf_3.slugsin", "amba_synt15/synt15_2.slugsin",
-                                  "slugs_examples/multi_robot_scenario.slugsin"])
-def test_parallel_certificate_export_equals_serial(name):
+MULTI_GOAL = ["genbuf/genbuf_3.slugsin", "amba_synt15/synt15_2.slugsin",
+              "slugs_examples/multi_robot_scenario.slugsin"]
+
+
+def _bench_spec(name):
     path = os.path.join(BENCH, name)
     if not os.path.exists(path):
         pytest.skip("benchmarks not present")
-    spec = load_spec(path)
+    return load_spec(path)
+
+
+@pytest.mark.parametrize("name", MULTI_GOAL)
+def test_parallel_certificate_export_equals_serial(name):
+    spec = _bench_spec(name)
     strat = synthesize_strategy(solve_gr1(spec, "standard"))
     serial = certificate(strat, jobs=1)
     messages = []
@@ -132,13 +139,9 @@ def test_parallel_certificate_export_equals_serial(name):
     assert res.ok, res.describe()
 
 
-@pytest.mark.parametrize("name", ["genbuf/genbuf_3.slugsin", "amba_synt15/synt15_2.slugsin",
-                                  "slugs_examples/multi_robot_scenario.slugsin"])
+@pytest.mark.parametrize("name", MULTI_GOAL)
 def test_parallel_strategy_relations_equal_serial(name):
-    path = os.path.join(BENCH, name)
-    if not os.path.exists(path):
-        pytest.skip("benchmarks not present")
-    spec = load_spec(path)
+    spec = _bench_spec(name)
     sol = solve_gr1(spec, "standard")
     serial = synthesize_strategy(sol, jobs=1)
     messages = []
@@ -164,10 +167,7 @@ def test_parallel_strategy_constants_and_failed_process(monkeypatch, tmp_path):
 
     from gr1kit.symbolic import strategy as mod
 
-    path = os.path.join(BENCH, "genbuf/genbuf_3.slugsin")
-    if not os.path.exists(path):
-        pytest.skip("benchmarks not present")
-    sol = solve_gr1(load_spec(path), "standard")
+    sol = solve_gr1(_bench_spec("genbuf/genbuf_3.slugsin"), "standard")
     serial = synthesize_strategy(sol, jobs=1).relations
     real = mod._goal_relation
     parent = os.getpid()
