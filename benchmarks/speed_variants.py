@@ -65,6 +65,9 @@ Variants (``--variants a,b,...``):
     once sifting has taken at least 5 s and more than three quarters of the
     time since the manager was made;
     ``Manager.check_reordering_budget``).
+``cache256k``
+    CUDD's computed table started at dd's default of 262144 slots
+    (``base``: 16384, grown by CUDD on demand).
 ``eval_v1``
     the batch evaluator of explicit extraction as before issue 6, part 2
     (a dict of values, the free list rebuilt on every call).
@@ -89,7 +92,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 BENCH = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "benchmarks"))
 VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "mem8g", "mem1g", "mem64m", "reorder_explicit", "eval_v1", "nolayers",
-            "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy", "nobudget")
+            "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy", "nobudget",
+            "cache256k")
 
 
 def _evaluate_v1(self, columns, names=None):
@@ -163,6 +167,8 @@ def child(path, variant, skolem, explicit=None):
         backend._memory_estimate = lambda: 2**30
     elif variant == "mem64m":
         backend._INITIAL_MEMORY = 2**26
+    elif variant == "cache256k":
+        backend._INITIAL_CACHE = 2**18
     elif variant == "nobudget":
         backend.REORDERING_BUDGET_MIN_SECONDS = float("inf")
     if variant.startswith("growth"):

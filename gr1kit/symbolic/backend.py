@@ -49,9 +49,13 @@ class Manager:
             # small estimate and then let the unique table grow without
             # collecting garbage up to what the large estimate would allow
             # (``loose_up_to``).  Measured in docs/performance.md,
-            # "Solver techniques measured".
+            # "Solver techniques measured".  The computed table starts
+            # small too (``_INITIAL_CACHE``; CUDD grows it while its hit
+            # rate is high): dd's default of 262144 slots is half of the
+            # start-up time of a tiny game.
             total = _memory_estimate()
-            self.bdd = self._mod.BDD(memory_estimate=min(_INITIAL_MEMORY, total))
+            self.bdd = self._mod.BDD(memory_estimate=min(_INITIAL_MEMORY, total),
+                                     initial_cache_size=_INITIAL_CACHE)
             self.bdd.configure(reordering=reordering,
                                loose_up_to=_loose_up_to(total))
         else:
@@ -173,6 +177,7 @@ docs/performance.md, "Reordering budget"."""
 _BUDGET_CHECK_SECONDS = 0.5
 
 _INITIAL_MEMORY = 2**30   # dd's own default estimate
+_INITIAL_CACHE = 2**14    # computed-table slots at start (dd's default: 2**18)
 _NODE_BYTES = 32          # sizeof(DdNode) on 64-bit platforms
 _LOOSE_FRACTION = 5       # CUDD's DD_MAX_LOOSE_FRACTION
 
