@@ -65,6 +65,12 @@ Variants (``--variants a,b,...``):
     once sifting has taken at least 5 s and more than three quarters of the
     time since the manager was made;
     ``Manager.check_reordering_budget``).
+``priority_strategy``, ``priority_serial``
+    the strategy relation as before issue 6, sixth pass: a preference order
+    within each (state, input) pair (goal, then the layer below, then stays
+    by env liveness), each candidate added outside the projection of the
+    candidates before it (``base``: the moves of the rank rule, one
+    conjunction with ``sys_trans``); ``priority_serial`` in one process.
 ``cache256k``
     CUDD's computed table started at dd's default of 262144 slots
     (``base``: 16384, grown by CUDD on demand).
@@ -93,7 +99,58 @@ BENCH = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "benchmarks"))
 VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "mem8g", "mem1g", "mem64m", "reorder_explicit", "eval_v1", "nolayers",
             "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy", "nobudget",
-            "cache256k")
+            "cache256k", "priority_strategy", "priority_serial")
+
+
+_MERGE_LAYERS_V1 = 8
+
+
+def _goal_relation_v1(game, j, layers, z_next, allowed):
+    """The strategy relation before issue 6, sixth pass: a preference
+    order within each (state, input) pair -- goal, then into the layer
+    below, then stays by env liveness -- each candidate added outside the
+    projection of those before it; above ``_MERGE_LAYERS_V1`` layers one
+    candidate per kind of move over all layers."""
+    mgr = game.mgr
+    goal = game.sys_live[j]
+    rel = mgr.false
+    covered = mgr.false
+
+    def add(cand):
+        nonlocal rel, covered
+        if cand == mgr.false:    # e.g. a stay move when env liveness i is true
+            return
+        rel = rel | (cand & ~covered)
+        covered = covered | mgr.exist(game.yp, cand)
+
+    add(game.sys_trans & goal & z_next)
+    if len(layers) > _MERGE_LAYERS_V1:
+        # Many layers: one candidate per kind of move over all layers,
+        # each restricted to the states whose least layer it is (those
+        # sets are disjoint, so the preference order within a state is
+        # the same), instead of one conjunction with sys_trans per layer.
+        desc = mgr.false
+        stays = [mgr.false] * len(game.env_live)
+        prev_y = None
+        for y_r, xs in layers:
+            exact = y_r if prev_y is None else y_r & ~prev_y
+            if prev_y is not None:
+                desc = desc | (exact & game.prime(prev_y))
+            for i, x_ri in enumerate(xs):
+                stays[i] = stays[i] | (exact & x_ri & game.prime(x_ri))
+            prev_y = y_r
+        add(game.sys_trans & desc)
+        for i, stay in enumerate(stays):
+            add(game.sys_trans & stay & ~game.env_live[i])
+    else:
+        prev_y = None
+        for y_r, xs in layers:
+            if prev_y is not None:
+                add(game.sys_trans & y_r & game.prime(prev_y))
+            for i, x_ri in enumerate(xs):
+                add(game.sys_trans & x_ri & ~game.env_live[i] & game.prime(x_ri))
+            prev_y = y_r
+    return rel & allowed
 
 
 def _evaluate_v1(self, columns, names=None):
@@ -167,6 +224,9 @@ def child(path, variant, skolem, explicit=None):
         backend._memory_estimate = lambda: 2**30
     elif variant == "mem64m":
         backend._INITIAL_MEMORY = 2**26
+    elif variant in ("priority_strategy", "priority_serial"):
+        from gr1kit.symbolic import strategy
+        strategy._goal_relation = _goal_relation_v1
     elif variant == "cache256k":
         backend._INITIAL_CACHE = 2**18
     elif variant == "nobudget":
@@ -207,7 +267,7 @@ def child(path, variant, skolem, explicit=None):
             game.mgr.reordering_paused = contextlib.nullcontext
             strat = synthesize_strategy(sol)
         else:
-            strat = synthesize_strategy(sol, jobs=1 if variant == "serial_strategy" else None)
+            strat = synthesize_strategy(sol, jobs=1 if variant in ("serial_strategy", "priority_serial") else None)
         out["strategy"] = time.perf_counter() - t
         out["rel_nodes"] = sum(len(r) for r in strat.relations)
         if variant == "reorder_explicit":

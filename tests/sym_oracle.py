@@ -93,6 +93,53 @@ class ExplicitGame:
             if z == z_old:
                 return z
 
+    def goal_layers(self, j, z):
+        """``[(Y_r, [X_r_i])]`` of goal ``j`` at winning set ``z``, the
+        iterates of its ``mu Y`` (the last ``Y`` is ``z``)."""
+        layers = []
+        y = set()
+        while True:
+            xs = []
+            for i in range(self.n_env):
+                x = set(z)
+                while True:
+                    x_new = z & self.cpre(lambda s, t: (self.goal(j, s, t) and t in z)
+                                          or t in y
+                                          or (not self.env_goal(i, s, t) and t in x))
+                    if x_new == x:
+                        break
+                    x = x_new
+                xs.append(x)
+            y_new = y.union(*xs)
+            if y_new == y:
+                return layers
+            layers.append((y_new, xs))
+            y = y_new
+
+    def strategy_moves(self, j, z):
+        """``{(s, t)}``: the moves the rank rule allows for goal ``j``.
+
+        From ``s`` in ``z`` with least layer ``r`` and least mode ``i``
+        (the least ``i`` with ``s`` in ``X_r_i``): the sys-safe moves into
+        ``z`` that meet goal ``j``, or go into ``Y_(r-1)``, or stay in
+        ``X_r_i`` while env liveness ``i`` fails; for every input, allowed
+        by env safety or not.
+        """
+        layers = self.goal_layers(j, z)
+        out = set()
+        for s in z:
+            r = next(k for k, (y, _) in enumerate(layers) if s in y)
+            below = layers[r - 1][0] if r else set()
+            xs = layers[r][1]
+            i = next(k for k, x in enumerate(xs) if s in x)
+            for x in self.xs:
+                for y in self.moves[s, x]:
+                    t = (x, y)
+                    if t in z and (self.goal(j, s, t) or t in below
+                                   or (not self.env_goal(i, s, t) and t in xs[i])):
+                        out.add((s, t))
+        return out
+
     def realizable(self, semantics, z=None):
         spec = self.spec
         z = self.winning() if z is None else z

@@ -162,6 +162,24 @@ s' != e'
 s = 0
 s = 2
 """, (False, False)),
+    # Two env livenesses: while the env offers neither a' nor b' the system
+    # must wait, and every state is in both waiting sets; the strategy may
+    # wait only in the least one (for a' to fail), so the move that keeps
+    # g off while a' holds and b' does not is not the strategy's.
+    "two_waits": ("""
+[INPUT]
+a
+b
+[OUTPUT]
+g
+[SYS_TRANS]
+g' -> a' | b'
+[ENV_LIVENESS]
+a'
+b'
+[SYS_LIVENESS]
+g
+""", (True, True)),
     # Env liveness that the env itself cannot meet (vacuous realizability).
     "env_liveness_impossible": ("""
 [INPUT]

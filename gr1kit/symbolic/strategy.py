@@ -2,13 +2,11 @@
 certificates for the independent checker, and their file formats.
 
 For goal ``j`` the strategy relation ``rho_j(x, y, x', y')`` is built from
-the iterates of :func:`~gr1kit.symbolic.fixpoint.goal_layers` by the usual
-preference order (Bloem et al., JCSS 2012, Sec. 5): first a transition that
-meets goal ``j`` and stays winning; else, in the least layer ``r`` holding
-the state, a move into layer ``r - 1``; else a move that stays in
-``X[r][i]`` while violating env liveness ``i`` (least ``i``).  A pair
-(state, input) takes the moves of the first candidate that offers one.
-The goal counter moves to ``j + 1`` exactly when goal ``j`` holds on the
+the iterates of :func:`~gr1kit.symbolic.fixpoint.goal_layers` (Bloem et
+al., JCSS 2012, Sec. 5): from a state in least layer ``r`` and least mode
+``i`` (the least ``i`` with the state in ``X[r][i]``), the moves that stay
+winning and meet goal ``j``, or go into layer ``r - 1``, or stay in
+``X[r][i]`` while violating env liveness ``i``.  The goal counter moves to ``j + 1`` exactly when goal ``j`` holds on the
 transition (``docs/formats/strategy.md``).
 """
 from __future__ import annotations
@@ -83,15 +81,19 @@ def synthesize_strategy(solution: Solution, jobs: int | None = None,
     with mgr.reordering_paused():
         z = solution.winning
         z_next = game.prime(z)
+        # Every goal's moves are moves of sys_trans from Z: that conjunction
+        # once, before the goals' own state sets (measured cheaper than
+        # conjoining Z last: docs/performance.md, "Issue 6, sixth pass").
+        allowed = game.sys_trans & z
         layers = [goal_layers(solution, j) for j in range(n)]
         jobs = _strategy_jobs(mgr, layers, jobs)
         if jobs <= 1:
             relations = []
             for j in range(n):
-                relations.append(_goal_relation(game, j, layers[j], z, z_next))
+                relations.append(_goal_relation(game, j, layers[j], z_next, allowed))
                 say(f"strategy: goal {j + 1}/{n}")
         else:
-            relations = _relations_in_processes(game, layers, z, z_next, jobs, say)
+            relations = _relations_in_processes(game, layers, z_next, allowed, jobs, say)
     all_layers = tuple(tuple((y, tuple(xs)) for y, xs in ls) for ls in layers)
     return SymbolicStrategy(solution, tuple(relations), all_layers,
                             time.perf_counter() - t0)
@@ -121,58 +123,54 @@ def _strategy_jobs(mgr, layers, jobs):
         [u for ls in layers for y, xs in ls for u in (y, *xs)]) >= PARALLEL_STRATEGY_NODES)
 
 
-# Above this many layers of a goal, its layer candidates are merged (see
-# _goal_relation); measured in docs/performance.md, "Merged candidates":
-# grid_int_1024 (2047 layers) 2.2x faster, jcss12_4 (6) 1.2x faster, but
-# synt15_40 (6) and genbuf_40 (3) 1.4x slower.
-_MERGE_LAYERS = 8
+def _goal_relation(game, j, layers, z_next, allowed):
+    """The strategy relation ``rho_j`` of goal ``j`` from its iterates.
 
-
-def _goal_relation(game, j, layers, z, z_next):
-    """The strategy relation ``rho_j`` of goal ``j`` from its iterates."""
+    With ``r(s)`` the least layer holding state ``s`` and ``i(s)`` the least
+    ``i`` with ``s`` in ``X[r(s)][i]`` (its mode), ``rho_j`` allows from
+    ``s`` every move of ``sys_trans`` into ``Z`` that meets goal ``j``, or
+    goes into layer ``r(s) - 1``, or stays in ``X[r(s)][i(s)]`` while env
+    liveness ``i(s)`` fails (``proofs/gr1-fixpoint.md``, section 3).  The
+    layers and modes are sets of states, so the moves are one disjunction
+    of state sets and primed state sets, conjoined once with ``allowed``
+    (``sys_trans & Z``; ``z_next`` is ``Z'``):
+    no projection of candidate moves, which a preference order among them
+    within a (state, input) pair would need (docs/performance.md, "Issue
+    6, sixth pass": jcss12_5 24.7 -> 8.6 s, genbuf_40 6.4 -> 2.0 s).
+    """
     mgr = game.mgr
-    goal = game.sys_live[j]
-    rel = mgr.false
-    covered = mgr.false
+    # The moves reaching the goal, going down a layer, and staying; with
+    # many layers the last two are collected apart and joined at the end
+    # (each "or" then meets a smaller BDD: grid_int_64, 127 layers, 0.77
+    # -> 0.30 s), with few in one disjunction (genbuf_40, 3 layers: 2.0 ->
+    # 1.4 s).
+    acc = [game.sys_live[j] & z_next, mgr.false, mgr.false]
+    apart = len(layers) > _MANY_LAYERS
 
-    def add(cand):
-        nonlocal rel, covered
-        if cand == mgr.false:    # e.g. a stay move when env liveness i is true
-            return
-        rel = rel | (cand & ~covered)
-        covered = covered | mgr.exist(game.yp, cand)
+    def add(kind, piece):
+        k = kind if apart else 0
+        acc[k] = acc[k] | piece
 
-    add(game.sys_trans & goal & z_next)
-    if len(layers) > _MERGE_LAYERS:
-        # Many layers: one candidate per kind of move over all layers,
-        # each restricted to the states whose least layer it is (those
-        # sets are disjoint, so the preference order within a state is
-        # the same), instead of one conjunction with sys_trans per layer.
-        desc = mgr.false
-        stays = [mgr.false] * len(game.env_live)
-        prev_y = None
-        for y_r, xs in layers:
-            exact = y_r if prev_y is None else y_r & ~prev_y
-            if prev_y is not None:
-                desc = desc | (exact & game.prime(prev_y))
-            for i, x_ri in enumerate(xs):
-                stays[i] = stays[i] | (exact & x_ri & game.prime(x_ri))
-            prev_y = y_r
-        add(game.sys_trans & desc)
-        for i, stay in enumerate(stays):
-            add(game.sys_trans & stay & ~game.env_live[i])
-    else:
-        prev_y = None
-        for y_r, xs in layers:
-            if prev_y is not None:
-                add(game.sys_trans & y_r & game.prime(prev_y))
-            for i, x_ri in enumerate(xs):
-                add(game.sys_trans & x_ri & ~game.env_live[i] & game.prime(x_ri))
-            prev_y = y_r
-    return rel & z
+    prev_y = None
+    for y_r, xs in layers:
+        exact = y_r if prev_y is None else y_r & ~prev_y
+        if prev_y is not None:
+            add(1, exact & game.prime(prev_y))
+        lower = mgr.false   # states of this layer in a lower mode
+        for i, x_ri in enumerate(xs):
+            stay = ~game.env_live[i] & game.prime(x_ri)
+            if stay != mgr.false:   # false when env liveness i is true
+                add(2, (exact & x_ri & ~lower if i else exact & x_ri) & stay)
+            if i + 1 < len(xs):
+                lower = lower | x_ri
+        prev_y = y_r
+    return allowed & (acc[0] | acc[1] | acc[2])
 
 
-def _relations_in_processes(game, layers, z, z_next, jobs, say):
+_MANY_LAYERS = 8
+
+
+def _relations_in_processes(game, layers, z_next, allowed, jobs, say):
     """:func:`_goal_relation` of every goal, in this process and ``jobs - 1``
     forked ones sharing a goal counter.  A forked process writes each
     relation it computes to a DDDMP file (a constant is sent as such) and
@@ -200,7 +198,7 @@ def _relations_in_processes(game, layers, z, z_next, jobs, say):
             try:
                 j = take()
                 while j < n:
-                    rel = _goal_relation(game, j, layers[j], z, z_next)
+                    rel = _goal_relation(game, j, layers[j], z_next, allowed)
                     if rel == bdd.false or rel == bdd.true:
                         done.put((j, rel == bdd.true))
                     else:
@@ -222,7 +220,7 @@ def _relations_in_processes(game, layers, z, z_next, jobs, say):
             k = 0
             j = take()
             while j < n:
-                relations[j] = _goal_relation(game, j, layers[j], z, z_next)
+                relations[j] = _goal_relation(game, j, layers[j], z_next, allowed)
                 k += 1
                 say(f"strategy: goal {k}/{n} ({jobs} processes)")
                 j = take()
@@ -247,7 +245,7 @@ def _relations_in_processes(game, layers, z, z_next, jobs, say):
                 p.join()
     for j in range(n):
         if relations[j] is None:  # a forked process failed or died
-            relations[j] = _goal_relation(game, j, layers[j], z, z_next)
+            relations[j] = _goal_relation(game, j, layers[j], z_next, allowed)
     return relations
 
 

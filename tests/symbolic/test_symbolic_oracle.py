@@ -11,26 +11,44 @@ from sym_oracle import ExplicitGame, evaluate
 from zoo import zoo_spec
 
 
+def _oracle_state(game, a, prime=""):
+    """The oracle state of assignment ``a`` (its primed bits with
+    ``prime="'"``), or None when a value is out of range."""
+    spec = game.spec
+    val = {}
+    for v in spec.variables:
+        if v.is_bool:
+            val[v.name] = a[v.name + prime]
+        else:
+            bits = [a[b + prime] for b in game.layout.bits(v.name)]
+            val[v.name] = value_of_bits(bits, v.lo)
+            if not v.lo <= val[v.name] <= v.hi:
+                return None
+    x = tuple(sorted((v.name, val[v.name]) for v in spec.env_vars))
+    y = tuple(sorted((v.name, val[v.name]) for v in spec.sys_vars))
+    return (x, y)
+
+
 def symbolic_winning_states(sol):
     """Z as a set of oracle states (in-range valuations only)."""
     game = sol.game
-    bdd = game.bdd
-    spec = game.spec
     out = set()
-    for a in bdd.pick_iter(sol.winning, care_vars=set(game.x + game.y)):
-        val = {}
-        in_range = True
-        for v in spec.variables:
-            if v.is_bool:
-                val[v.name] = a[v.name]
-            else:
-                bits = [a[b] for b in game.layout.bits(v.name)]
-                val[v.name] = value_of_bits(bits, v.lo)
-                in_range &= v.lo <= val[v.name] <= v.hi
-        if in_range:
-            x = tuple(sorted((v.name, val[v.name]) for v in spec.env_vars))
-            y = tuple(sorted((v.name, val[v.name]) for v in spec.sys_vars))
-            out.add((x, y))
+    for a in game.bdd.pick_iter(sol.winning, care_vars=set(game.x + game.y)):
+        s = _oracle_state(game, a)
+        if s is not None:
+            out.add(s)
+    return out
+
+
+def symbolic_moves(game, rel):
+    """A relation over ``x, y, x', y'`` as a set of oracle (state, state)
+    pairs (in-range valuations only)."""
+    out = set()
+    care = set(game.x + game.y + game.xp + game.yp)
+    for a in game.bdd.pick_iter(rel, care_vars=care):
+        s, t = _oracle_state(game, a), _oracle_state(game, a, "'")
+        if s is not None and t is not None:
+            out.add((s, t))
     return out
 
 
@@ -44,6 +62,34 @@ def test_verdict_and_winning_set_match_oracle(spec, semantics):
     sol = solve_gr1(spec, semantics)
     assert symbolic_winning_states(sol) == z
     assert sol.realizable == oracle.realizable(semantics, z)
+
+
+@settings(max_examples=60)
+@given(gr1_specs(max_bits=5))
+@example(zoo_spec("integer_chase"))
+@example(zoo_spec("integer_counter"))
+@example(zoo_spec("two_waits"))
+def test_strategy_relation_is_the_rank_rule(spec):
+    # Each goal's relation allows exactly the moves of the rank rule
+    # (proofs/gr1-fixpoint.md, section 3), computed by the oracle from its
+    # own iterates; both ways of collecting the moves (one disjunction, or
+    # three apart above strategy._MANY_LAYERS layers) are checked.
+    from gr1kit.symbolic import strategy as strategy_module
+    sol = solve_gr1(spec)
+    if not sol.realizable:
+        return
+    many = strategy_module._MANY_LAYERS
+    try:
+        strategy_module._MANY_LAYERS = 0
+        apart = synthesize_strategy(sol).relations
+    finally:
+        strategy_module._MANY_LAYERS = many
+    strat = synthesize_strategy(sol)
+    assert apart == strat.relations
+    oracle = ExplicitGame(spec)
+    z = oracle.winning()
+    for j, rel in enumerate(strat.relations):
+        assert symbolic_moves(sol.game, rel) == oracle.strategy_moves(j, z), j
 
 
 @settings(max_examples=40)

@@ -57,24 +57,10 @@ def test_strategies_verify(name, semantics):
     _assert_verified(spec, synthesize_strategy(sol), semantics)
 
 
-@pytest.mark.parametrize("name", NAMES)
-@pytest.mark.parametrize("semantics", SEMANTICS)
-def test_merged_layer_candidates_verify(name, semantics, monkeypatch):
-    # The strategy with every goal's layer candidates merged (the path taken
-    # above strategy._MERGE_LAYERS layers) must verify too.
-    from gr1kit.symbolic import strategy as strategy_module
-    monkeypatch.setattr(strategy_module, "_MERGE_LAYERS", 0)
-    got = _zoo_strategy(name, semantics)
-    if got is not None:
-        spec, _, strat = got
-        _assert_verified(spec, strat, semantics)
-
-
-def test_many_layers_take_the_merged_path():
+def test_many_layers_verify():
     # A counter the system must drive from 0 to 20 one step at a time, while
     # the environment may hold it back: 21 layers for the goal.
     from gr1kit.formats.structuredslugs import parse_structuredslugs
-    from gr1kit.symbolic import strategy as strategy_module
     from gr1kit.symbolic.fixpoint import goal_layers
     spec = parse_structuredslugs("""
 [INPUT]
@@ -94,7 +80,7 @@ c = 20
 """, "counter.structuredslugs")
     sol = solve_gr1(spec)
     assert sol.realizable
-    assert len(goal_layers(sol, 0)) > strategy_module._MERGE_LAYERS
+    assert len(goal_layers(sol, 0)) >= 21
     ex = _assert_verified(spec, synthesize_strategy(sol))
     assert ex.states >= 21
 
