@@ -14,6 +14,8 @@ constraints, and a subformula used more than once is put in a buffer.
 """
 from __future__ import annotations
 
+import re
+
 from ..errors import SpecSyntaxError
 from ..logic.ast import (And, Const, FALSE, Iff, Implies, Not, Or, TRUE,
                          Temporal, Var, Xor, children, postorder)
@@ -24,6 +26,9 @@ from ._sections import read_parts, split_sections
 __all__ = ["parse_slugsin", "parse_prefix", "dump_slugsin"]
 
 
+_TOKEN = re.compile(r"\S+")   # \s is str.isspace for str patterns
+
+
 def parse_prefix(line: str, path: str | None = None, line_no: int = 1, col0: int = 1):
     """Parse one prefix formula (a line of a ``.slugsin`` formula section).
 
@@ -32,18 +37,7 @@ def parse_prefix(line: str, path: str | None = None, line_no: int = 1, col0: int
     SpecSyntaxError
         With the column of the offending token.
     """
-    tokens = []
-    pos = 0
-    n = len(line)
-    while pos < n:
-        while pos < n and line[pos].isspace():
-            pos += 1
-        if pos >= n:
-            break
-        start = pos
-        while pos < n and not line[pos].isspace():
-            pos += 1
-        tokens.append((line[start:pos], col0 + start))
+    tokens = [(m.group(), col0 + m.start()) for m in _TOKEN.finditer(line)]
 
     def err(msg, col):
         return SpecSyntaxError(msg, path, line_no, col)
