@@ -95,7 +95,11 @@ class ExplicitGame:
 
     def goal_layers(self, j, z):
         """``[(Y_r, [X_r_i])]`` of goal ``j`` at winning set ``z``, the
-        iterates of its ``mu Y`` (the last ``Y`` is ``z``)."""
+        iterates of its ``mu Y`` (the last ``Y`` is ``z``), each ``X``
+        intersected with ``z`` as the layers are defined in
+        ``proofs/gr1-fixpoint.md``.  :meth:`winning` keeps the textbook
+        iteration, without the intersection, so that the oracle's ``Z``
+        does not rest on that argument."""
         layers = []
         y = set()
         while True:

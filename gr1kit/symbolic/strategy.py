@@ -6,8 +6,9 @@ the iterates of :func:`~gr1kit.symbolic.fixpoint.goal_layers` (Bloem et
 al., JCSS 2012, Sec. 5): from a state in least layer ``r`` and least mode
 ``i`` (the least ``i`` with the state in ``X[r][i]``), the moves that stay
 winning and meet goal ``j``, or go into layer ``r - 1``, or stay in
-``X[r][i]`` while violating env liveness ``i``.  The goal counter moves to ``j + 1`` exactly when goal ``j`` holds on the
-transition (``docs/formats/strategy.md``).
+``X[r][i]`` while violating env liveness ``i``.  The goal counter moves to
+``j + 1`` exactly when goal ``j`` holds on the transition
+(``docs/formats/strategy.md``).
 """
 from __future__ import annotations
 
@@ -133,10 +134,10 @@ def _goal_relation(game, j, layers, z_next, allowed):
     liveness ``i(s)`` fails (``proofs/gr1-fixpoint.md``, section 3).  The
     layers and modes are sets of states, so the moves are one disjunction
     of state sets and primed state sets, conjoined once with ``allowed``
-    (``sys_trans & Z``; ``z_next`` is ``Z'``):
-    no projection of candidate moves, which a preference order among them
-    within a (state, input) pair would need (docs/performance.md, "Issue
-    6, sixth pass": jcss12_5 24.7 -> 8.6 s, genbuf_40 6.4 -> 2.0 s).
+    (``sys_trans & Z``; ``z_next`` is ``Z'``): no projection of candidate
+    moves, which a preference order among them within a (state, input)
+    pair would need (docs/performance.md, "Issue 6, sixth pass": in one
+    process jcss12_5 24.6 -> 9.9 s, genbuf_40 6.3 -> 1.5 s).
     """
     mgr = game.mgr
     # The moves reaching the goal, going down a layer, and staying; with
