@@ -90,3 +90,36 @@ def test_reordering_budget_turns_reordering_off_for_good(monkeypatch):
         pass
     assert mgr.bdd.configure()["reordering"] is False
     assert mgr.statistics()["reordering_stopped_at"] == mgr.reordering_stopped
+
+
+def test_computed_table_starts_small_and_grows():
+    # The manager starts with a small computed table (start-up cost) and
+    # relies on CUDD to grow it under load: a conjunction of random
+    # clauses makes enough distinct subproblems.
+    import random
+    import warnings
+
+    from gr1kit.symbolic import backend
+    if "cudd" not in available_backends():
+        pytest.skip("dd.cudd not installed")
+    mgr = make_manager("cudd")
+    b = mgr.bdd
+
+    def cache_size():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")   # dd's note on the 'mem' key
+            return b.statistics()["cache_size"]
+
+    assert cache_size() == backend._INITIAL_CACHE
+    n = 40
+    b.declare(*[f"v{k}" for k in range(n)])
+    rnd = random.Random(1)
+    u = b.true
+    for _ in range(120):
+        clause = b.false
+        for k in rnd.sample(range(n), 3):
+            v = b.var(f"v{k}")
+            clause = clause | (v if rnd.random() < 0.5 else ~v)
+        u = u & clause
+    assert u != b.false
+    assert cache_size() > backend._INITIAL_CACHE
