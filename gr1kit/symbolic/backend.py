@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import time
+import warnings
 from typing import Iterable, Protocol
 
 __all__ = ["BDDManager", "make_manager", "available_backends", "export_dag",
@@ -81,12 +82,9 @@ class Manager:
                 or self.reordering_stopped is not None:
             return
         self._next_budget_check = now + _BUDGET_CHECK_SECONDS
-        import warnings
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            if not self.bdd.configure().get("reordering", False):
-                return
-            spent = self.bdd.statistics()["reordering_time"]
+        if not self._reordering_on():
+            return
+        spent = self.cudd_statistics()["reordering_time"]
         elapsed = now - self._started
         if spent >= REORDERING_BUDGET_MIN_SECONDS and spent > REORDERING_BUDGET_FRACTION * elapsed:
             self.bdd.configure(reordering=False)
@@ -125,10 +123,7 @@ class Manager:
         if self.name != "cudd":
             yield
             return
-        import warnings
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            was = self.bdd.configure().get("reordering", True)
+        was = self._reordering_on()
         self.bdd.configure(reordering=False)
         try:
             yield
@@ -152,15 +147,24 @@ class Manager:
             return self._mod.count_nodes(us)
         return sum(len(u) for u in us)
 
+    def cudd_statistics(self) -> dict:
+        """CUDD's own statistics (``dd.cudd.BDD.statistics``), without the
+        warning dd attaches to them (a unit change of ``mem``)."""
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return self.bdd.statistics()
+
+    def _reordering_on(self) -> bool:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return bool(self.bdd.configure().get("reordering", False))
+
     def statistics(self) -> dict:
         """Backend statistics: nodes, peak nodes (live ones and all in the
         unique table, dead ones included), reorderings (when known)."""
         out = {"backend": self.name, "nodes": len(self.bdd)}
         if self.name == "cudd":
-            import warnings
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")  # dd notes a unit change of 'mem'
-                s = self.bdd.statistics()
+            s = self.cudd_statistics()
             out.update(peak_nodes=s.get("peak_nodes"),
                        peak_live_nodes=s.get("peak_live_nodes"),
                        reorderings=s.get("n_reorderings"),

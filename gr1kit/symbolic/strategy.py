@@ -152,6 +152,9 @@ def _goal_relation(game, j, layers, z_next, allowed):
         k = kind if apart else 0
         acc[k] = acc[k] | piece
 
+    # No waiting for an env liveness that is ``true`` (as when there is
+    # none): its X sets need not even be primed.
+    not_env = [~g for g in game.env_live]
     prev_y = None
     for y_r, xs in layers:
         exact = y_r if prev_y is None else y_r & ~prev_y
@@ -159,9 +162,9 @@ def _goal_relation(game, j, layers, z_next, allowed):
             add(1, exact & game.prime(prev_y))
         lower = mgr.false   # states of this layer in a lower mode
         for i, x_ri in enumerate(xs):
-            stay = ~game.env_live[i] & game.prime(x_ri)
-            if stay != mgr.false:   # false when env liveness i is true
-                add(2, (exact & x_ri & ~lower if i else exact & x_ri) & stay)
+            if not_env[i] != mgr.false:
+                mode = exact & x_ri & ~lower if i else exact & x_ri
+                add(2, mode & (not_env[i] & game.prime(x_ri)))
             if i + 1 < len(xs):
                 lower = lower | x_ri
         prev_y = y_r

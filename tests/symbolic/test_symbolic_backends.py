@@ -97,7 +97,6 @@ def test_computed_table_starts_small_and_grows():
     # relies on CUDD to grow it under load: a conjunction of random
     # clauses makes enough distinct subproblems.
     import random
-    import warnings
 
     from gr1kit.symbolic import backend
     if "cudd" not in available_backends():
@@ -106,9 +105,7 @@ def test_computed_table_starts_small_and_grows():
     b = mgr.bdd
 
     def cache_size():
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")   # dd's note on the 'mem' key
-            return b.statistics()["cache_size"]
+        return mgr.cudd_statistics()["cache_size"]
 
     assert cache_size() == backend._INITIAL_CACHE
     n = 40
