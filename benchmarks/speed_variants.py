@@ -56,6 +56,10 @@ Variants (``--variants a,b,...``):
     computed once, backwards, and each function read off its projection
     after one vector compose of the choices before it (CUDD's
     ``Cudd_bddVectorCompose``); the same functions.
+``winning_invariant``
+    with ``--certify``: the certificate's invariant is the winning set ``Z``
+    (``certificate(invariant="winning")``; before issue 3's reachable
+    invariant) instead of the states the strategy reaches.
 ``serial_strategy``
     ``synthesize_strategy(jobs=1)``: the strategy relations in one process
     (``base`` lets large multi-goal games use one process per CPU).  The
@@ -99,7 +103,7 @@ BENCH = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "benchmarks"))
 VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "mem8g", "mem1g", "mem64m", "reorder_explicit", "eval_v1", "nolayers",
             "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy", "nobudget",
-            "cache256k", "priority_strategy", "priority_serial")
+            "cache256k", "priority_strategy", "priority_serial", "winning_invariant")
 
 
 _MERGE_LAYERS_V1 = 8
@@ -212,7 +216,7 @@ def _skolem_by_chain(game, rel):
     return out
 
 
-def child(path, variant, skolem, explicit=None):
+def child(path, variant, skolem, explicit=None, certify=False):
     from gr1kit.formats import load_spec, spec_semantics
     from gr1kit.symbolic import encode_spec, solve_game, synthesize_strategy
     from gr1kit.symbolic.strategy import _skolem_functions
@@ -293,6 +297,18 @@ def child(path, variant, skolem, explicit=None):
                     else:
                         _skolem_functions(game, rel)
             out["skolem"] = time.perf_counter() - t
+        if certify:
+            from gr1kit.check import verify_certificate
+            from gr1kit.symbolic import certificate
+            t = time.perf_counter()
+            cert = certificate(strat, invariant=("winning" if variant == "winning_invariant"
+                                                 else "reachable"))
+            out["certificate"] = time.perf_counter() - t
+            out["cert_nodes"] = len(cert["nodes"])
+            t = time.perf_counter()
+            res = verify_certificate(spec, cert, semantics)
+            out["verify"] = time.perf_counter() - t
+            out["verified"] = bool(res.ok)
     out["reordering_stopped"] = game.mgr.reordering_stopped
     out["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
     print(json.dumps(out))
@@ -305,13 +321,15 @@ def main(argv=None):
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--timeout", type=float, default=600)
     p.add_argument("--skolem", action="store_true")
+    p.add_argument("--certify", action="store_true",
+                   help="also time the certificate's export and its z3 check")
     p.add_argument("--explicit", type=int, metavar="N", default=None,
                    help="also time extract_explicit with max_states N")
     p.add_argument("--benchmarks", default=BENCH)
     p.add_argument("--child", nargs=2, metavar=("FILE", "VARIANT"), help=argparse.SUPPRESS)
     a = p.parse_args(argv)
     if a.child:
-        child(a.child[0], a.child[1], a.skolem, a.explicit)
+        child(a.child[0], a.child[1], a.skolem, a.explicit, a.certify)
         return 0
     variants = a.variants.split(",")
     for v in variants:
@@ -325,6 +343,8 @@ def main(argv=None):
                 cmd = [sys.executable, __file__, "--child", path, v]
                 if a.skolem:
                     cmd.append("--skolem")
+                if a.certify:
+                    cmd.append("--certify")
                 if a.explicit is not None:
                     cmd += ["--explicit", str(a.explicit)]
                 try:
@@ -335,7 +355,8 @@ def main(argv=None):
         for v in variants:
             ok = [r for r in runs[v] if "error" not in r]
             cells = []
-            for ph in ("encode", "fixpoint", "strategy", "explicit", "skolem"):
+            for ph in ("encode", "fixpoint", "strategy", "explicit", "skolem",
+                       "certificate", "verify"):
                 vals = [r[ph] for r in ok if ph in r]
                 if vals:
                     cells.append(f"{ph} {statistics.median(vals):.2f} "
@@ -350,6 +371,9 @@ def main(argv=None):
                     extra += f" reordering_stopped_at={stopped}"
                 if "states" in ok[0]:
                     extra += f" states={ok[0]['states']}"
+                if "cert_nodes" in ok[0]:
+                    extra += (f" cert_nodes={ok[0]['cert_nodes']}"
+                              f" verified={[r['verified'] for r in ok]}")
             errs = len(runs[v]) - len(ok)
             print(f"{inst:28s} {v:20s} " + "; ".join(cells) + extra
                   + (f" errors={errs}" if errs else ""), flush=True)

@@ -144,6 +144,27 @@ class ExplicitGame:
                         out.add((s, t))
         return out
 
+    def reachable(self, z, start=()):
+        """States in ``z`` reached from the initial ones in ``z`` (env init
+        and sys init, and ``start``) by moves of any goal's rank rule under
+        inputs env safety allows."""
+        spec = self.spec
+        moves = {}
+        for j in range(self.n_sys):
+            for s, t in self.strategy_moves(j, z):
+                moves.setdefault(s, set()).add(t)
+        seen = {s for s in z if _all(spec.env_init, self.val[s])
+                and _all(spec.sys_init, self.val[s])}
+        seen |= {s for s in start if s in z}
+        todo = list(seen)
+        while todo:
+            s = todo.pop()
+            for t in moves.get(s, ()):
+                if t[0] in self.inputs[s] and t not in seen:
+                    seen.add(t)
+                    todo.append(t)
+        return seen
+
     def realizable(self, semantics, z=None):
         spec = self.spec
         z = self.winning() if z is None else z

@@ -180,6 +180,20 @@ b'
 [SYS_LIVENESS]
 g
 """, (True, True)),
+    # Env safety holds the input where env init put it, so the strategy
+    # reaches only the states with e = 0, while Z holds every state.
+    "env_held": ("""
+[INPUT]
+e:0...2
+[OUTPUT]
+s
+[ENV_INIT]
+e = 0
+[ENV_TRANS]
+e' = e
+[SYS_LIVENESS]
+s
+""", (True, True)),
     # Env liveness that the env itself cannot meet (vacuous realizability).
     "env_liveness_impossible": ("""
 [INPUT]

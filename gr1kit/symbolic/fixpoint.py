@@ -192,7 +192,8 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
             not_env = ~env_goal
             if hint is not None:
                 old_layers, old_final = hint
-                x = z & (old_layers[step][1][i] if step < len(old_layers) else old_final[i])
+                bound = old_layers[step][1][i] if step < len(old_layers) else old_final[i]
+                x = z if bound is None else z & bound
             else:
                 x = z
             if not_env == mgr.false:
@@ -219,6 +220,14 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
             return y
         if layers is not None:
             layers.append((y_new, xs))
+        if y_new == z:
+            # Y cannot grow past Z (every X is inside it), so Y = Z is the
+            # fixpoint: no step to see it (proofs/gr1-fixpoint.md, section
+            # 1 (e)).  That step's X sets are not computed, so the next
+            # round, if any, starts those from Z.
+            if final_xs is not None:
+                final_xs.extend([None] * len(xs))
+            return y_new
         y = y_new
         step += 1
 

@@ -24,7 +24,8 @@ from .fixpoint import Solution, goal_layers
 
 __all__ = ["SymbolicStrategy", "ExplicitStrategy", "synthesize_strategy",
            "extract_explicit", "certificate", "dump_symbolic_strategy",
-           "load_symbolic_strategy", "variables_doc", "output_functions"]
+           "load_symbolic_strategy", "variables_doc", "output_functions",
+           "reachable_states"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -577,8 +578,17 @@ def _bits_doc(game):
 
 
 def certificate(strategy: SymbolicStrategy, jobs: int | None = None,
-                progress=None) -> dict:
+                progress=None, invariant: str = "reachable", start=None) -> dict:
     """The ``gr1kit-certificate`` document (``docs/formats/certificate.md``).
+
+    ``invariant`` chooses the certificate's invariant: ``"reachable"`` (the
+    default) the states the strategy relations can reach from the initial
+    states (:func:`reachable_states`; ``start``, a BDD of states, is added
+    to the initial ones), ``"winning"`` the winning set ``Z``.  The layers
+    are simplified against the invariant and the output functions against
+    it and the inputs env safety allows, so a smaller invariant gives
+    smaller functions: jcss12_5's z3 check took 56.4 s with ``Z`` and 30.1
+    s with the reachable set (docs/verification.md, "Reachable invariant").
 
     The output functions of the goals (most of the cost) are computed in
     ``jobs`` forked processes, each exporting its goals' functions as a DAG
@@ -591,10 +601,45 @@ def certificate(strategy: SymbolicStrategy, jobs: int | None = None,
     each goal.  Dynamic reordering is paused throughout (as in
     :func:`extract_explicit`).
     """
+    if invariant not in ("reachable", "winning"):
+        raise ValueError(f"unknown invariant {invariant!r}; choose reachable or winning")
+    if start is not None and invariant != "reachable":
+        raise ValueError("start states apply to the reachable invariant only")
     jobs = _goal_jobs(jobs, len(strategy.relations), lambda: sum(
         len(r) for r in strategy.relations) >= PARALLEL_EXPORT_NODES)
     with strategy.game.mgr.reordering_paused():
-        return _certificate(strategy, jobs, progress or (lambda msg: None))
+        inv = (reachable_states(strategy, start) if invariant == "reachable"
+               else strategy.solution.winning)
+        return _certificate(strategy, inv, jobs, progress or (lambda msg: None))
+
+
+def reachable_states(strategy: SymbolicStrategy, start=None):
+    """The states the strategy can visit, as a BDD over ``x, y``.
+
+    The least set that holds the initial states inside ``Z`` (``env_init &
+    sys_init & Z``, and ``start & Z`` when given) and every move of every
+    goal's relation from it under an input env safety allows.  It is closed
+    under each goal's strategy whatever goal is being pursued, so it can
+    stand for ``Z`` as a certificate's invariant; it is computed by images
+    of the frontier, goal by goal (no union of the relations).
+    """
+    game = strategy.game
+    mgr = game.mgr
+    z = strategy.solution.winning
+    seen = game.env_init & game.sys_init & z
+    if start is not None:
+        seen = seen | (start & z)
+    current = list(game.x) + list(game.y)
+    frontier = seen
+    with mgr.reordering_paused():
+        while frontier != mgr.false:
+            src = frontier & game.env_trans
+            img = mgr.false
+            for rel in strategy.relations:
+                img = img | mgr.and_exists(src, rel, current)
+            frontier = game.unprime(img) & ~seen
+            seen = seen | frontier
+    return seen
 
 
 PARALLEL_EXPORT_NODES = 200_000
@@ -608,31 +653,45 @@ copy every BDD page it touches (on genbuf_50 each export worker's resident
 set was about 1 GB, the parent's 1.1 GB), so the default does not grow with
 the CPUs beyond this."""
 
-_FORKED_STRATEGY = None  # the strategy a forked export worker inherits
+_FORKED_STRATEGY = None  # (strategy, invariant) a forked export worker inherits
 
 
-def _goal_output_dag(strategy, j):
+def _goal_output_dag(strategy, inv, j):
     """``(bits, nodes, refs)``: goal ``j``'s output functions as a DAG of
-    :func:`~gr1kit.symbolic.backend.export_dag`."""
-    funcs = output_functions(strategy, j)
+    :func:`~gr1kit.symbolic.backend.export_dag`, simplified against the
+    invariant ``inv`` (with the inputs env safety allows and the pairs the
+    relation offers a move for)."""
+    funcs = certificate_functions(strategy, inv, j)
     return ([b for b, _ in funcs],) + export_dag(strategy.game.bdd, dict(funcs))
 
 
+def certificate_functions(strategy: SymbolicStrategy, inv, j: int) -> list:
+    """The output functions ``[(bit, f)]`` a certificate with invariant
+    ``inv`` gives goal ``j``: :func:`output_functions` when ``inv`` is the
+    winning set, else the same construction simplified against ``inv``."""
+    if inv is strategy.solution.winning:
+        return output_functions(strategy, j)
+    game = strategy.game
+    rel = strategy.relations[j]
+    return _skolem_functions(game, rel, care=inv & strategy_care_set(game, rel))
+
+
 def _outputs_in_worker(j):
-    return (j,) + _goal_output_dag(_FORKED_STRATEGY, j)
+    strategy, inv = _FORKED_STRATEGY
+    return (j,) + _goal_output_dag(strategy, inv, j)
 
 
-def _goal_output_dags(strategy, jobs, say):
+def _goal_output_dags(strategy, inv, jobs, say):
     """:func:`_goal_output_dag` of every goal, in ``jobs`` processes."""
     n = len(strategy.relations)
     out = [None] * n
     if jobs <= 1:
         for j in range(n):
-            out[j] = _goal_output_dag(strategy, j)
+            out[j] = _goal_output_dag(strategy, inv, j)
             say(f"certificate: output functions of goal {j + 1}/{n}")
         return out
     global _FORKED_STRATEGY
-    _FORKED_STRATEGY = strategy
+    _FORKED_STRATEGY = (strategy, inv)
     try:
         ctx = multiprocessing.get_context("fork")
         with ctx.Pool(jobs) as pool:
@@ -669,21 +728,20 @@ def _merge_dags(parts):
     return nodes, all_refs
 
 
-def _certificate(strategy, jobs, say):
+def _certificate(strategy, inv, jobs, say):
     game = strategy.game
-    z = strategy.solution.winning
-    roots = {"invariant": z}
+    roots = {"invariant": inv}
     n = len(strategy.relations)
     for j in range(n):
         # The checker needs the layers inside the invariant only (it proves
-        # closure first and then assumes s' in Z), so each is simplified
-        # against Z: smaller DAGs, measured 35% less z3 time on jcss12_3.
+        # closure first and then assumes s' in it), so each is simplified
+        # against it: smaller DAGs, measured 35% less z3 time on jcss12_3.
         for r, (y, xs) in enumerate(strategy.layers[j]):
-            roots[f"g{j}.y{r}"] = game.mgr.restrict(y, z)
+            roots[f"g{j}.y{r}"] = game.mgr.restrict(y, inv)
             for i, x in enumerate(xs):
-                roots[f"g{j}.y{r}.x{i}"] = game.mgr.restrict(x, z)
+                roots[f"g{j}.y{r}.x{i}"] = game.mgr.restrict(x, inv)
     sets = export_dag(game.bdd, roots)
-    outputs = _goal_output_dags(strategy, jobs, say)
+    outputs = _goal_output_dags(strategy, inv, jobs, say)
     merged, all_refs = _merge_dags([sets] + [(nodes, refs) for _, nodes, refs in outputs])
     refs = all_refs[0]
     goals = []

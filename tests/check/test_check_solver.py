@@ -17,7 +17,7 @@ from gr1kit.check import verify_certificate, verify_strategy
 from gr1kit.formats import load_spec
 from gr1kit.symbolic import certificate, extract_explicit, solve_gr1, synthesize_strategy
 from gr1kit.symbolic.backend import export_dag
-from gr1kit.symbolic.strategy import output_functions
+from gr1kit.symbolic.strategy import certificate_functions, reachable_states
 from specgen import specs
 
 BENCH = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "benchmarks")
@@ -120,10 +120,11 @@ def test_parallel_certificate_export_equals_serial(name):
     assert _canonical(parallel) == _canonical(serial)
     # ... and to one export of the invariant and all output functions at
     # once (no merge involved), in the same variable order.
-    roots = {"invariant": strat.solution.winning}
     with strat.game.mgr.reordering_paused():
+        inv = reachable_states(strat)
+        roots = {"invariant": inv}
         for j in range(len(strat.relations)):
-            roots.update(((j, b), f) for b, f in output_functions(strat, j))
+            roots.update(((j, b), f) for b, f in certificate_functions(strat, inv, j))
         nodes, refs = export_dag(strat.game.bdd, roots)
     intern, keys = {}, [0, 1]
     for name, lo, hi in nodes:

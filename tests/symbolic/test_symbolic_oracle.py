@@ -5,7 +5,8 @@ import pytest
 from hypothesis import example, given, settings, strategies as st
 
 from gr1kit.logic.bitblast import value_of_bits
-from gr1kit.symbolic import (extract_explicit, solve_gr1, synthesize_strategy)
+from gr1kit.symbolic import (extract_explicit, reachable_states, solve_gr1,
+                             synthesize_strategy)
 from gr1kit.testing import gr1_specs
 from sym_oracle import ExplicitGame, evaluate
 from zoo import zoo_spec
@@ -92,6 +93,52 @@ def test_strategy_relation_is_the_rank_rule(spec):
         assert symbolic_moves(sol.game, rel) == oracle.strategy_moves(j, z), j
 
 
+@settings(max_examples=60)
+@given(gr1_specs(max_bits=5), st.randoms(use_true_random=False))
+@example(zoo_spec("two_waits"), random.Random(0))
+@example(zoo_spec("env_held"), random.Random(0))
+def test_reachable_states_match_oracle(spec, rnd):
+    # The certificate's invariant: the states the strategy relations reach
+    # from the initial states inside Z (and from extra start states).
+    sol = solve_gr1(spec)
+    if not sol.realizable:
+        return
+    strat = synthesize_strategy(sol)
+    oracle = ExplicitGame(spec)
+    z = oracle.winning()
+    game = sol.game
+    assert _as_states(game, reachable_states(strat)) == oracle.reachable(z)
+    start = rnd.sample(oracle.states, min(2, len(oracle.states)))
+    bdd = game.mgr.false
+    for s in start:
+        bdd = bdd | _state_bdd(game, s)
+    assert _as_states(game, reachable_states(strat, bdd)) == oracle.reachable(z, start)
+
+
+def _as_states(game, u):
+    """A BDD over ``x, y`` as a set of oracle states (in range)."""
+    out = set()
+    for a in game.bdd.pick_iter(u, care_vars=set(game.x + game.y)):
+        s = _oracle_state(game, a)
+        if s is not None:
+            out.add(s)
+    return out
+
+
+def _state_bdd(game, s):
+    """The BDD of oracle state ``s``."""
+    bdd = game.bdd
+    lo = {v.name: v.lo for v in game.spec.variables if not v.is_bool}
+    u = bdd.true
+    for name, value in s[0] + s[1]:
+        if name not in lo:
+            u = u & (bdd.var(name) if value else ~bdd.var(name))
+            continue
+        for k, b in enumerate(game.layout.bits(name)):
+            u = u & (bdd.var(b) if ((value - lo[name]) >> k) & 1 else ~bdd.var(b))
+    return u
+
+
 @settings(max_examples=40)
 @given(gr1_specs(max_bits=5), st.sampled_from(["standard", "robotics"]),
        st.randoms(use_true_random=False))
@@ -152,6 +199,30 @@ def test_fixpoint_recycling_changes_nothing(spec):
         assert other.winning == plain.winning
         for j in range(len(game.sys_live)):
             assert goal_layers(other, j) == goal_layers(plain, j)
+
+
+@settings(max_examples=40)
+@given(gr1_specs(max_bits=5), st.integers(0, 3))
+@example(zoo_spec("integer_counter"), 1)
+def test_recycled_x_without_final_sets_starts_from_z(spec, keep):
+    # A goal whose Y reached Z stops without the unchanging step, so its
+    # hint for the next round has no X sets beyond its length (None): those
+    # X iterations start from Z.  Hint: the goal's iterates at Z = true, cut
+    # to ``keep`` layers (an upper bound, proofs/gr1-fixpoint.md 1 (c)).
+    from gr1kit.symbolic import encode_spec, solve_game
+    from gr1kit.symbolic.fixpoint import _mu_y
+    game = encode_spec(spec)
+    z = solve_game(game).winning
+    mgr = game.mgr
+    n_env = len(game.env_live)
+    for goal in game.sys_live:
+        first = []
+        _mu_y(game, mgr.true, goal, {"Y": 0, "X": 0}, first)
+        plain, warm = [], []
+        want = _mu_y(game, z, goal, {"Y": 0, "X": 0}, plain)
+        got = _mu_y(game, z, goal, {"Y": 0, "X": 0}, warm,
+                    hint=(first[:keep], [None] * n_env))
+        assert got == want and warm == plain
 
 
 @pytest.mark.parametrize("name", ["integer_counter", "integer_chase"])

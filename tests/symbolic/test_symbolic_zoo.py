@@ -7,7 +7,7 @@ from gr1kit.check import verify_certificate, verify_strategy
 from gr1kit.formats.slugsin import dump_slugsin, parse_slugsin
 from gr1kit.symbolic import (available_backends, certificate, dump_symbolic_strategy,
                              extract_explicit, load_symbolic_strategy, make_manager,
-                             solve_gr1, synthesize_strategy)
+                             reachable_states, solve_gr1, synthesize_strategy)
 from sym_oracle import ExplicitGame
 from zoo import ZOO, zoo_spec
 
@@ -29,9 +29,27 @@ def _assert_verified(spec, strat, semantics="standard"):
     assert ex.complete
     res = verify_strategy(spec, ex.doc, semantics)
     assert res.ok, res
-    res = verify_certificate(spec, json.loads(json.dumps(certificate(strat))), semantics)
-    assert res.ok, res
+    # The certificate with either invariant: the reachable set (default)
+    # and the winning set.
+    for invariant in ("reachable", "winning"):
+        cert = json.loads(json.dumps(certificate(strat, invariant=invariant)))
+        res = verify_certificate(spec, cert, semantics)
+        assert res.ok, (invariant, res)
     return ex
+
+
+def test_certificate_invariant_choices():
+    got = _zoo_strategy("env_held")
+    _, sol, strat = got
+    with pytest.raises(ValueError, match="unknown invariant"):
+        certificate(strat, invariant="all")
+    with pytest.raises(ValueError, match="start states"):
+        certificate(strat, invariant="winning", start=sol.winning)
+    # env_held: Z is every state, the strategy reaches those with e = 0 only.
+    mgr = sol.game.mgr
+    reach = reachable_states(strat)
+    assert sol.winning == mgr.true and reach != mgr.true
+    assert reachable_states(strat, sol.winning) == mgr.true
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -107,19 +125,25 @@ def test_output_function_kinds_agree_where_the_choice_matters(name):
     # Explicit extraction's output functions (relation simplified first)
     # and the certificate's must pick the same move, one of the relation's,
     # on every winning state with an admissible input that has a move.
-    from gr1kit.symbolic.strategy import output_functions, strategy_care_set
+    # The certificate's with the reachable invariant pick it too on the
+    # reachable states.
+    from gr1kit.symbolic.strategy import (certificate_functions, output_functions,
+                                          strategy_care_set)
     got = _zoo_strategy(name)
     if got is None:
         return
     _, sol, strat = got
     bdd = sol.game.bdd
+    reach = reachable_states(strat)
     for j, rel in enumerate(strat.relations):
         care = strategy_care_set(sol.game, rel)
         small = output_functions(strat, j)
         fast = output_functions(strat, j, small=False)
-        assert [b for b, _ in small] == [b for b, _ in fast]
-        for (b, f), (_, g) in zip(small, fast):
+        reached = certificate_functions(strat, reach, j)
+        assert [b for b, _ in small] == [b for b, _ in fast] == [b for b, _ in reached]
+        for (b, f), (_, g), (_, h) in zip(small, fast, reached):
             assert bdd.apply("xor", f, g) & care == bdd.false, (j, b)
+            assert bdd.apply("xor", h, g) & care & reach == bdd.false, (j, b)
         chosen = bdd.let({b + "'": f for b, f in fast}, rel)
         assert care & ~chosen == bdd.false, j
 
