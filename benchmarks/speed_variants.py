@@ -56,6 +56,12 @@ Variants (``--variants a,b,...``):
     computed once, backwards, and each function read off its projection
     after one vector compose of the choices before it (CUDD's
     ``Cudd_bddVectorCompose``); the same functions.
+``no_y_stop``
+    ``mu Y`` takes the step that shows ``Y = Z`` unchanged (before the
+    seventh pass; ``base`` stops when ``Y`` reaches ``Z``).
+``no_x_stop``
+    each ``nu X`` takes the step that shows an iterate equal to ``Y``
+    unchanged (before the seventh pass; ``base`` stops there).
 ``winning_invariant``
     with ``--certify``: the certificate's invariant is the winning set ``Z``
     (``certificate(invariant="winning")``; before issue 3's reachable
@@ -103,7 +109,8 @@ BENCH = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "benchmarks"))
 VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "mem8g", "mem1g", "mem64m", "reorder_explicit", "eval_v1", "nolayers",
             "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy", "nobudget",
-            "cache256k", "priority_strategy", "priority_serial", "winning_invariant")
+            "cache256k", "priority_strategy", "priority_serial", "winning_invariant",
+            "no_y_stop", "no_x_stop")
 
 
 _MERGE_LAYERS_V1 = 8
@@ -231,6 +238,12 @@ def child(path, variant, skolem, explicit=None, certify=False):
     elif variant in ("priority_strategy", "priority_serial"):
         from gr1kit.symbolic import strategy
         strategy._goal_relation = _goal_relation_v1
+    elif variant == "no_y_stop":
+        from gr1kit.symbolic import fixpoint
+        fixpoint._STOP_AT_Z = False
+    elif variant == "no_x_stop":
+        from gr1kit.symbolic import fixpoint
+        fixpoint._STOP_AT_Y = False
     elif variant == "cache256k":
         backend._INITIAL_CACHE = 2**18
     elif variant == "nobudget":

@@ -67,10 +67,12 @@ def run(args) -> int:
 
 
 def _run(args, report, seconds, say) -> int:
+    # Set before the imports, which take a budget's first tenths of a
+    # second on a busy machine.
+    report["phase"] = "load"
     from ..formats import load_spec, spec_semantics
     from ..symbolic import (certificate, dump_symbolic_strategy, extract_explicit,
                             solve_gr1, synthesize_strategy)
-    report["phase"] = "load"
     t = time.perf_counter()
     spec = load_spec(args.file)
     seconds["load"] = time.perf_counter() - t

@@ -212,6 +212,10 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
                     if x_new == x:
                         break
                     x = x_new
+                    if x == y and _STOP_AT_Y:
+                        # The greatest fixpoint holds Y (section 1 (f)), and
+                        # the iteration never goes below it: this is it.
+                        break
             xs.append(x)
             y_new = y_new | x
         if y_new == y:
@@ -220,7 +224,7 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
             return y
         if layers is not None:
             layers.append((y_new, xs))
-        if y_new == z:
+        if y_new == z and _STOP_AT_Z:
             # Y cannot grow past Z (every X is inside it), so Y = Z is the
             # fixpoint: no step to see it (proofs/gr1-fixpoint.md, section
             # 1 (e)).  That step's X sets are not computed, so the next
@@ -230,6 +234,11 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
             return y_new
         y = y_new
         step += 1
+
+
+# benchmarks/speed_variants.py variants ``no_y_stop`` and ``no_x_stop`` clear these
+_STOP_AT_Z = True
+_STOP_AT_Y = True
 
 
 def goal_layers(solution: Solution, j: int) -> list:
