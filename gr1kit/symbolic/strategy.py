@@ -584,11 +584,12 @@ def certificate(strategy: SymbolicStrategy, jobs: int | None = None,
     ``invariant`` chooses the certificate's invariant: ``"reachable"`` (the
     default) the states the strategy relations can reach from the initial
     states (:func:`reachable_states`; ``start``, a BDD of states, is added
-    to the initial ones), ``"winning"`` the winning set ``Z``.  The layers
-    are simplified against the invariant and the output functions against
-    it and the inputs env safety allows, so a smaller invariant gives
-    smaller functions: jcss12_5's z3 check took 56.4 s with ``Z`` and 30.1
-    s with the reachable set (docs/verification.md, "Reachable invariant").
+    to the initial ones), ``"winning"`` the winning set ``Z``.  Each layer
+    and output function is written simplified against the invariant or
+    against ``Z`` (it is right on both), whichever BDD is smaller, so the
+    reachable invariant never has larger ones: jcss12_5's z3 check took
+    64.1 s with ``Z`` and 27.9 s with the reachable set, genbuf_20's 12.0
+    and 11.6 s (docs/verification.md, "Reachable invariant").
 
     The output functions of the goals (most of the cost) are computed in
     ``jobs`` forked processes, each exporting its goals' functions as a DAG
@@ -620,8 +621,9 @@ def reachable_states(strategy: SymbolicStrategy, start=None):
     sys_init & Z``, and ``start & Z`` when given) and every move of every
     goal's relation from it under an input env safety allows.  It is closed
     under each goal's strategy whatever goal is being pursued, so it can
-    stand for ``Z`` as a certificate's invariant; it is computed by images
-    of the frontier, goal by goal (no union of the relations).
+    stand for ``Z`` as a certificate's invariant.  Computed by images of the
+    frontier under the union of the relations (jcss12_5: 1.0 s, against
+    2.9 s for one image per goal).
     """
     game = strategy.game
     mgr = game.mgr
@@ -632,11 +634,11 @@ def reachable_states(strategy: SymbolicStrategy, start=None):
     current = list(game.x) + list(game.y)
     frontier = seen
     with mgr.reordering_paused():
+        union = mgr.false
+        for rel in strategy.relations:
+            union = union | rel
         while frontier != mgr.false:
-            src = frontier & game.env_trans
-            img = mgr.false
-            for rel in strategy.relations:
-                img = img | mgr.and_exists(src, rel, current)
+            img = mgr.and_exists(frontier & game.env_trans, union, current)
             frontier = game.unprime(img) & ~seen
             seen = seen | frontier
     return seen
@@ -669,11 +671,22 @@ def certificate_functions(strategy: SymbolicStrategy, inv, j: int) -> list:
     """The output functions ``[(bit, f)]`` a certificate with invariant
     ``inv`` gives goal ``j``: :func:`output_functions` when ``inv`` is the
     winning set, else the same construction simplified against ``inv``."""
+    funcs = output_functions(strategy, j)
     if inv is strategy.solution.winning:
-        return output_functions(strategy, j)
+        return funcs
+    # Each function simplified once more, against the invariant's care set
+    # (inside the winning set's, so the function is still right there),
+    # kept only where that is smaller: computing the functions against the
+    # smaller care set from the start gave larger ones on GenBuf
+    # (docs/verification.md, "Reachable invariant").
     game = strategy.game
-    rel = strategy.relations[j]
-    return _skolem_functions(game, rel, care=inv & strategy_care_set(game, rel))
+    mgr = game.mgr
+    care = inv & strategy_care_set(game, strategy.relations[j])
+    out = []
+    for b, f in funcs:
+        g = mgr.restrict(f, care)
+        out.append((b, g if len(g) < len(f) else f))
+    return out
 
 
 def _outputs_in_worker(j):
@@ -728,8 +741,19 @@ def _merge_dags(parts):
     return nodes, all_refs
 
 
+def _simplified(mgr, u, inv, z):
+    """``u`` simplified against ``inv`` or against ``z`` (which holds
+    ``inv``), whichever BDD is smaller: both agree with ``u`` on ``inv``."""
+    a = mgr.restrict(u, inv)
+    if inv is z:
+        return a
+    b = mgr.restrict(u, z)
+    return a if len(a) <= len(b) else b
+
+
 def _certificate(strategy, inv, jobs, say):
     game = strategy.game
+    z = strategy.solution.winning
     roots = {"invariant": inv}
     n = len(strategy.relations)
     for j in range(n):
@@ -737,9 +761,9 @@ def _certificate(strategy, inv, jobs, say):
         # closure first and then assumes s' in it), so each is simplified
         # against it: smaller DAGs, measured 35% less z3 time on jcss12_3.
         for r, (y, xs) in enumerate(strategy.layers[j]):
-            roots[f"g{j}.y{r}"] = game.mgr.restrict(y, inv)
+            roots[f"g{j}.y{r}"] = _simplified(game.mgr, y, inv, z)
             for i, x in enumerate(xs):
-                roots[f"g{j}.y{r}.x{i}"] = game.mgr.restrict(x, inv)
+                roots[f"g{j}.y{r}.x{i}"] = _simplified(game.mgr, x, inv, z)
     sets = export_dag(game.bdd, roots)
     outputs = _goal_output_dags(strategy, inv, jobs, say)
     merged, all_refs = _merge_dags([sets] + [(nodes, refs) for _, nodes, refs in outputs])
