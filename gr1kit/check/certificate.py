@@ -232,9 +232,11 @@ def verify_certificate(spec, certificate, semantics: str | None = None, *,
     return _CertChecker(spec, cert, sem, max_failures, extra, jobs, progress).run()
 
 
-PARALLEL_NODES = 20_000
-"""Certificates with fewer nodes are checked in one process by default
-(a process costs more than the few seconds such a check takes)."""
+PARALLEL_NODES = 4_000
+"""Certificates with fewer nodes are checked in one process by default.
+Two processes paid from there on (``gr1kit verify --jobs 1`` / ``2``,
+seconds: synt15_10, 4253 nodes, 1.84 / 1.45; genbuf_10, 6875 nodes, 2.13
+/ 1.34; jcss12_4, 12499 nodes, 11.9 / 6.4)."""
 
 _FORKED = None  # the checker a forked worker inherits (see _CertChecker.run_goals)
 

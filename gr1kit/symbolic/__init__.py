@@ -14,6 +14,7 @@ __all__ = ["available_backends", "make_manager", "Game", "encode_spec", "SEMANTI
            "Solution", "cpre", "goal_layers", "solve_game", "solve_gr1",
            "ExplicitStrategy", "SymbolicStrategy", "certificate",
            "dump_symbolic_strategy", "extract_explicit", "load_symbolic_strategy",
-           "reachable_states", "synthesize_strategy", "Diagnosis", "diagnose", "quickxplain", "subgame",
+           "reachable_states", "synthesize_strategy", "Diagnosis", "diagnose",
+           "quickxplain", "subgame",
            "CounterRun", "CounterStrategy", "counter_run", "counter_strategy",
            "extract_counter"]

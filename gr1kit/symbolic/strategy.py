@@ -669,8 +669,9 @@ def _goal_output_dag(strategy, inv, j):
 
 def certificate_functions(strategy: SymbolicStrategy, inv, j: int) -> list:
     """The output functions ``[(bit, f)]`` a certificate with invariant
-    ``inv`` gives goal ``j``: :func:`output_functions` when ``inv`` is the
-    winning set, else the same construction simplified against ``inv``."""
+    ``inv`` gives goal ``j``: :func:`output_functions`, each one simplified
+    once more against ``inv`` (and the inputs env safety allows) where that
+    gives a smaller BDD, unless ``inv`` is the winning set."""
     funcs = output_functions(strategy, j)
     if inv is strategy.solution.winning:
         return funcs
