@@ -30,15 +30,19 @@ def _oracle_state(game, a, prime=""):
     return (x, y)
 
 
-def symbolic_winning_states(sol):
-    """Z as a set of oracle states (in-range valuations only)."""
-    game = sol.game
+def symbolic_states(game, u):
+    """A BDD over ``x, y`` as a set of oracle states (in range only)."""
     out = set()
-    for a in game.bdd.pick_iter(sol.winning, care_vars=set(game.x + game.y)):
+    for a in game.bdd.pick_iter(u, care_vars=set(game.x + game.y)):
         s = _oracle_state(game, a)
         if s is not None:
             out.add(s)
     return out
+
+
+def symbolic_winning_states(sol):
+    """Z as a set of oracle states (in-range valuations only)."""
+    return symbolic_states(sol.game, sol.winning)
 
 
 def symbolic_moves(game, rel):
@@ -107,36 +111,25 @@ def test_reachable_states_match_oracle(spec, rnd):
     oracle = ExplicitGame(spec)
     z = oracle.winning()
     game = sol.game
-    assert _as_states(game, reachable_states(strat)) == oracle.reachable(z)
+    assert symbolic_states(game, reachable_states(strat)) == oracle.reachable(z)
     start = rnd.sample(oracle.states, min(2, len(oracle.states)))
     bdd = game.mgr.false
     for s in start:
         bdd = bdd | _state_bdd(game, s)
-    assert _as_states(game, reachable_states(strat, bdd)) == oracle.reachable(z, start)
-
-
-def _as_states(game, u):
-    """A BDD over ``x, y`` as a set of oracle states (in range)."""
-    out = set()
-    for a in game.bdd.pick_iter(u, care_vars=set(game.x + game.y)):
-        s = _oracle_state(game, a)
-        if s is not None:
-            out.add(s)
-    return out
+    assert symbolic_states(game, reachable_states(strat, bdd)) == oracle.reachable(z, start)
 
 
 def _state_bdd(game, s):
     """The BDD of oracle state ``s``."""
-    bdd = game.bdd
     lo = {v.name: v.lo for v in game.spec.variables if not v.is_bool}
-    u = bdd.true
+    bits = {}
     for name, value in s[0] + s[1]:
-        if name not in lo:
-            u = u & (bdd.var(name) if value else ~bdd.var(name))
-            continue
-        for k, b in enumerate(game.layout.bits(name)):
-            u = u & (bdd.var(b) if ((value - lo[name]) >> k) & 1 else ~bdd.var(b))
-    return u
+        if name in lo:
+            bits.update((b, bool(((value - lo[name]) >> k) & 1))
+                        for k, b in enumerate(game.layout.bits(name)))
+        else:
+            bits[name] = value
+    return game.bdd.cube(bits)
 
 
 @settings(max_examples=40)
