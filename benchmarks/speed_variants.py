@@ -62,6 +62,10 @@ Variants (``--variants a,b,...``):
 ``no_x_stop``
     each ``nu X`` takes the step that shows an iterate equal to ``Y``
     unchanged (before the seventh pass; ``base`` stops there).
+``prequantify``
+    ``Cpre`` first quantifies from its target the primed sys bits
+    ``sys_trans`` does not read, then the others in the relational product
+    (``fixpoint._PREQUANTIFY``; ``base`` quantifies all in the product).
 ``winning_invariant``
     with ``--certify``: the certificate's invariant is the winning set ``Z``
     (``certificate(invariant="winning")``; before issue 3's reachable
@@ -110,7 +114,7 @@ VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "mem8g", "mem1g", "mem64m", "reorder_explicit", "eval_v1", "nolayers",
             "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy", "nobudget",
             "cache256k", "priority_strategy", "priority_serial", "winning_invariant",
-            "no_y_stop", "no_x_stop")
+            "no_y_stop", "no_x_stop", "prequantify")
 
 
 _MERGE_LAYERS_V1 = 8
@@ -241,6 +245,9 @@ def child(path, variant, skolem, explicit=None, certify=False):
     elif variant == "no_y_stop":
         from gr1kit.symbolic import fixpoint
         fixpoint._STOP_AT_Z = False
+    elif variant == "prequantify":
+        from gr1kit.symbolic import fixpoint
+        fixpoint._PREQUANTIFY = True
     elif variant == "no_x_stop":
         from gr1kit.symbolic import fixpoint
         fixpoint._STOP_AT_Y = False

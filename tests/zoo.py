@@ -194,6 +194,20 @@ e' = e
 [SYS_LIVENESS]
 s
 """, (True, True)),
+    # sys_trans reads g' but not h': Cpre may quantify h' from its target
+    # first (fixpoint._PREQUANTIFY), never g'.  The env keeps a false, so
+    # the goal is lost everywhere.
+    "free_output": ("""
+[INPUT]
+a
+[OUTPUT]
+g
+h
+[SYS_TRANS]
+g' -> a'
+[SYS_LIVENESS]
+g & h
+""", (False, False)),
     # Env liveness that the env itself cannot meet (vacuous realizability).
     "env_liveness_impossible": ("""
 [INPUT]

@@ -74,6 +74,21 @@ class Game:
         # Cached: the fixpoint asks for it on every Cpre.
         return self._cached("_yp", lambda: tuple(b + "'" for b in self.sys_bits))
 
+    @property
+    def yp_free(self) -> tuple:
+        """The primed sys bits ``sys_trans`` does not read (``Cpre``
+        quantifies them from its target before the relational product)."""
+        def make():
+            read = self.sys_trans.support
+            return tuple(b for b in self.yp if b not in read)
+        return self._cached("_ypf", make)
+
+    @property
+    def yp_bound(self) -> tuple:
+        """The primed sys bits ``sys_trans`` reads."""
+        return self._cached("_ypb", lambda: tuple(b for b in self.yp
+                                                  if b not in self.yp_free))
+
     def _cached(self, key, make):
         d = self.__dict__.get(key)
         if d is None:

@@ -81,7 +81,15 @@ def cpre(game: Game, target):
     ``target`` is over ``x, y, x', y'``; the result over ``x, y``.
     """
     mgr = game.mgr
-    moves = mgr.and_exists(game.sys_trans, target, game.yp)
+    if _PREQUANTIFY and game.yp_free:
+        # exists y'. rho_s & T = exists y'_bound. rho_s & (exists y'_free. T)
+        # for the bits rho_s does not read (jcss12_4: 2 of 20 bits).  Off
+        # by default: measured mixed (docs/performance.md, "Issue 6,
+        # seventh pass").
+        target = mgr.exist(game.yp_free, target)
+        moves = mgr.and_exists(game.sys_trans, target, game.yp_bound)
+    else:
+        moves = mgr.and_exists(game.sys_trans, target, game.yp)
     return mgr.or_forall(~game.env_trans, moves, game.xp)
 
 
@@ -239,6 +247,7 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
 # benchmarks/speed_variants.py variants ``no_y_stop`` and ``no_x_stop`` clear these
 _STOP_AT_Z = True
 _STOP_AT_Y = True
+_PREQUANTIFY = False  # variant ``prequantify`` sets it
 
 
 def goal_layers(solution: Solution, j: int) -> list:

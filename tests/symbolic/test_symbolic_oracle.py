@@ -195,6 +195,21 @@ def test_fixpoint_recycling_changes_nothing(spec):
 
 
 @settings(max_examples=40)
+@given(gr1_specs(max_bits=5))
+@example(zoo_spec("free_output"))
+def test_prequantified_cpre_matches_oracle(spec):
+    # fixpoint._PREQUANTIFY (off by default; speed_variants.py variant
+    # prequantify): the bits sys_trans does not read quantified first.
+    from gr1kit.symbolic import fixpoint
+    try:
+        fixpoint._PREQUANTIFY = True
+        sol = solve_gr1(spec)
+    finally:
+        fixpoint._PREQUANTIFY = False
+    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+
+
+@settings(max_examples=40)
 @given(gr1_specs(max_bits=5), st.integers(0, 3))
 @example(zoo_spec("integer_counter"), 1)
 def test_recycled_x_without_final_sets_starts_from_z(spec, keep):
