@@ -76,18 +76,22 @@ class Game:
 
     @property
     def yp_free(self) -> tuple:
-        """The primed sys bits ``sys_trans`` does not read (``Cpre``
-        quantifies them from its target before the relational product)."""
-        def make():
-            read = self.sys_trans.support
-            return tuple(b for b in self.yp if b not in read)
-        return self._cached("_ypf", make)
+        """The primed sys bits ``sys_trans`` does not read (``Cpre`` may
+        quantify them from its target before the relational product)."""
+        return self._yp_split[0]
 
     @property
     def yp_bound(self) -> tuple:
         """The primed sys bits ``sys_trans`` reads."""
-        return self._cached("_ypb", lambda: tuple(b for b in self.yp
-                                                  if b not in self.yp_free))
+        return self._yp_split[1]
+
+    @property
+    def _yp_split(self) -> tuple:
+        def make():
+            read = self.sys_trans.support
+            return (tuple(b for b in self.yp if b not in read),
+                    tuple(b for b in self.yp if b in read))
+        return self._cached("_yps", make)
 
     def _cached(self, key, make):
         d = self.__dict__.get(key)

@@ -673,7 +673,7 @@ def certificate_functions(strategy: SymbolicStrategy, inv, j: int) -> list:
     once more against ``inv`` (and the inputs env safety allows) where that
     gives a smaller BDD, unless ``inv`` is the winning set."""
     funcs = output_functions(strategy, j)
-    if inv is strategy.solution.winning:
+    if inv == strategy.solution.winning:
         return funcs
     # Each function simplified once more, against the invariant's care set
     # (inside the winning set's, so the function is still right there),
@@ -746,7 +746,7 @@ def _simplified(mgr, u, inv, z):
     """``u`` simplified against ``inv`` or against ``z`` (which holds
     ``inv``), whichever BDD is smaller: both agree with ``u`` on ``inv``."""
     a = mgr.restrict(u, inv)
-    if inv is z:
+    if inv == z:
         return a
     b = mgr.restrict(u, z)
     return a if len(a) <= len(b) else b

@@ -201,11 +201,12 @@ def test_prequantified_cpre_matches_oracle(spec):
     # fixpoint._PREQUANTIFY (off by default; speed_variants.py variant
     # prequantify): the bits sys_trans does not read quantified first.
     from gr1kit.symbolic import fixpoint
+    was = fixpoint._PREQUANTIFY
     try:
         fixpoint._PREQUANTIFY = True
         sol = solve_gr1(spec)
     finally:
-        fixpoint._PREQUANTIFY = False
+        fixpoint._PREQUANTIFY = was
     assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
 
 
