@@ -66,6 +66,13 @@ Variants (``--variants a,b,...``):
     ``Cpre`` first quantifies from its target the primed sys bits
     ``sys_trans`` does not read, then the others in the relational product
     (``fixpoint._PREQUANTIFY``; ``base`` quantifies all in the product).
+``fast_functions``
+    with ``--certify``: the certificate's output functions computed from the
+    relation simplified against the invariant's care set first
+    (``certificate(functions="fast")``); ``base`` has ``"auto"``.
+``small_functions``
+    with ``--certify``: the certificate's output functions from the whole
+    relation (``certificate(functions="small")``, before the auto choice).
 ``winning_invariant``
     with ``--certify``: the certificate's invariant is the winning set ``Z``
     (``certificate(invariant="winning")``; before issue 3's reachable
@@ -113,7 +120,8 @@ BENCH = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "benchmarks"))
 VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "mem8g", "mem1g", "mem64m", "reorder_explicit", "eval_v1", "nolayers",
             "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy", "nobudget",
-            "cache256k", "priority_strategy", "priority_serial", "winning_invariant",
+            "cache256k", "priority_strategy", "priority_serial", "winning_invariant", "fast_functions",
+            "small_functions",
             "no_y_stop", "no_x_stop", "prequantify")
 
 
@@ -322,7 +330,9 @@ def child(path, variant, skolem, explicit=None, certify=False):
             from gr1kit.symbolic import certificate
             t = time.perf_counter()
             cert = certificate(strat, invariant=("winning" if variant == "winning_invariant"
-                                                 else "reachable"))
+                                                 else "reachable"),
+                               functions={"fast_functions": "fast",
+                                          "small_functions": "small"}.get(variant, "auto"))
             out["certificate"] = time.perf_counter() - t
             out["cert_nodes"] = len(cert["nodes"])
             t = time.perf_counter()

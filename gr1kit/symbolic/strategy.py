@@ -578,7 +578,8 @@ def _bits_doc(game):
 
 
 def certificate(strategy: SymbolicStrategy, jobs: int | None = None,
-                progress=None, invariant: str = "reachable", start=None) -> dict:
+                progress=None, invariant: str = "reachable", start=None,
+                functions: str = "auto") -> dict:
     """The ``gr1kit-certificate`` document (``docs/formats/certificate.md``).
 
     ``invariant`` chooses the certificate's invariant: ``"reachable"`` (the
@@ -590,6 +591,9 @@ def certificate(strategy: SymbolicStrategy, jobs: int | None = None,
     reachable invariant never has larger ones: jcss12_5's z3 check took
     64.1 s with ``Z`` and 27.9 s with the reachable set, genbuf_20's 12.0
     and 11.6 s (docs/verification.md, "Reachable invariant").
+    ``functions`` chooses how each goal's output functions are built
+    (:func:`certificate_functions`; ``"auto"``, the default, by the size of
+    the goal's relation).
 
     The output functions of the goals (most of the cost) are computed in
     ``jobs`` forked processes, each exporting its goals' functions as a DAG
@@ -606,12 +610,15 @@ def certificate(strategy: SymbolicStrategy, jobs: int | None = None,
         raise ValueError(f"unknown invariant {invariant!r}; choose reachable or winning")
     if start is not None and invariant != "reachable":
         raise ValueError("start states apply to the reachable invariant only")
+    if functions not in FUNCTION_KINDS:
+        raise ValueError(f"unknown output functions {functions!r}; choose one of "
+                         + ", ".join(FUNCTION_KINDS))
     jobs = _goal_jobs(jobs, len(strategy.relations), lambda: sum(
         len(r) for r in strategy.relations) >= PARALLEL_EXPORT_NODES)
     with strategy.game.mgr.reordering_paused():
         inv = (reachable_states(strategy, start) if invariant == "reachable"
                else strategy.solution.winning)
-        return _certificate(strategy, inv, jobs, progress or (lambda msg: None))
+        return _certificate(strategy, inv, jobs, progress or (lambda msg: None), functions)
 
 
 def reachable_states(strategy: SymbolicStrategy, start=None):
@@ -655,23 +662,57 @@ copy every BDD page it touches (on genbuf_50 each export worker's resident
 set was about 1 GB, the parent's 1.1 GB), so the default does not grow with
 the CPUs beyond this."""
 
-_FORKED_STRATEGY = None  # (strategy, invariant) a forked export worker inherits
+_FORKED_STRATEGY = None  # (strategy, invariant, kind) a forked export worker inherits
+
+FUNCTION_KINDS = ("auto", "small", "fast")
+
+SMALL_FUNCTIONS_NODES = 15_000
+"""With ``functions="auto"``, a goal whose relation has fewer nodes gets
+the small kind of output functions, a larger one the fast kind.  Measured
+(docs/verification.md, "Output functions of the certificate"): export + z3
+check, small / fast, genbuf_20 (relations 6.5-14.7 k nodes) 16.1 / 21.7 s,
+genbuf_30 (10-25 k) 42.3 / 33.8 s, genbuf_40 152 / 90 s; genbuf_70's
+goals took 12-14 s each with the small kind, 2-3 s with the fast."""
 
 
-def _goal_output_dag(strategy, inv, j):
+def _goal_output_dag(strategy, inv, j, kind="auto"):
     """``(bits, nodes, refs)``: goal ``j``'s output functions as a DAG of
     :func:`~gr1kit.symbolic.backend.export_dag`, simplified against the
     invariant ``inv`` (with the inputs env safety allows and the pairs the
     relation offers a move for)."""
-    funcs = certificate_functions(strategy, inv, j)
+    funcs = certificate_functions(strategy, inv, j, kind)
     return ([b for b, _ in funcs],) + export_dag(strategy.game.bdd, dict(funcs))
 
 
-def certificate_functions(strategy: SymbolicStrategy, inv, j: int) -> list:
+def certificate_functions(strategy: SymbolicStrategy, inv, j: int,
+                          kind: str = "auto") -> list:
     """The output functions ``[(bit, f)]`` a certificate with invariant
-    ``inv`` gives goal ``j``: :func:`output_functions`, each one simplified
-    once more against ``inv`` (and the inputs env safety allows) where that
-    gives a smaller BDD, unless ``inv`` is the winning set."""
+    ``inv`` gives goal ``j``, of kind (``FUNCTION_KINDS``):
+
+    ``"small"``
+        :func:`output_functions`, from the whole relation, each one
+        simplified once more against ``inv`` (and the inputs env safety
+        allows) where that gives a smaller BDD, unless ``inv`` is ``Z``.
+    ``"fast"``
+        chosen from the relation simplified first against that care set
+        (``_skolem_functions(simplify_first=True)``): 4-6x sooner, with
+        more nodes on small GenBuf and fewer on large ones.
+    ``"auto"``
+        ``"small"`` when the relation has fewer than
+        ``SMALL_FUNCTIONS_NODES`` nodes, else ``"fast"``.
+
+    All kinds pick one of the relation's moves on ``inv``'s states with an
+    input env safety allows, which is all the checker reads.
+    """
+    game = strategy.game
+    if kind == "auto":
+        kind = "small" if len(strategy.relations[j]) < SMALL_FUNCTIONS_NODES else "fast"
+    if kind == "fast":
+        if inv == strategy.solution.winning:
+            return output_functions(strategy, j, small=False)
+        rel = strategy.relations[j]
+        care = strategy_care_set(game, rel) & inv
+        return _skolem_functions(game, rel, care, simplify_first=True)
     funcs = output_functions(strategy, j)
     if inv == strategy.solution.winning:
         return funcs
@@ -680,7 +721,6 @@ def certificate_functions(strategy: SymbolicStrategy, inv, j: int) -> list:
     # kept only where that is smaller: computing the functions against the
     # smaller care set from the start gave larger ones on GenBuf
     # (docs/verification.md, "Reachable invariant").
-    game = strategy.game
     mgr = game.mgr
     care = inv & strategy_care_set(game, strategy.relations[j])
     out = []
@@ -691,21 +731,21 @@ def certificate_functions(strategy: SymbolicStrategy, inv, j: int) -> list:
 
 
 def _outputs_in_worker(j):
-    strategy, inv = _FORKED_STRATEGY
-    return (j,) + _goal_output_dag(strategy, inv, j)
+    strategy, inv, kind = _FORKED_STRATEGY
+    return (j,) + _goal_output_dag(strategy, inv, j, kind)
 
 
-def _goal_output_dags(strategy, inv, jobs, say):
+def _goal_output_dags(strategy, inv, jobs, say, kind="auto"):
     """:func:`_goal_output_dag` of every goal, in ``jobs`` processes."""
     n = len(strategy.relations)
     out = [None] * n
     if jobs <= 1:
         for j in range(n):
-            out[j] = _goal_output_dag(strategy, inv, j)
+            out[j] = _goal_output_dag(strategy, inv, j, kind)
             say(f"certificate: output functions of goal {j + 1}/{n}")
         return out
     global _FORKED_STRATEGY
-    _FORKED_STRATEGY = (strategy, inv)
+    _FORKED_STRATEGY = (strategy, inv, kind)
     try:
         ctx = multiprocessing.get_context("fork")
         with ctx.Pool(jobs) as pool:
@@ -752,7 +792,7 @@ def _simplified(mgr, u, inv, z):
     return a if len(a) <= len(b) else b
 
 
-def _certificate(strategy, inv, jobs, say):
+def _certificate(strategy, inv, jobs, say, kind="auto"):
     game = strategy.game
     z = strategy.solution.winning
     roots = {"invariant": inv}
@@ -766,7 +806,7 @@ def _certificate(strategy, inv, jobs, say):
             for i, x in enumerate(xs):
                 roots[f"g{j}.y{r}.x{i}"] = _simplified(game.mgr, x, inv, z)
     sets = export_dag(game.bdd, roots)
-    outputs = _goal_output_dags(strategy, inv, jobs, say)
+    outputs = _goal_output_dags(strategy, inv, jobs, say, kind)
     merged, all_refs = _merge_dags([sets] + [(nodes, refs) for _, nodes, refs in outputs])
     refs = all_refs[0]
     goals = []

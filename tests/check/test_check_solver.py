@@ -200,3 +200,29 @@ def test_parallel_strategy_constants_and_failed_process(monkeypatch, tmp_path):
     monkeypatch.setattr(mod, "_goal_relation", fails_when_forked)
     assert synthesize_strategy(sol, jobs=2).relations == serial
     assert list(tmp_path.glob("fail*")), "the forked process took no goal"
+
+
+def test_auto_output_functions_choose_per_goal(monkeypatch):
+    # "auto": the small kind for a goal whose relation has fewer nodes than
+    # the threshold, the fast kind for the others; a certificate the
+    # checker accepts either way.
+    from gr1kit.symbolic import strategy as strategy_module
+    spec = _bench_spec("genbuf/genbuf_10.slugsin")
+    strat = synthesize_strategy(solve_gr1(spec, "standard"))
+    sizes = sorted(len(r) for r in strat.relations)
+    monkeypatch.setattr(strategy_module, "SMALL_FUNCTIONS_NODES", sizes[len(sizes) // 2])
+    mgr = strat.game.mgr
+    with mgr.reordering_paused():
+        inv = reachable_states(strat)
+        kinds = set()
+        for j, rel in enumerate(strat.relations):
+            small = certificate_functions(strat, inv, j, "small")
+            fast = certificate_functions(strat, inv, j, "fast")
+            auto = certificate_functions(strat, inv, j, "auto")
+            assert small != fast, j      # else the choice would not show
+            want = "small" if len(rel) < sizes[len(sizes) // 2] else "fast"
+            assert auto == (small if want == "small" else fast), j
+            kinds.add(want)
+    assert kinds == {"small", "fast"}
+    res = verify_certificate(spec, certificate(strat), "standard")
+    assert res.ok, res.describe()

@@ -8,6 +8,7 @@ from gr1kit.formats.slugsin import dump_slugsin, parse_slugsin
 from gr1kit.symbolic import (available_backends, certificate, dump_symbolic_strategy,
                              extract_explicit, load_symbolic_strategy, make_manager,
                              reachable_states, solve_gr1, synthesize_strategy)
+from gr1kit.symbolic.strategy import FUNCTION_KINDS
 from sym_oracle import ExplicitGame
 from zoo import ZOO, zoo_spec
 
@@ -29,12 +30,14 @@ def _assert_verified(spec, strat, semantics="standard"):
     assert ex.complete
     res = verify_strategy(spec, ex.doc, semantics)
     assert res.ok, res
-    # The certificate with either invariant: the reachable set (default)
-    # and the winning set.
+    # The certificate with either invariant, the reachable set (default)
+    # and the winning set, and either kind of output functions.
     for invariant in ("reachable", "winning"):
-        cert = json.loads(json.dumps(certificate(strat, invariant=invariant)))
-        res = verify_certificate(spec, cert, semantics)
-        assert res.ok, (invariant, res)
+        for functions in FUNCTION_KINDS:
+            cert = json.loads(json.dumps(certificate(strat, invariant=invariant,
+                                                     functions=functions)))
+            res = verify_certificate(spec, cert, semantics)
+            assert res.ok, (invariant, functions, res)
     return ex
 
 
@@ -43,6 +46,8 @@ def test_certificate_invariant_choices():
     _, sol, strat = got
     with pytest.raises(ValueError, match="unknown invariant"):
         certificate(strat, invariant="all")
+    with pytest.raises(ValueError, match="unknown output functions"):
+        certificate(strat, functions="tiny")
     with pytest.raises(ValueError, match="start states"):
         certificate(strat, invariant="winning", start=sol.winning)
     # env_held: Z is every state, the strategy reaches those with e = 0 only.
@@ -140,10 +145,13 @@ def test_output_function_kinds_agree_where_the_choice_matters(name):
         small = output_functions(strat, j)
         fast = output_functions(strat, j, small=False)
         reached = certificate_functions(strat, reach, j)
-        assert [b for b, _ in small] == [b for b, _ in fast] == [b for b, _ in reached]
-        for (b, f), (_, g), (_, h) in zip(small, fast, reached):
+        quick = certificate_functions(strat, reach, j, "fast")
+        assert ([b for b, _ in small] == [b for b, _ in fast] == [b for b, _ in reached]
+                == [b for b, _ in quick])
+        for (b, f), (_, g), (_, h), (_, q) in zip(small, fast, reached, quick):
             assert bdd.apply("xor", f, g) & care == bdd.false, (j, b)
             assert bdd.apply("xor", h, g) & care & reach == bdd.false, (j, b)
+            assert bdd.apply("xor", q, g) & care & reach == bdd.false, (j, b)
         chosen = bdd.let({b + "'": f for b, f in fast}, rel)
         assert care & ~chosen == bdd.false, j
 
