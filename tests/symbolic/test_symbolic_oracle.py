@@ -7,6 +7,7 @@ from hypothesis import example, given, settings, strategies as st
 from gr1kit.logic.bitblast import value_of_bits
 from gr1kit.symbolic import (extract_explicit, reachable_states, solve_gr1,
                              synthesize_strategy)
+from gr1kit.symbolic.strategy import certificate_functions
 from gr1kit.testing import gr1_specs
 from sym_oracle import ExplicitGame, evaluate
 from zoo import zoo_spec
@@ -117,6 +118,36 @@ def test_reachable_states_match_oracle(spec, rnd):
     for s in start:
         bdd = bdd | _state_bdd(game, s)
     assert symbolic_states(game, reachable_states(strat, bdd)) == oracle.reachable(z, start)
+
+
+@settings(max_examples=60)
+@given(gr1_specs(max_bits=5))
+@example(zoo_spec("env_held"))
+@example(zoo_spec("two_waits"))
+def test_certificate_functions_pick_oracle_moves(spec):
+    # Every kind of the certificate's output functions, with either
+    # invariant, picks exactly one move at each invariant state and input
+    # env safety allows, and it is a move of the oracle's rank rule.
+    sol = solve_gr1(spec)
+    if not sol.realizable:
+        return
+    strat = synthesize_strategy(sol)
+    oracle = ExplicitGame(spec)
+    z = oracle.winning()
+    game = sol.game
+    bdd = game.bdd
+    reach = reachable_states(strat)
+    for inv, states in ((reach, oracle.reachable(z)), (sol.winning, z)):
+        for j in range(len(strat.relations)):
+            allowed = oracle.strategy_moves(j, z)
+            for kind in ("small", "fast"):
+                chosen = inv & game.env_trans
+                for b, f in certificate_functions(strat, inv, j, kind):
+                    chosen = chosen & bdd.apply("equiv", bdd.var(b + "'"), f)
+                picked = symbolic_moves(game, chosen)
+                assert picked <= allowed, (j, kind)
+                asked = {(s, x) for s in states for x in oracle.inputs[s]}
+                assert sorted((s, t[0]) for s, t in picked) == sorted(asked), (j, kind)
 
 
 def _state_bdd(game, s):
