@@ -120,9 +120,8 @@ BENCH = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "benchmarks"))
 VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "mem8g", "mem1g", "mem64m", "reorder_explicit", "eval_v1", "nolayers",
             "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy", "nobudget",
-            "cache256k", "priority_strategy", "priority_serial", "winning_invariant", "fast_functions",
-            "small_functions",
-            "no_y_stop", "no_x_stop", "prequantify")
+            "cache256k", "priority_strategy", "priority_serial", "winning_invariant",
+            "fast_functions", "small_functions", "no_y_stop", "no_x_stop", "prequantify")
 
 
 _MERGE_LAYERS_V1 = 8
