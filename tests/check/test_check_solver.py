@@ -210,7 +210,8 @@ def test_auto_output_functions_choose_per_goal(monkeypatch):
     spec = _bench_spec("genbuf/genbuf_10.slugsin")
     strat = synthesize_strategy(solve_gr1(spec, "standard"))
     sizes = sorted(len(r) for r in strat.relations)
-    monkeypatch.setattr(strategy_module, "SMALL_FUNCTIONS_NODES", sizes[len(sizes) // 2])
+    threshold = sizes[len(sizes) // 2]
+    monkeypatch.setattr(strategy_module, "SMALL_FUNCTIONS_NODES", threshold)
     mgr = strat.game.mgr
     with mgr.reordering_paused():
         inv = reachable_states(strat)
@@ -220,7 +221,7 @@ def test_auto_output_functions_choose_per_goal(monkeypatch):
             fast = certificate_functions(strat, inv, j, "fast")
             auto = certificate_functions(strat, inv, j, "auto")
             assert small != fast, j      # else the choice would not show
-            want = "small" if len(rel) < sizes[len(sizes) // 2] else "fast"
+            want = "small" if len(rel) < threshold else "fast"
             assert auto == (small if want == "small" else fast), j
             kinds.add(want)
     assert kinds == {"small", "fast"}

@@ -98,6 +98,16 @@ def test_strategy_relation_is_the_rank_rule(spec):
         assert symbolic_moves(sol.game, rel) == oracle.strategy_moves(j, z), j
 
 
+def _solved_with_oracle(spec):
+    """``(solution, strategy, oracle, oracle's Z)`` of a realizable
+    ``spec`` (standard semantics), else None."""
+    sol = solve_gr1(spec)
+    if not sol.realizable:
+        return None
+    oracle = ExplicitGame(spec)
+    return sol, synthesize_strategy(sol), oracle, oracle.winning()
+
+
 @settings(max_examples=60)
 @given(gr1_specs(max_bits=5), st.randoms(use_true_random=False))
 @example(zoo_spec("two_waits"), random.Random(0))
@@ -105,12 +115,10 @@ def test_strategy_relation_is_the_rank_rule(spec):
 def test_reachable_states_match_oracle(spec, rnd):
     # The certificate's invariant: the states the strategy relations reach
     # from the initial states inside Z (and from extra start states).
-    sol = solve_gr1(spec)
-    if not sol.realizable:
+    got = _solved_with_oracle(spec)
+    if got is None:
         return
-    strat = synthesize_strategy(sol)
-    oracle = ExplicitGame(spec)
-    z = oracle.winning()
+    sol, strat, oracle, z = got
     game = sol.game
     assert symbolic_states(game, reachable_states(strat)) == oracle.reachable(z)
     start = rnd.sample(oracle.states, min(2, len(oracle.states)))
@@ -128,12 +136,10 @@ def test_certificate_functions_pick_oracle_moves(spec):
     # Every kind of the certificate's output functions, with either
     # invariant, picks exactly one move at each invariant state and input
     # env safety allows, and it is a move of the oracle's rank rule.
-    sol = solve_gr1(spec)
-    if not sol.realizable:
+    got = _solved_with_oracle(spec)
+    if got is None:
         return
-    strat = synthesize_strategy(sol)
-    oracle = ExplicitGame(spec)
-    z = oracle.winning()
+    sol, strat, oracle, z = got
     game = sol.game
     bdd = game.bdd
     reach = reachable_states(strat)

@@ -8,7 +8,6 @@ from gr1kit.formats.slugsin import dump_slugsin, parse_slugsin
 from gr1kit.symbolic import (available_backends, certificate, dump_symbolic_strategy,
                              extract_explicit, load_symbolic_strategy, make_manager,
                              reachable_states, solve_gr1, synthesize_strategy)
-from gr1kit.symbolic.strategy import FUNCTION_KINDS
 from sym_oracle import ExplicitGame
 from zoo import ZOO, zoo_spec
 
@@ -33,7 +32,7 @@ def _assert_verified(spec, strat, semantics="standard"):
     # The certificate with either invariant, the reachable set (default)
     # and the winning set, and either kind of output functions.
     for invariant in ("reachable", "winning"):
-        for functions in FUNCTION_KINDS:
+        for functions in ("small", "fast"):    # "auto" is one of them per goal
             cert = json.loads(json.dumps(certificate(strat, invariant=invariant,
                                                      functions=functions)))
             res = verify_certificate(spec, cert, semantics)
