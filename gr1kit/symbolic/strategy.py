@@ -675,11 +675,10 @@ genbuf_30 (10-25 k) 42.3 / 33.8 s, genbuf_40 152 / 90 s; genbuf_70's
 goals took 12-14 s each with the small kind, 2-3 s with the fast."""
 
 
-def _goal_output_dag(strategy, inv, j, kind="auto"):
-    """``(bits, nodes, refs)``: goal ``j``'s output functions as a DAG of
-    :func:`~gr1kit.symbolic.backend.export_dag`, simplified against the
-    invariant ``inv`` (with the inputs env safety allows and the pairs the
-    relation offers a move for)."""
+def _goal_output_dag(strategy, inv, j, kind):
+    """``(bits, nodes, refs)``: goal ``j``'s output functions of ``kind``
+    (:func:`certificate_functions`) as a DAG of
+    :func:`~gr1kit.symbolic.backend.export_dag`."""
     funcs = certificate_functions(strategy, inv, j, kind)
     return ([b for b, _ in funcs],) + export_dag(strategy.game.bdd, dict(funcs))
 
@@ -735,7 +734,7 @@ def _outputs_in_worker(j):
     return (j,) + _goal_output_dag(strategy, inv, j, kind)
 
 
-def _goal_output_dags(strategy, inv, jobs, say, kind="auto"):
+def _goal_output_dags(strategy, inv, jobs, say, kind):
     """:func:`_goal_output_dag` of every goal, in ``jobs`` processes."""
     n = len(strategy.relations)
     out = [None] * n
@@ -792,7 +791,7 @@ def _simplified(mgr, u, inv, z):
     return a if len(a) <= len(b) else b
 
 
-def _certificate(strategy, inv, jobs, say, kind="auto"):
+def _certificate(strategy, inv, jobs, say, kind):
     game = strategy.game
     z = strategy.solution.winning
     roots = {"invariant": inv}

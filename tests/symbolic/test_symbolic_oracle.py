@@ -144,6 +144,7 @@ def test_certificate_functions_pick_oracle_moves(spec):
     bdd = game.bdd
     reach = reachable_states(strat)
     for inv, states in ((reach, oracle.reachable(z)), (sol.winning, z)):
+        asked = sorted((s, x) for s in states for x in oracle.inputs[s])
         for j in range(len(strat.relations)):
             allowed = oracle.strategy_moves(j, z)
             for kind in ("small", "fast"):
@@ -152,8 +153,7 @@ def test_certificate_functions_pick_oracle_moves(spec):
                     chosen = chosen & bdd.apply("equiv", bdd.var(b + "'"), f)
                 picked = symbolic_moves(game, chosen)
                 assert picked <= allowed, (j, kind)
-                asked = {(s, x) for s in states for x in oracle.inputs[s]}
-                assert sorted((s, t[0]) for s, t in picked) == sorted(asked), (j, kind)
+                assert sorted((s, t[0]) for s, t in picked) == asked, (j, kind)
 
 
 def _state_bdd(game, s):

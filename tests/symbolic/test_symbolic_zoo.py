@@ -143,7 +143,7 @@ def test_output_function_kinds_agree_where_the_choice_matters(name):
         care = strategy_care_set(sol.game, rel)
         small = output_functions(strat, j)
         fast = output_functions(strat, j, small=False)
-        reached = certificate_functions(strat, reach, j)
+        reached = certificate_functions(strat, reach, j, "small")
         quick = certificate_functions(strat, reach, j, "fast")
         assert ([b for b, _ in small] == [b for b, _ in fast] == [b for b, _ in reached]
                 == [b for b, _ in quick])
