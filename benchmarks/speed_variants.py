@@ -66,6 +66,11 @@ Variants (``--variants a,b,...``):
     ``Cpre`` first quantifies from its target the primed sys bits
     ``sys_trans`` does not read, then the others in the relational product
     (``fixpoint._PREQUANTIFY``; ``base`` quantifies all in the product).
+``rename_primes``
+    every ``X'`` and ``Y'`` of the fixpoint renamed from ``X`` and ``Y``
+    (before issue 6, eighth pass; ``base`` reuses primes it already has:
+    ``Z'`` where an ``X`` iteration starts at ``Z``, the last iterate's
+    prime, and ``Y'`` as the union of the primes of its parts).
 ``fast_functions``
     with ``--certify``: the certificate's output functions computed from the
     relation simplified against the invariant's care set first
@@ -121,7 +126,8 @@ VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "mem8g", "mem1g", "mem64m", "reorder_explicit", "eval_v1", "nolayers",
             "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy", "nobudget",
             "cache256k", "priority_strategy", "priority_serial", "winning_invariant",
-            "fast_functions", "small_functions", "no_y_stop", "no_x_stop", "prequantify")
+            "fast_functions", "small_functions", "no_y_stop", "no_x_stop", "prequantify",
+            "rename_primes")
 
 
 _MERGE_LAYERS_V1 = 8
@@ -258,6 +264,9 @@ def child(path, variant, skolem, explicit=None, certify=False):
     elif variant == "no_x_stop":
         from gr1kit.symbolic import fixpoint
         fixpoint._STOP_AT_Y = False
+    elif variant == "rename_primes":
+        from gr1kit.symbolic import fixpoint
+        fixpoint._REUSE_PRIMES = False
     elif variant == "cache256k":
         backend._INITIAL_CACHE = 2**18
     elif variant == "nobudget":

@@ -180,6 +180,27 @@ b'
 [SYS_LIVENESS]
 g
 """, (True, True)),
+    # Two env livenesses, only one of which helps: the counter moves up
+    # only while b' holds, so the waiting set of liveness a (wait while a'
+    # fails) is Y itself at every step while that of b adds the next value;
+    # the fixpoint's X iteration for a stops at Y (section 1 (f)) with more
+    # Y steps to come.
+    "one_helpful_wait": ("""
+[INPUT]
+a
+b
+[OUTPUT]
+n:0...3
+[SYS_INIT]
+n = 0
+[SYS_TRANS]
+n' = n | (b' & n' = n + 1) | (n = 3 & n' = 0)
+[ENV_LIVENESS]
+a'
+b'
+[SYS_LIVENESS]
+n = 3
+""", (True, True)),
     # Env safety holds the input where env init put it, so the strategy
     # reaches only the states with e = 0, while Z holds every state.
     "env_held": ("""

@@ -188,14 +188,19 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
     list, receives the ``X`` sets of the last (unchanging) step.
     """
     mgr = game.mgr
-    reach = goal & game.prime(z)
-    y = mgr.false
+    # Renaming to primed bits is a homomorphism, so primes already known are
+    # reused instead of renaming again (_REUSE_PRIMES): ``Z'`` for an X
+    # iteration that starts at ``Z``, the prime an iteration computed for
+    # its last iterate, and ``Y_(r+1)' = Y_r' | X_r_1' | ...``.
+    z_p = game.prime(z)
+    reach = goal & z_p
+    y, y_p = mgr.false, mgr.false
     step = 0
     while True:
         iters["Y"] += 1
-        start = reach | game.prime(y)
+        start = reach | y_p
         y_new = y
-        xs = []
+        xs, xs_p = [], []
         for i, env_goal in enumerate(game.env_live):
             not_env = ~env_goal
             if hint is not None:
@@ -204,6 +209,7 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
                 x = z if bound is None else z & bound
             else:
                 x = z
+            x_p = None
             if not_env == mgr.false:
                 # Env liveness i is ``true``: the iterate does not read X, so
                 # its first step is the fixpoint (not a second one to see it).
@@ -211,11 +217,12 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
                 x = z & cpre(game, start)
                 mgr.check_reordering_budget()
             else:
+                x_p = z_p if (x is z and _REUSE_PRIMES) else game.prime(x)
                 while True:
                     iters["X"] += 1
                     # Intersected with Z so that the iteration decreases from
                     # its start (proofs/gr1-fixpoint.md, section 1).
-                    x_new = z & cpre(game, start | (not_env & game.prime(x)))
+                    x_new = z & cpre(game, start | (not_env & x_p))
                     mgr.check_reordering_budget()
                     if x_new == x:
                         break
@@ -223,8 +230,11 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
                     if x == y and _STOP_AT_Y:
                         # The greatest fixpoint holds Y (section 1 (f)), and
                         # the iteration never goes below it: this is it.
+                        x_p = y_p
                         break
+                    x_p = game.prime(x)
             xs.append(x)
+            xs_p.append(x_p)
             y_new = y_new | x
         if y_new == y:
             if final_xs is not None:
@@ -240,6 +250,11 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
             if final_xs is not None:
                 final_xs.extend([None] * len(xs))
             return y_new
+        if _REUSE_PRIMES and None not in xs_p:
+            for x_p in xs_p:
+                y_p = y_p | x_p
+        else:
+            y_p = game.prime(y_new)
         y = y_new
         step += 1
 
@@ -248,6 +263,7 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
 _STOP_AT_Z = True
 _STOP_AT_Y = True
 _PREQUANTIFY = False  # variant ``prequantify`` sets it
+_REUSE_PRIMES = True  # variant ``rename_primes`` clears it
 
 
 def goal_layers(solution: Solution, j: int) -> list:

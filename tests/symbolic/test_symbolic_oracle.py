@@ -231,6 +231,64 @@ def test_fixpoint_recycling_changes_nothing(spec):
             assert goal_layers(other, j) == goal_layers(plain, j)
 
 
+def _textbook_layers(game, z, goal):
+    """``mu Y. \\/_i nu X. Z & Cpre((J & Z') | Y' | (!J^e_i & X'))`` as
+    written: every iterate renamed to primes afresh, each ``X`` from ``Z``
+    until unchanged, ``Y`` until unchanged; the layers ``(Y_r, [X_r_i])``
+    up to the first ``Y_r`` equal to ``Z`` (where the solver stops)."""
+    from gr1kit.symbolic.fixpoint import cpre
+    mgr = game.mgr
+    layers, y = [], mgr.false
+    while True:
+        xs = []
+        for env_goal in game.env_live:
+            x = z
+            while True:
+                x_new = z & cpre(game, (goal & game.prime(z)) | game.prime(y)
+                                 | (~env_goal & game.prime(x)))
+                if x_new == x:
+                    break
+                x = x_new
+            xs.append(x)
+        y_new = y
+        for x in xs:
+            y_new = y_new | x
+        if y_new == y:
+            return layers
+        layers.append((y_new, xs))
+        if y_new == z:
+            return layers
+        y = y_new
+
+
+@settings(max_examples=60)
+@given(gr1_specs(max_bits=5))
+@example(zoo_spec("one_helpful_wait"))
+@example(zoo_spec("two_waits"))
+def test_layers_are_the_textbook_iterates(spec):
+    """The solver's kept iterates (early stops, primes reused rather than
+    renamed, recycled X starts) are the textbook iteration's, at its Z, and
+    that Z is the oracle's."""
+    from gr1kit.symbolic import encode_spec, goal_layers, solve_game
+    game = encode_spec(spec)
+    sol = solve_game(game)
+    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    for j, goal in enumerate(game.sys_live):
+        assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
+
+
+def test_one_helpful_wait_stops_an_x_at_y():
+    """The zoo game above reaches the X = Y stop in a step after which Y
+    still grows (so the prime kept for that X is used)."""
+    from gr1kit.symbolic import encode_spec, goal_layers, solve_game
+    game = encode_spec(zoo_spec("one_helpful_wait"))
+    sol = solve_game(game)
+    layers = goal_layers(sol, 0)
+    stopped = [r for r, (y_r, xs) in enumerate(layers[1:], 1)
+               if xs[0] == layers[r - 1][0] and y_r != sol.winning]
+    assert stopped
+
+
 @settings(max_examples=40)
 @given(gr1_specs(max_bits=5))
 @example(zoo_spec("free_output"))
