@@ -31,6 +31,11 @@ def add_parser(sub):
     p.add_argument("--dot", metavar="OUT.dot", help="write the explicit strategy as DOT")
     p.add_argument("--max-states", type=positive_int, default=100_000,
                    help="bound on the explicit automaton (default 100000)")
+    p.add_argument("--functions", choices=("auto", "small", "fast"), default="auto",
+                   help="how the certificate's output functions are built: small (from the"
+                        " whole strategy relation; smaller, slower to build), fast (from the"
+                        " relation simplified against the invariant first) or auto (small"
+                        " below 15000 relation nodes per goal, else fast; the default)")
     p.add_argument("--no-verify", action="store_true",
                    help="skip the independent z3 verification")
     p.add_argument("--timeout", type=positive_float, default=None, metavar="S",
@@ -73,6 +78,7 @@ def _run(args, report, seconds, say) -> int:
     from ..formats import load_spec, spec_semantics
     from ..symbolic import (certificate, dump_symbolic_strategy, extract_explicit,
                             solve_gr1, synthesize_strategy)
+    from ..symbolic.strategy import function_kind
     t = time.perf_counter()
     spec = load_spec(args.file)
     seconds["load"] = time.perf_counter() - t
@@ -115,8 +121,11 @@ def _run(args, report, seconds, say) -> int:
         if args.certificate or (not args.no_verify and not explicit.complete):
             report["phase"] = "certificate"
             t = time.perf_counter()
-            cert = certificate(strat, jobs=args.jobs, progress=say)
+            cert = certificate(strat, jobs=args.jobs, progress=say, functions=args.functions)
             seconds["certificate"] = time.perf_counter() - t
+            kinds = [function_kind(strat, j, args.functions)
+                     for j in range(len(strat.relations))]
+            report["certificate_functions"] = {k: kinds.count(k) for k in ("small", "fast")}
             if args.certificate:
                 write_output(args.certificate, json.dumps(cert, separators=(",", ":")))
         if not args.no_verify:

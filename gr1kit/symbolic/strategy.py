@@ -683,6 +683,19 @@ def _goal_output_dag(strategy, inv, j, kind):
     return ([b for b, _ in funcs],) + export_dag(strategy.game.bdd, dict(funcs))
 
 
+def function_kind(strategy: SymbolicStrategy, j: int, kind: str = "auto") -> str:
+    """The kind of output functions (``"small"`` or ``"fast"``) that
+    :func:`certificate_functions` builds for goal ``j`` when asked for
+    ``kind``: ``kind`` itself, or for ``"auto"`` the one the size of the
+    goal's relation chooses (``SMALL_FUNCTIONS_NODES``)."""
+    if kind not in FUNCTION_KINDS:
+        raise ValueError(f"unknown output functions {kind!r}; choose one of "
+                         + ", ".join(FUNCTION_KINDS))
+    if kind == "auto":
+        return "small" if len(strategy.relations[j]) < SMALL_FUNCTIONS_NODES else "fast"
+    return kind
+
+
 def certificate_functions(strategy: SymbolicStrategy, inv, j: int,
                           kind: str = "auto") -> list:
     """The output functions ``[(bit, f)]`` a certificate with invariant
@@ -704,8 +717,7 @@ def certificate_functions(strategy: SymbolicStrategy, inv, j: int,
     input env safety allows, which is all the checker reads.
     """
     game = strategy.game
-    if kind == "auto":
-        kind = "small" if len(strategy.relations[j]) < SMALL_FUNCTIONS_NODES else "fast"
+    kind = function_kind(strategy, j, kind)
     if kind == "fast":
         if inv == strategy.solution.winning:
             return output_functions(strategy, j, small=False)

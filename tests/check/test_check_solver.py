@@ -223,6 +223,8 @@ def test_auto_output_functions_choose_per_goal(monkeypatch):
             assert small != fast, j      # else the choice would not show
             want = "small" if len(rel) < threshold else "fast"
             assert auto == (small if want == "small" else fast), j
+            assert strategy_module.function_kind(strat, j) == want, j
+            assert strategy_module.function_kind(strat, j, "fast") == "fast", j
             kinds.add(want)
     assert kinds == {"small", "fast"}
     res = verify_certificate(spec, certificate(strat), "standard")

@@ -112,6 +112,26 @@ def test_max_states_bound_falls_back_to_certificate(capsys):
     assert r["verification"]["kind"] == "certificate" and r["verified"] is True
 
 
+@pytest.mark.parametrize("functions", ["small", "fast", "auto"])
+def test_functions_option_chooses_the_certificates_output_functions(capsys, tmp_path, functions):
+    cert = str(tmp_path / "c.json")
+    code, out, err = run(capsys, "check", EXAMPLE, "--json", "--max-states", "3",
+                         "--functions", functions, "--certificate", cert)
+    r = json.loads(out)
+    assert code == 0 and r["verified"] is True and r["verification"]["kind"] == "certificate"
+    n_goals = len(json.load(open(cert))["goals"])
+    # robot_door's relations are tiny: auto takes the small kind for every goal
+    want = {"small": n_goals, "fast": 0} if functions != "fast" else {"small": 0, "fast": n_goals}
+    assert r["certificate_functions"] == want
+
+
+def test_functions_option_rejects_an_unknown_kind(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["check", EXAMPLE, "--functions", "quick"])
+    assert e.value.code == 2
+    assert "--functions" in capsys.readouterr().err
+
+
 def test_console_script_runs_without_traceback(tmp_path):
     f = write(tmp_path, "x.structuredslugs", "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\nb' = 3\n")
     p = subprocess.run([sys.executable, "-m", "gr1kit", "check", f],
