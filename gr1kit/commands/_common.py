@@ -1,6 +1,7 @@
 """What several commands share: writing outputs, the time budget."""
 from __future__ import annotations
 
+import json
 import signal
 import sys
 import threading
@@ -10,7 +11,39 @@ from contextlib import contextmanager
 from ..errors import BudgetExceeded, InputError
 
 __all__ = ["write_output", "deadline", "run_releasing_games", "add_spec_arguments",
-           "positive_int", "positive_float"]
+           "positive_int", "positive_float", "dumps_document"]
+
+
+def dumps_document(doc: dict, rows=("states",)) -> str:
+    """JSON text of ``doc``: indented, except that each item of the lists
+    named in ``rows`` is written compactly on a line of its own.
+
+    A strategy's states are most of its file.  ``json.dumps(indent=...)``
+    runs json's Python encoder, ``separators`` without indent its C one:
+    on genbuf_5's strategy (6800 states) 0.145 s and 4.8 MB against 0.048 s
+    and 3.3 MB.  ``json.loads`` of the text gives ``doc`` back.
+
+    >>> print(dumps_document({"format": "x", "states": [{"id": 0}, {"id": 1}]}))
+    {
+     "format": "x",
+     "states": [
+      {"id":0},
+      {"id":1}
+     ]
+    }
+    """
+    items = list(doc.items())
+    out = ["{"]
+    for n, (key, value) in enumerate(items):
+        comma = "," if n < len(items) - 1 else ""
+        if key in rows and isinstance(value, list) and value:
+            body = ",\n  ".join(json.dumps(v, separators=(",", ":")) for v in value)
+            out.append(f" {json.dumps(key)}: [\n  {body}\n ]{comma}")
+        else:
+            text = json.dumps(value, indent=1).replace("\n", "\n ")
+            out.append(f" {json.dumps(key)}: {text}{comma}")
+    out.append("}")
+    return "\n".join(out)
 
 
 def write_output(path: str, text: str) -> None:

@@ -11,8 +11,8 @@ import sys
 import time
 
 from ..errors import BudgetExceeded, VerificationFailed
-from ._common import (add_spec_arguments, deadline, positive_float, positive_int,
-                      progress_printer, write_output)
+from ._common import (add_spec_arguments, deadline, dumps_document, positive_float,
+                      positive_int, progress_printer, write_output)
 
 __all__ = ["add_parser", "run"]
 
@@ -108,7 +108,7 @@ def _run(args, report, seconds, say) -> int:
         if explicit.complete:
             strategy_states = explicit.states
             if args.strategy:
-                write_output(args.strategy, json.dumps(explicit.doc, indent=1))
+                write_output(args.strategy, dumps_document(explicit.doc))
             if args.dot:
                 from ..formats.dot import strategy_to_dot
                 write_output(args.dot, strategy_to_dot(explicit.doc))

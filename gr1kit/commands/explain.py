@@ -17,7 +17,7 @@ import time
 from dataclasses import dataclass, field
 
 from ..errors import InputError
-from ._common import add_spec_arguments, run_releasing_games, write_output
+from ._common import add_spec_arguments, dumps_document, run_releasing_games, write_output
 from ..logic.printer import to_text
 
 __all__ = ["add_parser", "run", "Explanation", "explain_spec", "render",
@@ -359,7 +359,7 @@ def _run(args, keep: list) -> int:
                 notes.append("no counter-strategy written: " + explicit.reason)
             else:
                 if args.counterstrategy:
-                    write_output(args.counterstrategy, json.dumps(explicit.doc, indent=1))
+                    write_output(args.counterstrategy, dumps_document(explicit.doc))
                 if args.dot:
                     from ..formats.dot import counterstrategy_to_dot
                     write_output(args.dot, counterstrategy_to_dot(explicit.doc))

@@ -487,7 +487,10 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
         g = G[state_idx]
         Y = np.zeros((ny, M.shape[1]), dtype=bool)
         g2 = g.copy()
-        for j in np.unique(g):
+        # The goals present (np.unique would import numpy.ma, 30 ms, to ask
+        # whether g is masked).
+        for j in np.flatnonzero(np.bincount(g, minlength=n_goals)):
+            j = int(j)
             sel = g == j
             (comp, order), goal_j = compiled(j)
             Mj = np.ascontiguousarray(M[:, sel])

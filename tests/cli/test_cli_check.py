@@ -5,9 +5,11 @@ import subprocess
 import sys
 
 import pytest
+from hypothesis import given, strategies as st
 
 from gr1kit.check import verify_strategy
 from gr1kit.cli import main
+from gr1kit.commands._common import dumps_document
 from gr1kit.formats import load_spec
 
 HERE = os.path.dirname(__file__)
@@ -39,6 +41,9 @@ def test_realizable_json_report(capsys, tmp_path):
     assert r["bdd"]["nodes"] > 0
     doc = json.load(open(strat))
     assert len(doc["states"]) == r["strategy_states"]
+    # One state per line (dumps_document).
+    rows = [line for line in open(strat) if line.startswith('  {"id":')]
+    assert len(rows) == len(doc["states"])
     # The file written is itself checked independently once more.
     assert verify_strategy(load_spec(EXAMPLE), doc, "standard").ok
     assert open(dot).read().lstrip().startswith("digraph")
@@ -188,3 +193,21 @@ def test_internal_error_one_line_exit_5(capsys, monkeypatch):
     monkeypatch.setenv("GR1KIT_TRACEBACK", "1")
     with pytest.raises(OverflowError):
         main(["check", EXAMPLE])
+
+
+_JSON = st.recursive(st.none() | st.booleans() | st.integers() | st.text(max_size=6),
+                     lambda kids: st.lists(kids, max_size=3)
+                     | st.dictionaries(st.text(max_size=4), kids, max_size=3),
+                     max_leaves=12)
+
+
+@given(st.dictionaries(st.text(max_size=6), _JSON, max_size=4), st.lists(_JSON, max_size=4))
+def test_dumps_document_gives_the_document_back_with_a_row_per_state(doc, states):
+    doc = dict(doc, states=states)
+    text = dumps_document(doc)
+    assert json.loads(text) == doc
+    lines = text.split("\n")
+    if states:
+        start = lines.index(' "states": [')
+        assert [json.loads(line.strip().rstrip(",")) for line in
+                lines[start + 1:start + 1 + len(states)]] == states
