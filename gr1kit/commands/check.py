@@ -34,8 +34,8 @@ def add_parser(sub):
     p.add_argument("--functions", choices=("auto", "small", "fast"), default="auto",
                    help="how the certificate's output functions are built: small (from the"
                         " whole strategy relation; smaller, slower to build), fast (from the"
-                        " relation simplified against the invariant first) or auto (small"
-                        " below 15000 relation nodes per goal, else fast; the default)")
+                        " relation simplified against the invariant first) or auto (per goal,"
+                        " small for small relations, else fast; the default)")
     p.add_argument("--no-verify", action="store_true",
                    help="skip the independent z3 verification")
     p.add_argument("--timeout", type=positive_float, default=None, metavar="S",
