@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, replace
 from typing import Iterator
 
 from ..errors import FragmentError, SpecSemanticError
-from .ast import Arith, Compare, Temporal, Var, children, is_term, postorder
+from .ast import Arith, Compare, Temporal, Var, children, is_term
 
 __all__ = [
     "Variable", "Source", "Conjunct", "GR1Spec", "PARTS", "SECTION_OF_PART",
@@ -215,28 +215,51 @@ def _check_formula(conj: Conjunct, part: str, by_name: dict, spec_name: str) -> 
 
     # Type-check every edge (parent, child) rather than every node: a shared
     # Var object (a DAG from slugs' buffers) may sit in a Boolean position
-    # under one parent and an integer position under another.
-    edges = [(None, f)]
-    outermost = None  # the last temporal node in postorder has no temporal ancestor
-    for node in postorder(f):
-        if isinstance(node, Temporal):
-            outermost = node
-        edges.extend((node, k) for k in children(node))
-    if outermost is not None:
+    # under one parent and an integer position under another.  One pass,
+    # depth first and left to right: each edge is checked once, each node
+    # expanded once.  A temporal operator is reported before a type error.
+    seen = set()
+    stack = [(None, f)]
+    temporal = None   # the first temporal node met: it has no temporal ancestor
+    error = None      # the first ill-typed edge's error
+    while stack:
+        parent, node = stack.pop()
+        if error is None:
+            error = _edge_error(parent, node, part, by_name, fail)
+        key = id(node)
+        if key in seen:
+            continue
+        seen.add(key)
+        if temporal is None and isinstance(node, Temporal):
+            temporal = node
+        kids = children(node)
+        for kid in reversed(kids):
+            stack.append((node, kid))
+    if temporal is not None:
         raise fail(FragmentError,
-                   f"temporal operator {_TEMPORAL_NAMES.get(outermost.op, outermost.op)} is"
+                   f"temporal operator {_TEMPORAL_NAMES.get(temporal.op, temporal.op)} is"
                    f" outside GR(1) here: {SECTION_OF_PART[part]} formulas are state"
                    " formulas (safety is implicitly [], liveness []<>)")
-    for parent, node in edges:
-        want_term = isinstance(parent, (Compare, Arith))
-        if isinstance(node, Var):
+    if error is not None:
+        raise error
+
+
+def _edge_error(parent, node, part: str, by_name: dict, fail):
+    """The error of ``node`` in its place under ``parent``, or None."""
+    want_term = isinstance(parent, (Compare, Arith))
+    if isinstance(node, Var):
+        try:
             _check_var(node, want_term, part, by_name, fail)
-        elif want_term and not is_term(node):
-            raise fail(SpecSemanticError, f"'{parent.op}' needs integer terms, got a formula")
-        elif not want_term and is_term(node):
-            if parent is None:
-                raise fail(SpecSemanticError, "is an integer term, not a formula")
-            raise fail(SpecSemanticError, "an integer term is used as a formula")
+        except (SpecSemanticError, FragmentError) as exc:
+            return exc
+        return None
+    if want_term and not is_term(node):
+        return fail(SpecSemanticError, f"'{parent.op}' needs integer terms, got a formula")
+    if not want_term and is_term(node):
+        if parent is None:
+            return fail(SpecSemanticError, "is an integer term, not a formula")
+        return fail(SpecSemanticError, "an integer term is used as a formula")
+    return None
 
 
 def _check_var(node: Var, as_term: bool, part: str, by_name: dict, fail) -> None:

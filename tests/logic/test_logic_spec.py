@@ -3,7 +3,7 @@ import pytest
 from hypothesis import given, settings
 
 from gr1kit.errors import FragmentError, SpecSemanticError
-from gr1kit.logic import (And, Compare, Conjunct, GR1Spec, Num, Source, Var,
+from gr1kit.logic import (And, Compare, Conjunct, GR1Spec, Num, Or, Source, Var,
                           Variable, make_conjuncts, parse_formula, validate_spec,
                           variables_of)
 from gr1kit.testing import bits_of, gr1_specs
@@ -66,6 +66,24 @@ def test_shared_variable_node_is_checked_in_every_position():
     s = GR1Spec(variables=VARS, sys_safety=make_conjuncts("sys_safety", [f]))
     with pytest.raises(SpecSemanticError, match="n is an integer"):
         validate_spec(s)
+
+
+def test_shared_variable_node_is_checked_in_every_position_either_order():
+    n = Var("n")
+    f = And((Compare("=", n, Num(1)), Or((n, Var("grant")))))
+    s = GR1Spec(variables=VARS, sys_safety=make_conjuncts("sys_safety", [f]))
+    with pytest.raises(SpecSemanticError, match="n is an integer"):
+        validate_spec(s)
+
+
+def test_temporal_operator_is_reported_before_an_undeclared_name():
+    with pytest.raises(FragmentError, match="temporal operator eventually"):
+        validate_spec(spec(sys_liveness=["nosuch & F grant"]))
+
+
+def test_first_error_in_reading_order():
+    with pytest.raises(SpecSemanticError, match="undeclared variable 'first'"):
+        validate_spec(spec(sys_safety=["grant & (first | second)"]))
 
 
 def test_hand_built_term_under_a_boolean_operator():
