@@ -248,11 +248,7 @@ def _edge_error(parent, node, part: str, by_name: dict, fail):
     """The error of ``node`` in its place under ``parent``, or None."""
     want_term = isinstance(parent, (Compare, Arith))
     if isinstance(node, Var):
-        try:
-            _check_var(node, want_term, part, by_name, fail)
-        except (SpecSemanticError, FragmentError) as exc:
-            return exc
-        return None
+        return _var_error(node, want_term, part, by_name, fail)
     if want_term and not is_term(node):
         return fail(SpecSemanticError, f"'{parent.op}' needs integer terms, got a formula")
     if not want_term and is_term(node):
@@ -262,23 +258,26 @@ def _edge_error(parent, node, part: str, by_name: dict, fail):
     return None
 
 
-def _check_var(node: Var, as_term: bool, part: str, by_name: dict, fail) -> None:
+def _var_error(node: Var, as_term: bool, part: str, by_name: dict, fail):
+    """The error of variable ``node`` used as a term (``as_term``) or a
+    formula in ``part``, or None."""
     v = by_name.get(node.name)
     if v is None:
-        raise fail(SpecSemanticError, f"undeclared variable {node.name!r}"
-                   + _did_you_mean(node.name, by_name))
+        return fail(SpecSemanticError, f"undeclared variable {node.name!r}"
+                    + _did_you_mean(node.name, by_name))
     if as_term and v.is_bool:
-        raise fail(SpecSemanticError, f"{node.name} is Boolean but used as an integer")
+        return fail(SpecSemanticError, f"{node.name} is Boolean but used as an integer")
     if not as_term and not v.is_bool:
-        raise fail(SpecSemanticError, f"{node.name} is an integer ({v.lo}..{v.hi}) but used"
-                   f" as a Boolean; compare it, e.g. {node.name} = {v.lo}")
+        return fail(SpecSemanticError, f"{node.name} is an integer ({v.lo}..{v.hi}) but used"
+                    f" as a Boolean; compare it, e.g. {node.name} = {v.lo}")
     if node.primed and part in ("env_init", "sys_init"):
-        raise fail(FragmentError, f"primed variable {node.name}' in an initial condition"
-                   " (init formulas speak of the first state only)")
+        return fail(FragmentError, f"primed variable {node.name}' in an initial condition"
+                    " (init formulas speak of the first state only)")
     if node.primed and part == "env_safety" and v.owner == "sys":
-        raise fail(FragmentError, f"primed system variable {node.name}' in an environment"
-                   " assumption: the environment moves first and cannot see the"
-                   " system's next move")
+        return fail(FragmentError, f"primed system variable {node.name}' in an environment"
+                    " assumption: the environment moves first and cannot see the"
+                    " system's next move")
+    return None
 
 
 def _did_you_mean(name: str, by_name: dict) -> str:

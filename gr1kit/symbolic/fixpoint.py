@@ -250,7 +250,7 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
             if final_xs is not None:
                 final_xs.extend([None] * len(xs))
             return y_new
-        if _REUSE_PRIMES and None not in xs_p:
+        if _REUSE_PRIMES and all(p is not None for p in xs_p):
             for x_p in xs_p:
                 y_p = y_p | x_p
         else:
