@@ -71,6 +71,10 @@ Variants (``--variants a,b,...``):
     (before issue 6, eighth pass; ``base`` reuses primes it already has:
     ``Z'`` where an ``X`` iteration starts at ``Z``, the last iterate's
     prime, and ``Y'`` as the union of the primes of its parts).
+``offload``
+    the fixpoint's kept iterates move to a side store (a second CUDD
+    manager that does not reorder) once they have 50000 nodes
+    (``fixpoint.OFFLOAD_NODES``; ``base`` keeps them in the manager).
 ``fast_functions``
     with ``--certify``: the certificate's output functions computed from the
     relation simplified against the invariant's care set first
@@ -127,7 +131,7 @@ VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy", "nobudget",
             "cache256k", "priority_strategy", "priority_serial", "winning_invariant",
             "fast_functions", "small_functions", "no_y_stop", "no_x_stop", "prequantify",
-            "rename_primes")
+            "rename_primes", "offload")
 
 
 _MERGE_LAYERS_V1 = 8
@@ -267,6 +271,9 @@ def child(path, variant, skolem, explicit=None, certify=False):
     elif variant == "rename_primes":
         from gr1kit.symbolic import fixpoint
         fixpoint._REUSE_PRIMES = False
+    elif variant == "offload":
+        from gr1kit.symbolic import fixpoint
+        fixpoint.OFFLOAD_NODES = 50_000
     elif variant == "cache256k":
         backend._INITIAL_CACHE = 2**18
     elif variant == "nobudget":

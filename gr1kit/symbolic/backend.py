@@ -12,7 +12,7 @@ import warnings
 from typing import Iterable, Protocol
 
 __all__ = ["BDDManager", "make_manager", "available_backends", "export_dag",
-           "import_dag"]
+           "import_dag", "SideStore"]
 
 
 class BDDManager(Protocol):
@@ -159,6 +159,18 @@ class Manager:
             warnings.simplefilter("ignore")
             return bool(self.bdd.configure().get("reordering", False))
 
+    def sifting_seconds(self) -> float:
+        """Seconds CUDD's reordering has taken in this manager so far (0 on
+        other backends)."""
+        if self.name != "cudd":
+            return 0.0
+        return float(self.cudd_statistics()["reordering_time"])
+
+    def side_store(self):
+        """A :class:`SideStore` for this manager, or None where the backend
+        has none (``dd.autoref``)."""
+        return SideStore(self) if self.name == "cudd" else None
+
     def statistics(self) -> dict:
         """Backend statistics: nodes, peak nodes (live ones and all in the
         unique table, dead ones included), reorderings (when known)."""
@@ -171,6 +183,47 @@ class Manager:
                        memory_mb=round(s.get("mem", 0) / 2**20, 1),
                        reordering_seconds=s.get("reordering_time"),
                        reordering_stopped_at=self.reordering_stopped)
+        return out
+
+
+class SideStore:
+    """BDDs kept aside in a second CUDD manager that never reorders.
+
+    CUDD's sifting moves every live node of its manager; BDDs held for later
+    (the fixpoint's iterates kept as hints and layers) are then moved
+    again at every reordering without being used meanwhile.  Copied here
+    (``Cudd_bddTransfer``) they cost nothing to sift, and come back with
+    :meth:`get` when needed.  ``seconds`` counts the copying both ways.
+    """
+
+    def __init__(self, mgr: Manager):
+        self._mgr = mgr
+        self._main = mgr.bdd
+        self._mod = mgr._mod
+        self.bdd = mgr._mod.BDD(memory_estimate=_INITIAL_MEMORY,
+                                initial_cache_size=_INITIAL_CACHE)
+        # The main manager's current order, so that the first copies are cheap.
+        main = mgr.bdd
+        self.bdd.declare(*sorted(main.vars, key=main.level_of_var))
+        self.bdd.configure(reordering=False)
+        self.seconds = 0.0
+
+    def put(self, u):
+        """``u`` (or None) copied into the store."""
+        return None if u is None else self._copy(u, self.bdd)
+
+    def get(self, u):
+        """A stored BDD (or None) copied back into the main manager."""
+        return None if u is None else self._copy(u, self._main)
+
+    def _copy(self, u, target):
+        # Reordering paused: the nodes a copy creates in the main manager
+        # would otherwise set off its sifting, with everything copied back
+        # so far alive.
+        t = time.perf_counter()
+        with self._mgr.reordering_paused():
+            out = self._mod.copy_bdd(u, target)
+        self.seconds += time.perf_counter() - t
         return out
 
 

@@ -113,7 +113,7 @@ def initial_ok(game: Game, winning, semantics: str) -> bool:
 def solve_game(game: Game, semantics: str = "standard",
                progress: Callable[[str], None] | None = None,
                recycle: bool = True, keep_layers: bool = True,
-               reuse: bool = True) -> Solution:
+               reuse: bool = True, offload: float | None = None) -> Solution:
     """Compute the winning set ``Z`` of ``game`` and decide realizability.
 
     Parameters
@@ -132,6 +132,13 @@ def solve_game(game: Game, semantics: str = "standard",
         same ``Z`` as in its last computation (the result is the same;
         ``proofs/gr1-fixpoint.md``, section 1 (d)).  Counted in
         ``iterations["goals_reused"]``.
+    offload : float, optional
+        Once the iterates held for later (each goal's hint for the next
+        round and layers for the strategy) have this many nodes (summed
+        over the goals), keep them in a
+        :class:`~gr1kit.symbolic.backend.SideStore`, out of the way of
+        CUDD's sifting.  Default ``OFFLOAD_NODES`` (never, for now); ``0``
+        from the start; ``float("inf")`` never.  Changes no result.
     """
     _check_semantics(semantics)
     mgr = game.mgr
@@ -139,14 +146,19 @@ def solve_game(game: Game, semantics: str = "standard",
     z = mgr.true
     iters = {"Z": 0, "Y": 0, "X": 0, "goals_reused": 0}
     n = len(game.sys_live)
-    hints = [None] * n
     # Per goal, the Z its last mu Y was computed at, and what it gave:
     # mu Y (and its iterates) is a function of Z alone (a hint changes only
     # where the X iterations start), so a goal that meets the same Z again
     # in the next round gives the same again and is not recomputed.  In
     # the last round every goal meets the final Z; a goal after the last
     # one that shrank Z in the round before meets the Z it had then.
-    z_at, y_at, layers_at = [None] * n, [None] * n, [None] * n
+    # ``held[j]``: goal j's iterates ``(layers, final X sets)`` from its last
+    # computation, the next round's hint and, at the end, its layers.
+    z_at, y_at, held = [None] * n, [None] * n, [None] * n
+    if offload is None:
+        offload = OFFLOAD_NODES
+    held_nodes = [0] * n   # per goal, the nodes of held[j] (while in the manager)
+    store = None
     while True:
         iters["Z"] += 1
         z_old = z
@@ -154,13 +166,24 @@ def solve_game(game: Game, semantics: str = "standard",
             if reuse and z_at[j] is not None and z == z_at[j]:
                 iters["goals_reused"] += 1
             else:
+                if store is None and sum(held_nodes) >= offload:
+                    store = mgr.side_store()
+                    if store is not None:
+                        held = [_map_held(store.put, h) for h in held]
+                hint = held[j] if recycle else None
+                if store is not None:
+                    hint = _map_held(store.get, hint)
                 layers = [] if (recycle or keep_layers) else None
                 final_xs = [] if recycle else None
-                y_at[j] = _mu_y(game, z, goal, iters, layers,
-                                hints[j] if recycle else None, final_xs)
-                z_at[j], layers_at[j] = z, layers
-                if recycle:
-                    hints[j] = (layers, final_xs)
+                y_at[j] = _mu_y(game, z, goal, iters, layers, hint, final_xs)
+                del hint
+                z_at[j] = z
+                held[j] = (layers, final_xs)
+                if store is not None:
+                    held[j] = _map_held(store.put, held[j])
+                elif offload != float("inf"):
+                    held_nodes[j] = mgr.shared_size(_held_bdds(held[j]))
+                del layers, final_xs
             z = z & y_at[j]
             if progress is not None:
                 progress(f"Z iteration {iters['Z']}, goal {j + 1}/{n}")
@@ -170,11 +193,33 @@ def solve_game(game: Game, semantics: str = "standard",
     realizable = initial_ok(game, z, semantics)
     vacuous = env_vacuous(game)
     t2 = time.perf_counter()
-    kept = tuple(tuple(ls) for ls in layers_at) if keep_layers else None
+    if store is not None and keep_layers:
+        # Copied back last (with reordering paused, SideStore._copy): with
+        # them alive a sifting in the checks above cost genbuf_50 8 s.
+        held = [_map_held(store.get, h) for h in held]
+    kept = tuple(tuple(h[0]) for h in held) if keep_layers else None
+    seconds = {"fixpoint": t1 - t0, "initial": t2 - t1}
+    if store is not None:
+        seconds["offload"] = store.seconds
     return Solution(game=game, semantics=semantics, winning=z, realizable=realizable,
-                    env_vacuous=vacuous,
-                    seconds={"fixpoint": t1 - t0, "initial": t2 - t1},
-                    iterations=iters, layers=kept)
+                    env_vacuous=vacuous, seconds=seconds, iterations=iters, layers=kept)
+
+
+def _held_bdds(held) -> list:
+    """The BDDs of ``held = (layers, final X sets)``."""
+    layers, final_xs = held
+    out = [u for y, xs in (layers or ()) for u in (y, *xs)]
+    return out + [x for x in (final_xs or ()) if x is not None]
+
+
+def _map_held(fn, held):
+    """``held = (layers, final X sets)`` (either may be None, and so may
+    a final X set) with ``fn`` applied to every BDD."""
+    if held is None:
+        return None
+    layers, final_xs = held
+    return ([(fn(y), [fn(x) for x in xs]) for y, xs in layers] if layers is not None else None,
+            [fn(x) for x in final_xs] if final_xs is not None else None)
 
 
 def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
@@ -264,6 +309,15 @@ _STOP_AT_Z = True
 _STOP_AT_Y = True
 _PREQUANTIFY = False  # variant ``prequantify`` sets it
 _REUSE_PRIMES = True  # variant ``rename_primes`` clears it
+
+OFFLOAD_NODES = float("inf")
+"""Nodes of the iterates a solve holds for later (each goal's own shared
+size, summed over the goals) from which they move to a side store
+(``solve_game(offload=...)``).  Off by default (docs/performance.md,
+"Issue 6, eighth pass"): at 50000 genbuf_50's fixpoint took 19.6 s against
+29.2 and genbuf_70's 34.5 against 40.8, but the order sifting then found
+made genbuf_40's strategy 4.9 s against 1.3 and grid_onehot_16's fixpoint
+and strategy twice as slow."""
 
 
 def goal_layers(solution: Solution, j: int) -> list:

@@ -229,3 +229,19 @@ def test_auto_output_functions_choose_per_goal(monkeypatch):
     assert kinds == {"small", "fast"}
     res = verify_certificate(spec, certificate(strat), "standard")
     assert res.ok, res.describe()
+
+
+def test_strategy_from_offloaded_iterates_is_verified():
+    # The fixpoint's kept iterates in a side store from the start
+    # (solve_game(offload=0)): the strategy built from the layers copied
+    # back, explicit and as a certificate, passes the z3 checker.
+    from gr1kit.symbolic import encode_spec, solve_game
+    spec = _bench_spec("genbuf/genbuf_5.slugsin")
+    sol = solve_game(encode_spec(spec), "standard", offload=0.0)
+    assert "offload" in sol.seconds and sol.realizable
+    strat = synthesize_strategy(sol)
+    explicit = extract_explicit(strat, 100_000)
+    assert explicit.complete
+    assert verify_strategy(spec, explicit.doc, "standard").ok
+    res = verify_certificate(spec, certificate(strat), "standard")
+    assert res.ok, res.describe()

@@ -277,6 +277,26 @@ def test_layers_are_the_textbook_iterates(spec):
         assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
 
 
+@settings(max_examples=40)
+@given(gr1_specs(max_bits=5))
+@example(zoo_spec("integer_counter"))
+@example(zoo_spec("one_helpful_wait"))
+def test_offloaded_iterates_change_nothing(spec):
+    """With the kept iterates in a side store from the start (offload=0),
+    Z, the verdict and every goal's layers are the textbook iteration's."""
+    from gr1kit.symbolic import encode_spec, goal_layers, solve_game
+    game = encode_spec(spec)
+    sol = solve_game(game, offload=0.0)
+    assert ("offload" in sol.seconds) == (game.mgr.name == "cudd")
+    plain = solve_game(game, offload=float("inf"))
+    assert "offload" not in plain.seconds
+    assert sol.winning == plain.winning and sol.realizable == plain.realizable
+    assert sol.iterations == plain.iterations
+    for j, goal in enumerate(game.sys_live):
+        assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
+    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+
+
 def test_one_helpful_wait_stops_an_x_at_y():
     """The zoo game above reaches the X = Y stop in a step after which Y
     still grows (so the prime kept for that X is used)."""
