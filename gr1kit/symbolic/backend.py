@@ -159,13 +159,6 @@ class Manager:
             warnings.simplefilter("ignore")
             return bool(self.bdd.configure().get("reordering", False))
 
-    def sifting_seconds(self) -> float:
-        """Seconds CUDD's reordering has taken in this manager so far (0 on
-        other backends)."""
-        if self.name != "cudd":
-            return 0.0
-        return float(self.cudd_statistics()["reordering_time"])
-
     def side_store(self):
         """A :class:`SideStore` for this manager, or None where the backend
         has none (``dd.autoref``)."""

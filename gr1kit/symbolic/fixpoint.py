@@ -168,7 +168,9 @@ def solve_game(game: Game, semantics: str = "standard",
             else:
                 if store is None and sum(held_nodes) >= offload:
                     store = mgr.side_store()
-                    if store is not None:
+                    if store is None:      # the backend has none: do not ask again
+                        offload = float("inf")
+                    else:
                         held = [_map_held(store.put, h) for h in held]
                 hint = held[j] if recycle else None
                 if store is not None:

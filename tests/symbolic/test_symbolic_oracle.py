@@ -297,6 +297,18 @@ def test_offloaded_iterates_change_nothing(spec):
     assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
 
 
+def test_offload_without_a_side_store_keeps_everything_in_the_manager():
+    # dd.autoref has no side store: offload=0 then changes nothing.
+    from gr1kit.symbolic import encode_spec, goal_layers, solve_game
+    game = encode_spec(zoo_spec("integer_counter"), backend="autoref")
+    sol = solve_game(game, offload=0.0)
+    assert "offload" not in sol.seconds
+    plain = solve_game(game, offload=float("inf"))
+    assert sol.winning == plain.winning
+    for j in range(len(game.sys_live)):
+        assert goal_layers(sol, j) == goal_layers(plain, j)
+
+
 def test_one_helpful_wait_stops_an_x_at_y():
     """The zoo game above reaches the X = Y stop in a step after which Y
     still grows (so the prime kept for that X is used)."""
