@@ -130,6 +130,17 @@ def test_functions_option_chooses_the_certificates_output_functions(capsys, tmp_
     assert r["certificate_functions"] == want
 
 
+def test_functions_option_offers_exactly_the_solvers_kinds():
+    # The CLI spells the choices out (building the parser imports no BDD
+    # code); they must stay the solver's.
+    import argparse
+    from gr1kit.cli import build_parser
+    from gr1kit.symbolic.strategy import FUNCTION_KINDS
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    opt = next(a for a in sub.choices["check"]._actions if a.dest == "functions")
+    assert tuple(opt.choices) == FUNCTION_KINDS and opt.default == "auto"
+
+
 def test_functions_option_rejects_an_unknown_kind(capsys):
     with pytest.raises(SystemExit) as e:
         main(["check", EXAMPLE, "--functions", "quick"])
