@@ -19,9 +19,9 @@ Usage::
 
     python _gr1kit_driver.py FILE [--until PHASE] [--max-states N] [--jobs N]
 
-``--jobs`` is passed to the strategy, the certificate and its check, as
-``gr1kit check --jobs`` does (default: their own choice, which forks for
-large games).  ``peak_rss_mb`` is this process's peak;
+``--jobs`` is passed to the fixpoint, the strategy, the certificate and
+its check, as ``gr1kit check --jobs`` does (default: their own choice,
+which forks for large games).  ``peak_rss_mb`` is this process's peak;
 ``workers_peak_rss_mb`` the largest forked process's (shared pages count in
 both), 0 when none ran.
 """
@@ -68,11 +68,14 @@ def run(path, until, max_states, jobs=None):
     game = encode_spec(spec)
     encode = time.perf_counter() - t
     _phase("fixpoint")
-    sol = solve_game(game, semantics)
+    stop = UNTIL.index(until)
+    # Realizability alone keeps no layers for a strategy (with the fixpoint
+    # in two processes they would be sent back for nothing).
+    sol = solve_game(game, semantics, jobs=jobs, keep_layers=stop >= 1)
     seconds.update(sol.seconds)
     seconds["encode"] = encode
     out["realizable"] = bool(sol.realizable)
-    stop = UNTIL.index(until)
+    out["fixpoint_processes"] = sol.iterations.get("processes", 1)
     if sol.realizable and stop >= 1:
         _phase("strategy")
         t = time.perf_counter()

@@ -146,7 +146,7 @@ class Gr1kit(Tool):
         if res.returncode != 0 or not d:
             return "error", "", None, {}, _tail(res.stderr)
         s = d["seconds"]
-        keys = ["load", "encode", "fixpoint", "initial"]
+        keys = ["load", "encode", "fixpoint", "initial", "gather"]
         if mode == "strategy":
             keys.append("strategy")
         return "ok", _verdict(d["realizable"]), _sum(s, keys), s, ""

@@ -75,6 +75,17 @@ Variants (``--variants a,b,...``):
     the fixpoint's kept iterates move to a side store (a second CUDD
     manager that does not reorder) once they have 50000 nodes
     (``fixpoint.OFFLOAD_NODES``; ``base`` keeps them in the manager).
+``serial_fixpoint``
+    ``solve_game(jobs=1)``: the fixpoint in one process (``base`` forks a
+    second one once the solve has run ``fixpoint.PARALLEL_FIXPOINT_SECONDS``
+    on a machine with two CPUs or more).
+``serial_offload``
+    ``serial_fixpoint`` and ``offload`` together.
+``gather_sift``, ``gather_none``
+    after a fixpoint in two processes, the layers sent back are loaded
+    into this process's order and then one sifting is run
+    (``gather_sift``) or none (``gather_none``); ``base`` first shuffles
+    this process's order to the partner's (``fixpoint._GATHER``).
 ``fast_functions``
     with ``--certify``: the certificate's output functions computed from the
     relation simplified against the invariant's care set first
@@ -131,7 +142,7 @@ VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy", "nobudget",
             "cache256k", "priority_strategy", "priority_serial", "winning_invariant",
             "fast_functions", "small_functions", "no_y_stop", "no_x_stop", "prequantify",
-            "rename_primes", "offload")
+            "rename_primes", "offload", "serial_fixpoint", "serial_offload", "gather_sift", "gather_none")
 
 
 _MERGE_LAYERS_V1 = 8
@@ -244,7 +255,7 @@ def _skolem_by_chain(game, rel):
     return out
 
 
-def child(path, variant, skolem, explicit=None, certify=False):
+def child(path, variant, skolem, explicit=None, certify=False, realizability=False):
     from gr1kit.formats import load_spec, spec_semantics
     from gr1kit.symbolic import encode_spec, solve_game, synthesize_strategy
     from gr1kit.symbolic.strategy import _skolem_functions
@@ -271,9 +282,12 @@ def child(path, variant, skolem, explicit=None, certify=False):
     elif variant == "rename_primes":
         from gr1kit.symbolic import fixpoint
         fixpoint._REUSE_PRIMES = False
-    elif variant == "offload":
+    elif variant in ("offload", "serial_offload"):
         from gr1kit.symbolic import fixpoint
         fixpoint.OFFLOAD_NODES = 50_000
+    elif variant in ("gather_sift", "gather_none"):
+        from gr1kit.symbolic import fixpoint
+        fixpoint._GATHER = variant[len("gather_"):]
     elif variant == "cache256k":
         backend._INITIAL_CACHE = 2**18
     elif variant == "nobudget":
@@ -297,13 +311,15 @@ def child(path, variant, skolem, explicit=None, certify=False):
         game.bdd.reorder()
         game.bdd.configure(reordering=False)
     sol = solve_game(game, semantics, recycle=(variant not in ("norecycle", "nolayers")),
-                     keep_layers=(variant != "nolayers"))
+                     keep_layers=(variant != "nolayers" and not realizability),
+                     jobs=1 if variant in ("serial_fixpoint", "serial_offload") else None)
     if variant == "static_order":
         game.bdd.configure(reordering=True)
     out["fixpoint"] = time.perf_counter() - t
     out["realizable"] = bool(sol.realizable)
     out["z_nodes"] = len(sol.winning)
-    if sol.realizable:
+    out["processes"] = sol.iterations.get("processes", 1)
+    if sol.realizable and not realizability:
         t = time.perf_counter()
         if variant == "sift_strategy":
             import gc
@@ -370,11 +386,13 @@ def main(argv=None):
                    help="also time the certificate's export and its z3 check")
     p.add_argument("--explicit", type=int, metavar="N", default=None,
                    help="also time extract_explicit with max_states N")
+    p.add_argument("--realizability", action="store_true",
+                   help="stop after the fixpoint, which then keeps no layers for a strategy")
     p.add_argument("--benchmarks", default=BENCH)
     p.add_argument("--child", nargs=2, metavar=("FILE", "VARIANT"), help=argparse.SUPPRESS)
     a = p.parse_args(argv)
     if a.child:
-        child(a.child[0], a.child[1], a.skolem, a.explicit, a.certify)
+        child(a.child[0], a.child[1], a.skolem, a.explicit, a.certify, a.realizability)
         return 0
     variants = a.variants.split(",")
     for v in variants:
@@ -390,6 +408,8 @@ def main(argv=None):
                     cmd.append("--skolem")
                 if a.certify:
                     cmd.append("--certify")
+                if a.realizability:
+                    cmd.append("--realizability")
                 if a.explicit is not None:
                     cmd += ["--explicit", str(a.explicit)]
                 try:
@@ -410,7 +430,8 @@ def main(argv=None):
             if ok:
                 extra = (f" real={ok[0]['realizable']} z_nodes={ok[0]['z_nodes']}"
                          f" rel_nodes={ok[0].get('rel_nodes')}"
-                         f" MiB={max(r['peak_rss_mb'] for r in ok)}")
+                         f" MiB={max(r['peak_rss_mb'] for r in ok)}"
+                         f" processes={sorted({r.get('processes', 1) for r in ok})}")
                 stopped = [r.get("reordering_stopped") for r in ok]
                 if any(v is not None for v in stopped):
                     extra += f" reordering_stopped_at={stopped}"

@@ -244,6 +244,21 @@ a
 [SYS_LIVENESS]
 b & !b
 """, (True, True)),
+    # Only the last of two goals makes states losing: once s holds it holds
+    # for ever, so !s is lost from there.  With the fixpoint in two
+    # processes that goal is the partner's (it takes the last goal), so
+    # its answer must reach Z.
+    "late_goal": ("""
+[INPUT]
+e
+[OUTPUT]
+s
+[SYS_TRANS]
+s -> s'
+[SYS_LIVENESS]
+e | !e
+!s
+""", (True, False)),
 }
 
 

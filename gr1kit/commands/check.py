@@ -10,7 +10,7 @@ import os
 import sys
 import time
 
-from ..errors import BudgetExceeded, VerificationFailed
+from ..errors import BudgetExceeded, InputError, VerificationFailed
 from ._common import (add_spec_arguments, deadline, dumps_document, positive_float,
                       positive_int, progress_printer, write_output)
 
@@ -39,12 +39,16 @@ def add_parser(sub):
                         " small for small relations, else fast; the default)")
     p.add_argument("--no-verify", action="store_true",
                    help="skip the independent z3 verification")
+    p.add_argument("--realizability-only", action="store_true",
+                   help="decide realizability and stop: no strategy, so nothing for z3 to"
+                        " verify (the fixpoint then runs in two processes on a machine with"
+                        " two CPUs, docs/performance.md)")
     p.add_argument("--timeout", type=positive_float, default=None, metavar="S",
                    help="give up after S seconds (exit 3)")
     p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
-                   help="processes for the strategy relations, the certificate's output"
-                        " functions and its verification (default: one per CPU for"
-                        " large games, at most 4 for the first two)")
+                   help="processes for the fixpoint, the strategy relations, the"
+                        " certificate's output functions and its verification (default: one"
+                        " per CPU for large games, at most 4 for the first three)")
     p.add_argument("--backend", choices=("auto", "cudd", "autoref"), default="auto",
                    help="BDD package (default: dd.cudd, else dd.autoref)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
@@ -73,6 +77,15 @@ def run(args) -> int:
 
 
 def _run(args, report, seconds, say) -> int:
+    only = args.realizability_only
+    if only:
+        given = [flag for flag, value in (("--strategy", args.strategy),
+                                          ("--symbolic-strategy", args.symbolic_strategy),
+                                          ("--certificate", args.certificate),
+                                          ("--dot", args.dot)) if value]
+        if given:
+            raise InputError(f"--realizability-only extracts no strategy, so {given[0]}"
+                             " has nothing to write")
     # Set before the imports, which take a budget's first tenths of a
     # second on a busy machine.
     report["phase"] = "load"
@@ -85,7 +98,8 @@ def _run(args, report, seconds, say) -> int:
     seconds["load"] = time.perf_counter() - t
     semantics = args.semantics or spec_semantics(args.file) or "standard"
     report["phase"] = "solve"
-    sol = solve_gr1(spec, semantics, backend=args.backend, progress=say)
+    sol = solve_gr1(spec, semantics, backend=args.backend, progress=say, jobs=args.jobs,
+                    keep_layers=not only)
     seconds.update(sol.seconds)
     report.update(realizable=sol.realizable, semantics=semantics,
                   env_vacuous=sol.env_vacuous,
@@ -94,7 +108,9 @@ def _run(args, report, seconds, say) -> int:
     strategy_states = None
     verified = None
     explicit = None
-    if sol.realizable:
+    if only:
+        report["realizability_only"] = True
+    if sol.realizable and not only:
         report["phase"] = "strategy"
         t = time.perf_counter()
         strat = synthesize_strategy(sol, jobs=args.jobs, progress=say)
@@ -189,7 +205,9 @@ def _summary(r, spec):
         if r.get("explicit_note"):
             print(f"note: {r['explicit_note']}")
         v = r["verified"]
-        if v is None:
+        if r.get("realizability_only"):
+            print("strategy: not extracted (--realizability-only), so nothing verified")
+        elif v is None:
             print("verification: skipped" + (f" ({r['verification']['summary']})"
                                             if r.get("verification") else " (--no-verify)"))
         else:

@@ -159,6 +159,14 @@ class Manager:
             warnings.simplefilter("ignore")
             return bool(self.bdd.configure().get("reordering", False))
 
+    def reordering_enabled(self) -> bool:
+        """Whether dynamic reordering is on (not paused, not stopped)."""
+        return self._reordering_on()
+
+    def reorder(self) -> None:
+        """Sift the variable order once, now (CUDD's ``Cudd_ReduceHeap``)."""
+        self._mod.reorder(self.bdd)
+
     def side_store(self):
         """A :class:`SideStore` for this manager, or None where the backend
         has none (``dd.autoref``)."""

@@ -28,6 +28,8 @@ Initial conditions (``semantics``):
 """
 from __future__ import annotations
 
+import multiprocessing
+import os
 import time
 from dataclasses import dataclass, field
 from typing import Callable
@@ -60,9 +62,14 @@ class Solution:
         infinite admissible play from any initial state: the specification
         is realizable only vacuously (a warning, not an error).
     seconds : dict
-        Phase -> wall seconds.
+        Phase -> wall seconds, disjoint: ``fixpoint`` (the rounds of
+        ``Z``), ``initial`` (the initial and vacuity checks), ``gather``
+        (the kept layers brought back from a partner process or a side
+        store; see :func:`solve_game`).
     iterations : dict
-        Fixpoint iteration counts.
+        Fixpoint iteration counts (``Z``, ``Y``, ``X``, ``goals_reused``),
+        ``processes`` (1 or 2) and, when the iterates went to a side
+        store, ``offloaded`` = 1.
     """
 
     game: Game
@@ -113,7 +120,8 @@ def initial_ok(game: Game, winning, semantics: str) -> bool:
 def solve_game(game: Game, semantics: str = "standard",
                progress: Callable[[str], None] | None = None,
                recycle: bool = True, keep_layers: bool = True,
-               reuse: bool = True, offload: float | None = None) -> Solution:
+               reuse: bool = True, offload: float | None = None,
+               jobs: int | None = None, fork_after: float | None = None) -> Solution:
     """Compute the winning set ``Z`` of ``game`` and decide realizability.
 
     Parameters
@@ -139,72 +147,408 @@ def solve_game(game: Game, semantics: str = "standard",
         :class:`~gr1kit.symbolic.backend.SideStore`, out of the way of
         CUDD's sifting.  Default ``OFFLOAD_NODES`` (never, for now); ``0``
         from the start; ``float("inf")`` never.  Changes no result.
+    jobs : int, optional
+        Processes for the rounds of ``Z``: 1 or 2 (:func:`fixpoint_jobs`
+        says how many, and the default).  With 2, once the solve has run
+        ``fork_after`` seconds (default ``PARALLEL_FIXPOINT_SECONDS``)
+        with at least two goals left in the round, a forked partner takes
+        goals from the back of those left while this process takes them
+        from the front; each keeps the goals it took for the rest of the
+        solve, so a goal's hints stay where they were made.  In a round
+        each process runs its own goals from the round's ``Z``, tightening
+        its own copy after each; the next ``Z`` is the conjunction of the
+        two (``proofs/gr1-fixpoint.md``, section 1 (g)).  ``Z``, the
+        partner's answers and its kept layers go between the processes as
+        DDDMP files, and after the layers come back one sifting puts all
+        of them into one order.  A partner that fails leaves its goals to
+        this process.  Changes no result (``Z`` and the layers are the
+        same sets), only the counts in :attr:`Solution.iterations`.
     """
     _check_semantics(semantics)
     mgr = game.mgr
     t0 = time.perf_counter()
     z = mgr.true
-    iters = {"Z": 0, "Y": 0, "X": 0, "goals_reused": 0}
+    iters = {"Z": 0, "Y": 0, "X": 0, "goals_reused": 0, "processes": 1}
     n = len(game.sys_live)
-    # Per goal, the Z its last mu Y was computed at, and what it gave:
-    # mu Y (and its iterates) is a function of Z alone (a hint changes only
-    # where the X iterations start), so a goal that meets the same Z again
-    # in the next round gives the same again and is not recomputed.  In
-    # the last round every goal meets the final Z; a goal after the last
-    # one that shrank Z in the round before meets the Z it had then.
-    # ``held[j]``: goal j's iterates ``(layers, final X sets)`` from its last
-    # computation, the next round's hint and, at the end, its layers.
-    z_at, y_at, held = [None] * n, [None] * n, [None] * n
-    if offload is None:
-        offload = OFFLOAD_NODES
-    held_nodes = [0] * n   # per goal, the nodes of held[j] (while in the manager)
-    store = None
-    while True:
-        iters["Z"] += 1
-        z_old = z
-        for j, goal in enumerate(game.sys_live):
-            if reuse and z_at[j] is not None and z == z_at[j]:
-                iters["goals_reused"] += 1
-            else:
-                if store is None and sum(held_nodes) >= offload:
-                    store = mgr.side_store()
-                    if store is None:      # the backend has none: do not ask again
-                        offload = float("inf")
-                    else:
-                        held = [_map_held(store.put, h) for h in held]
-                hint = held[j] if recycle else None
-                if store is not None:
-                    hint = _map_held(store.get, hint)
-                layers = [] if (recycle or keep_layers) else None
-                final_xs = [] if recycle else None
-                y_at[j] = _mu_y(game, z, goal, iters, layers, hint, final_xs)
-                del hint
-                z_at[j] = z
-                held[j] = (layers, final_xs)
-                if store is not None:
-                    held[j] = _map_held(store.put, held[j])
-                elif offload != float("inf"):
-                    held_nodes[j] = mgr.shared_size(_held_bdds(held[j]))
-                del layers, final_xs
-            z = z & y_at[j]
-            if progress is not None:
-                progress(f"Z iteration {iters['Z']}, goal {j + 1}/{n}")
-        if z == z_old:
-            break
-    t1 = time.perf_counter()
-    realizable = initial_ok(game, z, semantics)
-    vacuous = env_vacuous(game)
-    t2 = time.perf_counter()
-    if store is not None and keep_layers:
-        # Copied back last (with reordering paused, SideStore._copy): with
-        # them alive a sifting in the checks above cost genbuf_50 8 s.
-        held = [_map_held(store.get, h) for h in held]
-    kept = tuple(tuple(h[0]) for h in held) if keep_layers else None
-    seconds = {"fixpoint": t1 - t0, "initial": t2 - t1}
-    if store is not None:
-        seconds["offload"] = store.seconds
+    jobs = fixpoint_jobs(mgr, n, jobs, keep_layers)
+    if fork_after is None:
+        fork_after = PARALLEL_FIXPOINT_SECONDS
+    goals = _Goals(game, list(range(n)), iters, recycle, keep_layers, reuse, offload)
+    partner = None
+    say = progress or (lambda msg: None)
+
+    def said(j):
+        extra = " (2 processes)" if partner is not None else ""
+        say(f"Z iteration {iters['Z']}, goal {j + 1}/{n}{extra}")
+
+    try:
+        while True:
+            iters["Z"] += 1
+            z_old = z
+            if partner is not None:
+                partner.start_round(z)
+            k = 0
+            while k < len(goals.mine):
+                if (jobs > 1 and partner is None and len(goals.mine) - k >= 2
+                        and time.perf_counter() - t0 >= fork_after):
+                    partner = _Partner(goals, k, z)
+                    iters["processes"] = 2
+                    z = partner.share(goals, z, said)
+                    break
+                j = goals.mine[k]
+                z = goals.run(j, z)
+                said(j)
+                k += 1
+            if partner is not None:
+                got = partner.end_round(iters)
+                if got is None:    # it failed: its goals are this process's now
+                    for j in partner.goals:
+                        goals.adopt(j)
+                        z = goals.run(j, z)
+                    partner = None
+                else:
+                    z = z & got
+            if z == z_old:
+                break
+        t1 = time.perf_counter()
+        realizable = initial_ok(game, z, semantics)
+        vacuous = env_vacuous(game)
+        t2 = time.perf_counter()
+        kept = None
+        if keep_layers:
+            by_goal = goals.layers()
+            if partner is not None:
+                got = partner.layers()
+                if got is None:    # recomputed here at the final Z
+                    for j in partner.goals:
+                        goals.adopt(j)
+                        goals.run(j, z, force=True)
+                    by_goal = goals.layers()
+                else:
+                    by_goal.update(got)
+                    if _GATHER == "sift" and mgr.reordering_enabled():
+                        # One sifting with every layer here: this process's
+                        # order suits its own goals only, and the strategy
+                        # runs with reordering paused (genbuf_40: strategy
+                        # 1.7 s after it, 6.1 s without; docs/performance.md,
+                        # "Issue 6, ninth pass").
+                        mgr.reorder()
+            kept = tuple(tuple(by_goal[j]) for j in range(n))
+    finally:
+        if partner is not None:
+            partner.close()
+    # Disjoint phases (a runner may sum them): the loop, the initial
+    # checks, and the layers brought back (from a partner, from the store).
+    seconds = {"fixpoint": t1 - t0, "initial": t2 - t1, "gather": time.perf_counter() - t2}
+    if goals.store is not None:
+        iters["offloaded"] = 1
     return Solution(game=game, semantics=semantics, winning=z, realizable=realizable,
                     env_vacuous=vacuous, seconds=seconds, iterations=iters, layers=kept)
+
+
+PARALLEL_FIXPOINT_SECONDS = 0.25
+"""A solve that has run this long forks its partner (``solve_game(jobs=2)``);
+shorter solves stay in one process (docs/performance.md, "Issue 6, ninth
+pass")."""
+
+
+def fixpoint_jobs(mgr, n_goals: int, jobs: int | None = None,
+                  keep_layers: bool = True) -> int:
+    """Processes :func:`solve_game` uses for ``n_goals`` goals: 2 when
+    ``jobs`` is at least 2, else 1.  Default (``jobs`` None): 2 on a
+    machine with two CPUs or more for a solve that keeps no layers (a
+    realizability check), 1 for one that keeps them (sending them back and
+    sifting them into one order costs about what the second process saves:
+    docs/performance.md, "Issue 6, ninth pass").  Always 1 for fewer than
+    two goals, on a backend other than CUDD (answers travel as DDDMP files)
+    or without the ``fork`` start method."""
+    if (n_goals < 2 or mgr.name != "cudd"
+            or "fork" not in multiprocessing.get_all_start_methods()):
+        return 1
+    if jobs is None:
+        jobs = 1 if keep_layers else (os.cpu_count() or 1)
+    return 2 if int(jobs) >= 2 else 1
+
+
+class _Goals:
+    """The goals one process computes, with what it holds for each.
+
+    Per goal ``j``: ``z_at[j]``, the ``Z`` its last ``mu Y`` was computed
+    at, and ``y_at[j]``, what it gave.  ``mu Y`` (and its iterates) is a
+    function of ``Z`` alone (a hint changes only where the ``X``
+    iterations start), so a goal that meets the same ``Z`` again in the
+    next round gives the same again and is not recomputed.  In the last
+    round every goal meets the final ``Z``.  ``held[j]``: goal ``j``'s
+    iterates ``(layers, final X sets)`` from its last computation, the next
+    round's hint and, at the end, its layers.
+    """
+
+    def __init__(self, game, mine, iters, recycle, keep_layers, reuse, offload):
+        n = len(game.sys_live)
+        self.game, self.mine, self.iters = game, mine, iters
+        self.recycle, self.keep_layers, self.reuse = recycle, keep_layers, reuse
+        self.offload = OFFLOAD_NODES if offload is None else offload
+        self.z_at, self.y_at, self.held = [None] * n, [None] * n, [None] * n
+        self.held_nodes = [0] * n   # per goal, the nodes of held[j] (while in the manager)
+        self.store = None
+
+    def run(self, j, z, force=False):
+        """``z & mu Y`` of goal ``j`` at ``z``, computed or reused."""
+        game, mgr = self.game, self.game.mgr
+        if self.reuse and not force and self.z_at[j] is not None and z == self.z_at[j]:
+            self.iters["goals_reused"] += 1
+            return z & self.y_at[j]
+        if self.store is None and sum(self.held_nodes) >= self.offload:
+            self.store = mgr.side_store()
+            if self.store is None:      # the backend has none: do not ask again
+                self.offload = float("inf")
+            else:
+                self.held = [_map_held(self.store.put, h) for h in self.held]
+        hint = self.held[j] if self.recycle else None
+        if self.store is not None:
+            hint = _map_held(self.store.get, hint)
+        layers = [] if (self.recycle or self.keep_layers) else None
+        final_xs = [] if self.recycle else None
+        self.y_at[j] = _mu_y(game, z, game.sys_live[j], self.iters, layers, hint, final_xs)
+        del hint
+        self.z_at[j] = z
+        self.held[j] = (layers, final_xs)
+        if self.store is not None:
+            self.held[j] = _map_held(self.store.put, self.held[j])
+        elif self.offload != float("inf"):
+            self.held_nodes[j] = mgr.shared_size(_held_bdds(self.held[j]))
+        return z & self.y_at[j]
+
+    def keep_only(self, mine) -> None:
+        """Become the holder of the goals ``mine`` only."""
+        drop = set(self.mine) - set(mine)
+        self.mine = list(mine)
+        for j in drop:
+            self.z_at[j] = self.y_at[j] = self.held[j] = None
+            self.held_nodes[j] = 0
+
+    def adopt(self, j) -> None:
+        """Take goal ``j`` over (with nothing held for it)."""
+        if j not in self.mine:
+            self.mine.append(j)
+
+    def layers(self, goals=None) -> dict:
+        """Goal -> its layers from its last computation (copied back from
+        the side store, if any, last: with them alive a sifting in the
+        initial checks cost genbuf_50 8 s)."""
+        get = self.store.get if self.store is not None else (lambda u: u)
+        return {j: tuple(_map_held(get, self.held[j])[0])
+                for j in (self.mine if goals is None else goals)}
+
+
+class _Partner:
+    """A forked process computing some goals for the rest of a solve.
+
+    Forked at goal ``k`` of a round with ``goals.mine[k:]`` still to do:
+    in that round this process takes goals from the front of those
+    (:meth:`share`) and the partner from the back (starting with the last,
+    its own from the start), until they meet (a shared pair of counters),
+    each tightening its own ``Z``; the partner
+    keeps the goals it took (:attr:`goals`), with their hints, for the
+    rest of the solve.  Then each round :meth:`start_round` sends the
+    round's ``Z`` and :meth:`end_round` receives the partner's own
+    tightened ``Z`` (None if it failed; the caller then computes its
+    goals).  :meth:`layers` fetches the goals' layers at the end.
+    Messages go through a pipe, BDDs as DDDMP files in a private directory.
+    """
+
+    def __init__(self, goals, k, z):
+        import tempfile
+        self.k = k
+        self.left = list(goals.mine[k:])
+        self.goals = []
+        self.mgr = goals.game.mgr
+        self.tmp = tempfile.mkdtemp(prefix="gr1kit-fixpoint-")
+        self.alive = True
+        self._rounds = 0
+        ctx = multiprocessing.get_context("fork")
+        # ends[0]: the next index this process takes; ends[1]: the next the
+        # partner takes (counting down).  Done when they cross.  The last
+        # goal is the partner's from the start, so that it has one even if
+        # this process would be quicker to take them all.
+        self.ends = ctx.Array("i", [0, len(self.left) - 2])
+        self.conn, child = ctx.Pipe()
+        self.proc = ctx.Process(target=_partner_main,
+                                args=(child, self.conn, goals, self.left, self.ends, z,
+                                      self.tmp),
+                                daemon=True)
+        self.proc.start()
+        child.close()
+
+    def share(self, goals, z, said):
+        """This process's side of the round the partner was forked in."""
+        taken = []
+        while True:
+            i = _take(self.ends, 0)
+            if i is None:
+                break
+            j = self.left[i]
+            z = goals.run(j, z)
+            taken.append(j)
+            said(j)
+        mine = set(taken)
+        self.goals = [j for j in self.left if j not in mine]
+        goals.keep_only(goals.mine[:self.k] + taken)
+        return z
+
+    def _send(self, msg) -> None:
+        try:
+            self.conn.send(msg)
+        except (OSError, EOFError, ValueError):
+            self.close()
+
+    def _receive(self):
+        """The next reply, or None when the process failed or died."""
+        if self.alive:
+            try:
+                got = self.conn.recv()
+                if got[0] != "error":
+                    return got
+            except (OSError, EOFError):
+                pass
+            self.close()
+        return None
+
+    def start_round(self, z) -> None:
+        if self.alive:
+            self._rounds += 1
+            path = os.path.join(self.tmp, f"z{self._rounds}.dddmp")
+            self._send(("round", _put(self.mgr.bdd, z, path)))
+
+    def end_round(self, iters):
+        """The partner's ``Z`` at the end of the round; its iteration counts
+        are added to ``iters``."""
+        got = self._receive()
+        if got is None:
+            return None
+        _, ref, counts = got
+        for key, value in counts.items():
+            iters[key] += value
+        return _get(self.mgr.bdd, ref)
+
+    def layers(self):
+        """Goal -> layers, loaded here; None if the partner failed."""
+        if self.alive:
+            self._send(("layers",))
+        got = self._receive()
+        if got is None:
+            return None
+        bdd, loaded = self.mgr.bdd, {}
+
+        def get(ref):
+            if ref not in loaded:
+                loaded[ref] = _get(bdd, ref)
+            return loaded[ref]
+
+        with self.mgr.reordering_paused():
+            # The shape of _Goals.layers: a tuple of (Y, [X ...]).
+            return {j: tuple((get(y), [get(x) for x in xs]) for y, xs in ls)
+                    for j, ls in got[1].items()}
+
+    def close(self) -> None:
+        """Stop the process (if still running) and remove its directory."""
+        import shutil
+        if self.proc is not None:
+            proc, self.proc = self.proc, None
+            if self.alive:
+                try:
+                    self.conn.send(("stop",))
+                except (OSError, EOFError, ValueError):
+                    pass
+            proc.join(timeout=1.0)
+            if proc.is_alive():
+                proc.terminate()
+                proc.join()
+            self.conn.close()
+        self.alive = False
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+
+def _take(ends, side):
+    """The next index for ``side`` (0 front, 1 back) of the shared
+    ``ends``, or None once the two have met."""
+    with ends.get_lock():
+        lo, hi = ends[0], ends[1]
+        if lo > hi:
+            return None
+        if side == 0:
+            ends[0] = lo + 1
+            return lo
+        ends[1] = hi - 1
+        return hi
+
+
+def _put(bdd, u, path):
+    """``u`` as a message: a constant as a bool, else the DDDMP file ``path``."""
+    if u == bdd.true or u == bdd.false:
+        return u == bdd.true
+    bdd.dump(path, [u], filetype="dddmp")
+    return path
+
+
+def _get(bdd, ref):
+    if isinstance(ref, bool):
+        return bdd.true if ref else bdd.false
+    u = bdd.load(ref)[0]
+    os.unlink(ref)
+    return u
+
+
+def _partner_main(conn, parent_end, goals, left, ends, z, tmp):
+    """The forked side of :class:`_Partner`."""
+    parent_end.close()
+    code = 0
+    try:
+        bdd = goals.game.mgr.bdd
+        goals.iters = {"Y": 0, "X": 0, "goals_reused": 0}
+        mine = [left[-1]]
+        z = goals.run(left[-1], z)
+        while True:
+            i = _take(ends, 1)
+            if i is None:
+                break
+            z = goals.run(left[i], z)
+            mine.append(left[i])
+        mine.reverse()
+        goals.keep_only(mine)
+        rounds = 0
+        while True:
+            rounds += 1
+            counts, goals.iters = goals.iters, {"Y": 0, "X": 0, "goals_reused": 0}
+            conn.send(("z", _put(bdd, z, os.path.join(tmp, f"c{rounds}.dddmp")), counts))
+            msg = conn.recv()
+            if msg[0] != "round":
+                break
+            z = _get(bdd, msg[1])
+            for j in mine:
+                z = goals.run(j, z)
+        if msg[0] == "layers":
+            refs, names = {}, {}
+
+            def ref(u):
+                if u not in names:
+                    names[u] = _put(bdd, u, os.path.join(tmp, f"l{len(names)}.dddmp"))
+                return names[u]
+
+            for j, ls in goals.layers().items():
+                refs[j] = [(ref(y), [ref(x) for x in xs]) for y, xs in ls]
+            conn.send(("layers", refs))
+            conn.recv()   # "stop"
+    except (EOFError, KeyboardInterrupt):
+        code = 1
+    except BaseException as e:  # noqa: BLE001 - reported; the parent takes the goals over
+        code = 1
+        try:
+            conn.send(("error", f"{type(e).__name__}: {e}"))
+        except BaseException:  # noqa: BLE001
+            pass
+    finally:
+        os._exit(code)
 
 
 def _held_bdds(held) -> list:
@@ -311,6 +655,7 @@ _STOP_AT_Z = True
 _STOP_AT_Y = True
 _PREQUANTIFY = False  # variant ``prequantify`` sets it
 _REUSE_PRIMES = True  # variant ``rename_primes`` clears it
+_GATHER = "sift"  # variant ``gather_none``: "none"
 
 OFFLOAD_NODES = float("inf")
 """Nodes of the iterates a solve holds for later (each goal's own shared
@@ -374,7 +719,8 @@ def env_vacuous(game: Game) -> bool:
 def solve_gr1(spec: GR1Spec, semantics: str = "standard", backend: str = "auto",
               reordering: bool = True,
               progress: Callable[[str], None] | None = None,
-              recycle: bool = True, keep_layers: bool = True) -> Solution:
+              recycle: bool = True, keep_layers: bool = True,
+              jobs: int | None = None) -> Solution:
     """Decide realizability of ``spec``.
 
     Parameters
@@ -385,6 +731,8 @@ def solve_gr1(spec: GR1Spec, semantics: str = "standard", backend: str = "auto",
     backend : {"auto", "cudd", "autoref"}
     progress : callable, optional
         Called with a short message after each goal of each Z iteration.
+    jobs : int, optional
+        Processes for the fixpoint (:func:`solve_game`).
 
     Returns
     -------
@@ -400,6 +748,7 @@ def solve_gr1(spec: GR1Spec, semantics: str = "standard", backend: str = "auto",
     t0 = time.perf_counter()
     game = encode_spec(spec, backend=backend, reordering=reordering)
     t1 = time.perf_counter()
-    sol = solve_game(game, semantics, progress, recycle=recycle, keep_layers=keep_layers)
+    sol = solve_game(game, semantics, progress, recycle=recycle, keep_layers=keep_layers,
+                     jobs=jobs)
     sol.seconds["encode"] = t1 - t0
     return sol

@@ -222,3 +222,26 @@ def test_dumps_document_gives_the_document_back_with_a_row_per_state(doc, states
         start = lines.index(' "states": [')
         assert [json.loads(line.strip().rstrip(",")) for line in
                 lines[start + 1:start + 1 + len(states)]] == states
+
+
+def test_realizability_only_decides_and_stops(capsys, tmp_path):
+    code, out, err = run(capsys, "check", EXAMPLE, "--json", "--realizability-only")
+    r = json.loads(out)
+    assert code == 0 and r["realizable"] is True and r["realizability_only"] is True
+    assert r["verified"] is None and r["strategy_states"] is None
+    assert "strategy" not in r["seconds"] and "verify" not in r["seconds"]
+    code, out, err = run(capsys, "check", EXAMPLE, "--realizability-only")
+    assert code == 0 and "REALIZABLE" in out and "--realizability-only" in out
+    f = write(tmp_path, "u.structuredslugs", "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\nb <-> a'\n")
+    code, out, err = run(capsys, "check", f, "--realizability-only", "--jobs", "2")
+    assert code == 1 and "UNREALIZABLE" in out
+
+
+@pytest.mark.parametrize("flag", ["--strategy", "--symbolic-strategy", "--certificate", "--dot"])
+def test_realizability_only_refuses_outputs(capsys, tmp_path, flag):
+    code, out, err = run(capsys, "check", EXAMPLE, "--realizability-only", flag,
+                         str(tmp_path / "out"))
+    assert code == 2 and out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and flag in lines[0] and "Traceback" not in err
+    assert not (tmp_path / "out").exists()

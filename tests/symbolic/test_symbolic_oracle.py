@@ -1,4 +1,5 @@
 """The symbolic solver against the explicit-state oracle on random games."""
+import os
 import random
 
 import pytest
@@ -287,11 +288,11 @@ def test_offloaded_iterates_change_nothing(spec):
     from gr1kit.symbolic import encode_spec, goal_layers, solve_game
     game = encode_spec(spec)
     sol = solve_game(game, offload=0.0)
-    assert ("offload" in sol.seconds) == (game.mgr.name == "cudd")
+    assert ("offloaded" in sol.iterations) == (game.mgr.name == "cudd")
     plain = solve_game(game, offload=float("inf"))
-    assert "offload" not in plain.seconds
+    assert "offloaded" not in plain.iterations
     assert sol.winning == plain.winning and sol.realizable == plain.realizable
-    assert sol.iterations == plain.iterations
+    assert {k: v for k, v in sol.iterations.items() if k != "offloaded"} == plain.iterations
     for j, goal in enumerate(game.sys_live):
         assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
     assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
@@ -302,7 +303,7 @@ def test_offload_without_a_side_store_keeps_everything_in_the_manager():
     from gr1kit.symbolic import encode_spec, goal_layers, solve_game
     game = encode_spec(zoo_spec("integer_counter"), backend="autoref")
     sol = solve_game(game, offload=0.0)
-    assert "offload" not in sol.seconds
+    assert "offloaded" not in sol.iterations
     plain = solve_game(game, offload=float("inf"))
     assert sol.winning == plain.winning
     for j in range(len(game.sys_live)):
@@ -429,3 +430,88 @@ def test_reordering_budget_fires_in_the_encoding_and_fixpoint():
     if sol.game.mgr.name == "cudd":
         assert sol.game.mgr.reordering_stopped is not None
     assert symbolic_winning_states(sol) == ExplicitGame(zoo_spec("integer_counter")).winning()
+
+
+@settings(max_examples=30, deadline=None)
+@given(gr1_specs(max_bits=5))
+@example(zoo_spec("integer_counter"))
+@example(zoo_spec("integer_chase"))
+@example(zoo_spec("late_goal"))
+def test_two_processes_change_nothing(spec):
+    """With a partner process forked before the first goal (jobs=2,
+    fork_after=0), Z, the verdict and every goal's layers (some computed
+    in the partner and sent back as DDDMP files) are the textbook
+    iteration's, and Z is the oracle's."""
+    from gr1kit.symbolic import encode_spec, goal_layers, solve_game
+    game = encode_spec(spec)
+    sol = solve_game(game, jobs=2, fork_after=0.0)
+    n = len(game.sys_live)
+    assert sol.iterations["processes"] == (2 if n >= 2 else 1)
+    plain = solve_game(game, jobs=1)
+    assert plain.iterations["processes"] == 1
+    assert sol.winning == plain.winning and sol.realizable == plain.realizable
+    for j, goal in enumerate(game.sys_live):
+        assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
+    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    # Without layers to send back, the same Z.
+    bare = solve_game(game, jobs=2, fork_after=0.0, keep_layers=False)
+    assert bare.winning == plain.winning and bare.layers is None
+
+
+def _failing_partner(when):
+    """A stand-in for ``fixpoint._partner_main`` that fails at ``when``:
+    ``"start"`` (exits before any goal), ``"round"`` (an error in the
+    second round) or ``"layers"`` (an error when asked for the layers)."""
+    import os
+    from gr1kit.symbolic import fixpoint
+    real = fixpoint._partner_main
+
+    def main(conn, parent_end, goals, left, ends, z, tmp):
+        if when == "start":
+            os._exit(1)
+        run, calls = goals.run, []
+
+        def failing_run(j, z, force=False):
+            calls.append(j)
+            if when == "round" and len(calls) > len(left) // 2 + 1:
+                raise MemoryError("out of memory (a test)")
+            return run(j, z, force)
+        goals.run = failing_run
+        if when == "layers":
+            goals.layers = lambda goals=None: 1 / 0
+        real(conn, parent_end, goals, left, ends, z, tmp)
+    return main
+
+
+@pytest.mark.parametrize("when", ["start", "round", "layers"])
+def test_a_failed_partner_leaves_its_goals_here(monkeypatch, when):
+    from gr1kit.formats import load_spec
+    from gr1kit.symbolic import encode_spec, fixpoint, goal_layers, solve_game
+    import os
+    here = os.path.dirname(os.path.abspath(__file__))
+    spec = load_spec(os.path.join(here, "..", "..", "..", "shared", "benchmarks", "genbuf",
+                                  "genbuf_5.slugsin"))
+    game = encode_spec(spec)
+    plain = solve_game(game, jobs=1)
+    monkeypatch.setattr(fixpoint, "_partner_main", _failing_partner(when))
+    sol = solve_game(game, jobs=2, fork_after=0.0)
+    assert sol.winning == plain.winning and sol.realizable
+    for j in range(len(game.sys_live)):
+        assert goal_layers(sol, j) == goal_layers(plain, j)
+
+
+def test_fixpoint_jobs():
+    from gr1kit.symbolic import encode_spec
+    from gr1kit.symbolic.fixpoint import fixpoint_jobs
+    two = encode_spec(zoo_spec("integer_counter"))
+    one = encode_spec(zoo_spec("one_helpful_wait"))
+    assert fixpoint_jobs(two.mgr, 2, 2) == 2
+    assert fixpoint_jobs(two.mgr, 2, 8) == 2
+    assert fixpoint_jobs(two.mgr, 2, 1) == 1
+    assert fixpoint_jobs(one.mgr, 1, 2) == 1
+    # By default two processes only for a solve that keeps no layers.
+    assert fixpoint_jobs(two.mgr, 2) == 1
+    cpus = os.cpu_count() or 1
+    assert fixpoint_jobs(two.mgr, 2, keep_layers=False) == (2 if cpus >= 2 else 1)
+    slow = encode_spec(zoo_spec("integer_counter"), backend="autoref")
+    assert fixpoint_jobs(slow.mgr, 2, 2) == 1
