@@ -226,7 +226,8 @@ def verify_certificate(spec, certificate, semantics: str | None = None, *,
     sem = resolve_semantics(semantics, cert.semantics)
     if jobs is None:
         jobs = (os.cpu_count() or 1) if len(cert.nodes) >= PARALLEL_NODES else 1
-    if "fork" not in multiprocessing.get_all_start_methods():  # pragma: no cover
+    if "fork" not in multiprocessing.get_all_start_methods() \
+            or multiprocessing.current_process().daemon:  # a pool worker has no children
         jobs = 1
     jobs = max(1, min(int(jobs), len(cert.goals)))
     return _CertChecker(spec, cert, sem, max_failures, extra, jobs, progress).run()

@@ -191,7 +191,13 @@ def solve_game(game: Game, semantics: str = "standard",
             while k < len(goals.mine):
                 if (jobs > 1 and partner is None and len(goals.mine) - k >= 2
                         and time.perf_counter() - t0 >= fork_after):
-                    partner = _Partner(goals, k, z)
+                    try:
+                        partner = _Partner(goals, k, z)
+                    except (AssertionError, OSError):
+                        # No fork here (a daemonic process may not have
+                        # children, as in a multiprocessing pool): one process.
+                        jobs = 1
+                        continue
                     iters["processes"] = 2
                     z = partner.share(goals, z, said)
                     break
@@ -260,14 +266,21 @@ def fixpoint_jobs(mgr, n_goals: int, jobs: int | None = None,
     realizability check), 1 for one that keeps them (sending them back and
     sifting them into one order costs about what the second process saves:
     docs/performance.md, "Issue 6, ninth pass").  Always 1 for fewer than
-    two goals, on a backend other than CUDD (answers travel as DDDMP files)
-    or without the ``fork`` start method."""
-    if (n_goals < 2 or mgr.name != "cudd"
-            or "fork" not in multiprocessing.get_all_start_methods()):
+    two goals, on a backend other than CUDD (answers travel as DDDMP files),
+    without the ``fork`` start method, or in a daemonic process (a worker
+    of a ``multiprocessing`` pool, which may not have children)."""
+    if (n_goals < 2 or mgr.name != "cudd" or _no_children()):
         return 1
     if jobs is None:
         jobs = 1 if keep_layers else (os.cpu_count() or 1)
     return 2 if int(jobs) >= 2 else 1
+
+
+def _no_children() -> bool:
+    """Whether this process may not fork workers: no ``fork`` start
+    method, or a daemonic process (multiprocessing refuses it children)."""
+    return ("fork" not in multiprocessing.get_all_start_methods()
+            or multiprocessing.current_process().daemon)
 
 
 class _Goals:
@@ -377,7 +390,14 @@ class _Partner:
                                 args=(child, self.conn, goals, self.left, self.ends, z,
                                       self.tmp),
                                 daemon=True)
-        self.proc.start()
+        try:
+            self.proc.start()
+        except BaseException:
+            import shutil
+            child.close()
+            self.conn.close()
+            shutil.rmtree(self.tmp, ignore_errors=True)
+            raise
         child.close()
 
     def share(self, goals, z, said):

@@ -110,8 +110,10 @@ counted with sharing) have fewer nodes are built in one process by default
 def _goal_jobs(jobs, n, big) -> int:
     """Processes for ``n`` per-goal BDD tasks: ``jobs`` if given, else one
     per CPU (at most ``MAX_BDD_JOBS``) when ``big()``, else 1; never more
-    than ``n``, and 1 without the ``fork`` start method."""
-    if n < 2 or "fork" not in multiprocessing.get_all_start_methods():
+    than ``n``, and 1 without the ``fork`` start method or in a daemonic
+    process (a ``multiprocessing`` pool's worker)."""
+    if n < 2 or "fork" not in multiprocessing.get_all_start_methods() \
+            or multiprocessing.current_process().daemon:  # a pool worker has no children
         return 1
     if jobs is None:
         jobs = min(os.cpu_count() or 1, MAX_BDD_JOBS) if big() else 1

@@ -261,3 +261,23 @@ def test_strategy_from_a_two_process_solve_is_verified():
     assert verify_strategy(spec, explicit.doc, "standard").ok
     res = verify_certificate(spec, certificate(strat), "standard")
     assert res.ok, res.describe()
+
+
+def _pipeline_in_a_pool_worker(path):
+    # Run in a daemonic multiprocessing worker, which may not have children:
+    # every stage asked for two processes must fall back to one.
+    from gr1kit.symbolic import encode_spec, solve_game
+    spec = load_spec(path)
+    sol = solve_game(encode_spec(spec), "standard", jobs=2, fork_after=0.0)
+    strat = synthesize_strategy(sol, jobs=2)
+    cert = certificate(strat, jobs=2)
+    res = verify_certificate(spec, cert, "standard", jobs=2)
+    return sol.iterations["processes"], sol.realizable, res.ok, dict(res.stats)["jobs"]
+
+
+def test_pipeline_in_a_pool_worker_stays_in_one_process():
+    import multiprocessing
+    path = os.path.join(BENCH, "genbuf", "genbuf_5.slugsin")
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        processes, realizable, ok, jobs = pool.apply(_pipeline_in_a_pool_worker, (path,))
+    assert (processes, realizable, ok, jobs) == (1, True, True, 1)

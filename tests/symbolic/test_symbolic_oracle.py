@@ -515,3 +515,38 @@ def test_fixpoint_jobs():
     assert fixpoint_jobs(two.mgr, 2, keep_layers=False) == (2 if cpus >= 2 else 1)
     slow = encode_spec(zoo_spec("integer_counter"), backend="autoref")
     assert fixpoint_jobs(slow.mgr, 2, 2) == 1
+
+
+def test_no_fork_means_one_process(monkeypatch, tmp_path):
+    # Where a process may not fork (a daemonic pool worker: multiprocessing
+    # refuses), the solve goes on in one process and leaves no directory.
+    import multiprocessing
+    import tempfile
+    from gr1kit.symbolic import encode_spec, fixpoint, goal_layers, solve_game
+    real = multiprocessing.get_context
+
+    class NoFork:
+        def __init__(self, ctx):
+            self._ctx = ctx
+
+        def __getattr__(self, name):
+            return getattr(self._ctx, name)
+
+        def Process(self, *args, **kw):
+            proc = self._ctx.Process(*args, **kw)
+
+            def start():
+                raise AssertionError("daemonic processes are not allowed to have children")
+            proc.start = start
+            return proc
+
+    monkeypatch.setattr(fixpoint.multiprocessing, "get_context", lambda m: NoFork(real(m)))
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    game = encode_spec(zoo_spec("late_goal"))
+    sol = solve_game(game, jobs=2, fork_after=0.0)
+    assert sol.iterations["processes"] == 1
+    assert list(tmp_path.iterdir()) == []
+    plain = solve_game(game, jobs=1)
+    assert sol.winning == plain.winning
+    for j in range(len(game.sys_live)):
+        assert goal_layers(sol, j) == goal_layers(plain, j)
