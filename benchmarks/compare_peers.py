@@ -587,10 +587,13 @@ def write_docs(path, summary, tools, info, command, skipped_tools, args, started
     picture_line = (f"\n![Median time against the family parameter N, log-log: a panel"
                     f" per mode, a colour per family, gr1kit solid, omega dashed]"
                     f"({picture.name})\n" if picture else "")
-    jobs_line = ("gr1kit's strategy relations: "
-                 + ("its default process count (large multi-goal games in up to one"
-                    " process per CPU, here 2; omega uses one; the memory column is"
-                    " then the largest process's)" if args.gr1kit_jobs is None
+    jobs_line = ("gr1kit's fixpoint and strategy relations: "
+                 + ("its default process count (in mode `realizability` the fixpoint"
+                    " forks a second process once it has run 0.25 s, as `gr1kit check"
+                    " --realizability-only` does; in mode `strategy` the relations of"
+                    " large multi-goal games use up to one process per CPU, here 2;"
+                    " omega uses one; the memory column is this process's, or the"
+                    " largest process's for the relations)" if args.gr1kit_jobs is None
                     else f"{args.gr1kit_jobs} process(es) (`--gr1kit-jobs`)") + ".")
     text = f"""# Performance: gr1kit and peer GR(1) solvers
 
