@@ -46,9 +46,10 @@ def add_parser(sub):
     p.add_argument("--timeout", type=positive_float, default=None, metavar="S",
                    help="give up after S seconds (exit 3)")
     p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
-                   help="processes for the fixpoint, the strategy relations, the"
-                        " certificate's output functions and its verification (default: one"
-                        " per CPU for large games, at most 4 for the first three)")
+                   help="processes for the fixpoint (at most 2; by default 2 only with"
+                        " --realizability-only), the strategy relations, the certificate's"
+                        " output functions and its verification (default: one per CPU for"
+                        " large games, at most 4 for the relations and the functions)")
     p.add_argument("--backend", choices=("auto", "cudd", "autoref"), default="auto",
                    help="BDD package (default: dd.cudd, else dd.autoref)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")

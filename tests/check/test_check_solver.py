@@ -231,30 +231,19 @@ def test_auto_output_functions_choose_per_goal(monkeypatch):
     assert res.ok, res.describe()
 
 
-def test_strategy_from_offloaded_iterates_is_verified():
-    # The fixpoint's kept iterates in a side store from the start
-    # (solve_game(offload=0)): the strategy built from the layers copied
-    # back, explicit and as a certificate, passes the z3 checker.
+@pytest.mark.parametrize("solve, done", [
+    # the kept iterates in a side store from the start, copied back
+    ({"offload": 0.0}, lambda it: it.get("offloaded") == 1),
+    # two processes from the first goal on, some layers from the partner
+    ({"jobs": 2, "fork_after": 0.0}, lambda it: it["processes"] == 2),
+], ids=["offloaded", "two_processes"])
+def test_strategy_from_a_changed_solve_is_verified(solve, done):
+    # The strategy built from those layers passes the z3 checker, explicit
+    # and as a certificate.
     from gr1kit.symbolic import encode_spec, solve_game
     spec = _bench_spec("genbuf/genbuf_5.slugsin")
-    sol = solve_game(encode_spec(spec), "standard", offload=0.0)
-    assert sol.iterations.get("offloaded") == 1 and sol.realizable
-    strat = synthesize_strategy(sol)
-    explicit = extract_explicit(strat, 100_000)
-    assert explicit.complete
-    assert verify_strategy(spec, explicit.doc, "standard").ok
-    res = verify_certificate(spec, certificate(strat), "standard")
-    assert res.ok, res.describe()
-
-
-def test_strategy_from_a_two_process_solve_is_verified():
-    # The fixpoint in two processes from the first goal on (jobs=2,
-    # fork_after=0): the strategy built from layers of which some came
-    # from the partner passes the z3 checker, explicit and as a certificate.
-    from gr1kit.symbolic import encode_spec, solve_game
-    spec = _bench_spec("genbuf/genbuf_5.slugsin")
-    sol = solve_game(encode_spec(spec), "standard", jobs=2, fork_after=0.0)
-    assert sol.iterations["processes"] == 2 and sol.realizable
+    sol = solve_game(encode_spec(spec), "standard", **solve)
+    assert done(sol.iterations) and sol.realizable
     strat = synthesize_strategy(sol)
     explicit = extract_explicit(strat, 100_000)
     assert explicit.complete
