@@ -460,20 +460,34 @@ def test_two_processes_change_nothing(spec):
 
 def _failing_partner(when):
     """A stand-in for ``fixpoint._partner_main`` that fails at ``when``:
-    ``"start"`` (exits before any goal), ``"round"`` (an error in the
-    second round) or ``"layers"`` (an error when asked for the layers)."""
+    ``"start"`` (exits before any goal), ``"round"`` (an error at its first
+    goal of the second round) or ``"layers"`` (an error when asked for the
+    layers)."""
     import os
     from gr1kit.symbolic import fixpoint
     real = fixpoint._partner_main
 
+    class Conn:
+        """The partner's end of the pipe, noting when a round message came."""
+        def __init__(self, conn):
+            self._conn, self.rounds = conn, 0
+
+        def recv(self):
+            msg = self._conn.recv()
+            self.rounds += msg[0] == "round"
+            return msg
+
+        def __getattr__(self, name):
+            return getattr(self._conn, name)
+
     def main(conn, parent_end, goals, left, ends, z, tmp):
         if when == "start":
             os._exit(1)
-        run, calls = goals.run, []
+        conn = Conn(conn)
+        run = goals.run
 
         def failing_run(j, z, force=False):
-            calls.append(j)
-            if when == "round" and len(calls) > len(left) // 2 + 1:
+            if when == "round" and conn.rounds:
                 raise MemoryError("out of memory (a test)")
             return run(j, z, force)
         goals.run = failing_run
@@ -493,8 +507,10 @@ def test_a_failed_partner_leaves_its_goals_here(monkeypatch, when):
                                   "genbuf_5.slugsin"))
     game = encode_spec(spec)
     plain = solve_game(game, jobs=1)
+    assert plain.iterations["Z"] >= 2     # so that there is a second round
     monkeypatch.setattr(fixpoint, "_partner_main", _failing_partner(when))
     sol = solve_game(game, jobs=2, fork_after=0.0)
+    assert sol.iterations["processes"] == 2
     assert sol.winning == plain.winning and sol.realizable
     for j in range(len(game.sys_live)):
         assert goal_layers(sol, j) == goal_layers(plain, j)
