@@ -76,16 +76,17 @@ Variants (``--variants a,b,...``):
     manager that does not reorder) once they have 50000 nodes
     (``fixpoint.OFFLOAD_NODES``; ``base`` keeps them in the manager).
 ``serial_fixpoint``
-    ``solve_game(jobs=1)``: the fixpoint in one process (``base`` forks a
-    second one once the solve has run ``fixpoint.PARALLEL_FIXPOINT_SECONDS``
-    on a machine with two CPUs or more).
+    ``solve_game(jobs=1)``: the fixpoint in one process.  With
+    ``--realizability`` ``base`` forks a second one once the solve has run
+    ``fixpoint.PARALLEL_FIXPOINT_SECONDS`` on a machine with two CPUs or
+    more; without it ``base`` keeps layers and so stays in one process too.
 ``serial_offload``
     ``serial_fixpoint`` and ``offload`` together.
 ``gather_sift``, ``gather_none``
-    after a fixpoint in two processes, the layers sent back are loaded
-    into this process's order and then one sifting is run
-    (``gather_sift``) or none (``gather_none``); ``base`` first shuffles
-    this process's order to the partner's (``fixpoint._GATHER``).
+    the fixpoint in two processes (``solve_game(jobs=2)``) although it keeps
+    layers; the layers sent back are loaded into this process's order and
+    then one sifting is run (``gather_sift``, what ``--jobs 2`` does) or
+    none (``gather_none``; ``fixpoint._GATHER``).
 ``fast_functions``
     with ``--certify``: the certificate's output functions computed from the
     relation simplified against the invariant's care set first
@@ -312,7 +313,8 @@ def child(path, variant, skolem, explicit=None, certify=False, realizability=Fal
         game.bdd.configure(reordering=False)
     sol = solve_game(game, semantics, recycle=(variant not in ("norecycle", "nolayers")),
                      keep_layers=(variant != "nolayers" and not realizability),
-                     jobs=1 if variant in ("serial_fixpoint", "serial_offload") else None)
+                     jobs=(1 if variant in ("serial_fixpoint", "serial_offload")
+                           else 2 if variant.startswith("gather_") else None))
     if variant == "static_order":
         game.bdd.configure(reordering=True)
     out["fixpoint"] = time.perf_counter() - t

@@ -82,7 +82,7 @@ class Manager:
                 or self.reordering_stopped is not None:
             return
         self._next_budget_check = now + _BUDGET_CHECK_SECONDS
-        if not self._reordering_on():
+        if not self.reordering_enabled():
             return
         spent = self.cudd_statistics()["reordering_time"]
         elapsed = now - self._started
@@ -123,7 +123,7 @@ class Manager:
         if self.name != "cudd":
             yield
             return
-        was = self._reordering_on()
+        was = self.reordering_enabled()
         self.bdd.configure(reordering=False)
         try:
             yield
@@ -154,14 +154,11 @@ class Manager:
             warnings.simplefilter("ignore")
             return self.bdd.statistics()
 
-    def _reordering_on(self) -> bool:
+    def reordering_enabled(self) -> bool:
+        """Whether dynamic reordering is on (not paused, not stopped)."""
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             return bool(self.bdd.configure().get("reordering", False))
-
-    def reordering_enabled(self) -> bool:
-        """Whether dynamic reordering is on (not paused, not stopped)."""
-        return self._reordering_on()
 
     def reorder(self) -> None:
         """Sift the variable order once, now (CUDD's ``Cudd_ReduceHeap``)."""
@@ -194,7 +191,7 @@ class SideStore:
     (the fixpoint's iterates kept as hints and layers) are then moved
     again at every reordering without being used meanwhile.  Copied here
     (``Cudd_bddTransfer``) they cost nothing to sift, and come back with
-    :meth:`get` when needed.  ``seconds`` counts the copying both ways.
+    :meth:`get` when needed.
     """
 
     def __init__(self, mgr: Manager):
@@ -207,7 +204,6 @@ class SideStore:
         main = mgr.bdd
         self.bdd.declare(*sorted(main.vars, key=main.level_of_var))
         self.bdd.configure(reordering=False)
-        self.seconds = 0.0
 
     def put(self, u):
         """``u`` (or None) copied into the store."""
@@ -221,11 +217,8 @@ class SideStore:
         # Reordering paused: the nodes a copy creates in the main manager
         # would otherwise set off its sifting, with everything copied back
         # so far alive.
-        t = time.perf_counter()
         with self._mgr.reordering_paused():
-            out = self._mod.copy_bdd(u, target)
-        self.seconds += time.perf_counter() - t
-        return out
+            return self._mod.copy_bdd(u, target)
 
 
 REORDERING_BUDGET_MIN_SECONDS = 5.0

@@ -193,9 +193,10 @@ def solve_game(game: Game, semantics: str = "standard",
                         and time.perf_counter() - t0 >= fork_after):
                     try:
                         partner = _Partner(goals, k, z)
-                    except (AssertionError, OSError):
-                        # No fork here (a daemonic process may not have
-                        # children, as in a multiprocessing pool): one process.
+                    except OSError:
+                        # The fork failed (no memory, no process slot): one
+                        # process.  (A daemonic process never gets here:
+                        # fixpoint_jobs gives it 1.)
                         jobs = 1
                         continue
                     iters["processes"] = 2
@@ -227,8 +228,8 @@ def solve_game(game: Game, semantics: str = "standard",
                 got = partner.layers()
                 if got is None:    # recomputed here at the final Z
                     for j in partner.goals:
-                        goals.adopt(j)
-                        goals.run(j, z, force=True)
+                        goals.adopt(j)     # nothing held for j here: computed
+                        goals.run(j, z)
                     by_goal = goals.layers()
                 else:
                     by_goal.update(got)
@@ -244,7 +245,8 @@ def solve_game(game: Game, semantics: str = "standard",
         if partner is not None:
             partner.close()
     # Disjoint phases (a runner may sum them): the loop, the initial
-    # checks, and the layers brought back (from a partner, from the store).
+    # checks, and the layers brought back (from a partner, from the store)
+    # with the partner stopped.
     seconds = {"fixpoint": t1 - t0, "initial": t2 - t1, "gather": time.perf_counter() - t2}
     if goals.store is not None:
         iters["offloaded"] = 1
@@ -269,14 +271,14 @@ def fixpoint_jobs(mgr, n_goals: int, jobs: int | None = None,
     two goals, on a backend other than CUDD (answers travel as DDDMP files),
     without the ``fork`` start method, or in a daemonic process (a worker
     of a ``multiprocessing`` pool, which may not have children)."""
-    if (n_goals < 2 or mgr.name != "cudd" or _no_children()):
+    if (n_goals < 2 or mgr.name != "cudd" or no_children()):
         return 1
     if jobs is None:
         jobs = 1 if keep_layers else (os.cpu_count() or 1)
     return 2 if int(jobs) >= 2 else 1
 
 
-def _no_children() -> bool:
+def no_children() -> bool:
     """Whether this process may not fork workers: no ``fork`` start
     method, or a daemonic process (multiprocessing refuses it children)."""
     return ("fork" not in multiprocessing.get_all_start_methods()
@@ -305,10 +307,10 @@ class _Goals:
         self.held_nodes = [0] * n   # per goal, the nodes of held[j] (while in the manager)
         self.store = None
 
-    def run(self, j, z, force=False):
+    def run(self, j, z):
         """``z & mu Y`` of goal ``j`` at ``z``, computed or reused."""
         game, mgr = self.game, self.game.mgr
-        if self.reuse and not force and self.z_at[j] is not None and z == self.z_at[j]:
+        if self.reuse and self.z_at[j] is not None and z == self.z_at[j]:
             self.iters["goals_reused"] += 1
             return z & self.y_at[j]
         if self.store is None and sum(self.held_nodes) >= self.offload:

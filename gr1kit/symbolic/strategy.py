@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 from ..errors import InputError
 from .backend import export_dag, import_dag
-from .fixpoint import Solution, goal_layers
+from .fixpoint import Solution, goal_layers, no_children
 
 __all__ = ["SymbolicStrategy", "ExplicitStrategy", "synthesize_strategy",
            "extract_explicit", "certificate", "dump_symbolic_strategy",
@@ -112,8 +112,7 @@ def _goal_jobs(jobs, n, big) -> int:
     per CPU (at most ``MAX_BDD_JOBS``) when ``big()``, else 1; never more
     than ``n``, and 1 without the ``fork`` start method or in a daemonic
     process (a ``multiprocessing`` pool's worker)."""
-    if n < 2 or "fork" not in multiprocessing.get_all_start_methods() \
-            or multiprocessing.current_process().daemon:  # a pool worker has no children
+    if n < 2 or no_children():
         return 1
     if jobs is None:
         jobs = min(os.cpu_count() or 1, MAX_BDD_JOBS) if big() else 1

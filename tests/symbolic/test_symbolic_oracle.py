@@ -486,10 +486,10 @@ def _failing_partner(when):
         conn = Conn(conn)
         run = goals.run
 
-        def failing_run(j, z, force=False):
+        def failing_run(j, z):
             if when == "round" and conn.rounds:
                 raise MemoryError("out of memory (a test)")
-            return run(j, z, force)
+            return run(j, z)
         goals.run = failing_run
         if when == "layers":
             goals.layers = lambda goals=None: 1 / 0
@@ -534,8 +534,8 @@ def test_fixpoint_jobs():
 
 
 def test_no_fork_means_one_process(monkeypatch, tmp_path):
-    # Where a process may not fork (a daemonic pool worker: multiprocessing
-    # refuses), the solve goes on in one process and leaves no directory.
+    # Where the fork fails (no memory, no process slot), the solve goes on
+    # in one process and leaves no directory.
     import multiprocessing
     import tempfile
     from gr1kit.symbolic import encode_spec, fixpoint, goal_layers, solve_game
@@ -552,7 +552,7 @@ def test_no_fork_means_one_process(monkeypatch, tmp_path):
             proc = self._ctx.Process(*args, **kw)
 
             def start():
-                raise AssertionError("daemonic processes are not allowed to have children")
+                raise OSError(11, "Resource temporarily unavailable")
             proc.start = start
             return proc
 
