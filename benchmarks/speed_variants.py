@@ -39,6 +39,9 @@ Variants (``--variants a,b,...``):
 ``growthG``
     CUDD's ``max_growth`` (how much sifting lets a BDD grow while moving
     one variable) set to ``G``, e.g. ``growth1.05``; CUDD's default is 1.2.
+``swapsN``
+    CUDD's ``max_swaps`` (the variable swaps one sifting may make) set to
+    ``N``, e.g. ``swaps50000``; CUDD's default is 2000000.
 ``mem64m``
     CUDD created with a 64 MiB memory estimate (``base``: 1 GiB) and the
     same ``loose_up_to``: a smaller start-up allocation, but CUDD's soft
@@ -293,12 +296,14 @@ def child(path, variant, skolem, explicit=None, certify=False, realizability=Fal
         backend._INITIAL_CACHE = 2**18
     elif variant == "nobudget":
         backend.REORDERING_BUDGET_MIN_SECONDS = float("inf")
-    if variant.startswith("growth"):
+    if variant.startswith(("growth", "swaps")):
         make = backend.Manager.__init__
+        setting = ({"max_growth": float(variant[len("growth"):])} if variant.startswith("growth")
+                   else {"max_swaps": int(variant[len("swaps"):])})
 
         def init(self, *args, **kw):
             make(self, *args, **kw)
-            self.bdd.configure(max_growth=float(variant[len("growth"):]))
+            self.bdd.configure(**setting)
         backend.Manager.__init__ = init
     backend.available_backends()  # import dd before the clock starts
     out = {"variant": variant}
@@ -398,7 +403,7 @@ def main(argv=None):
         return 0
     variants = a.variants.split(",")
     for v in variants:
-        if v not in VARIANTS and not v.startswith("growth"):
+        if v not in VARIANTS and not v.startswith(("growth", "swaps")):
             p.error(f"unknown variant {v!r}; choose from {', '.join(VARIANTS)}")
     for inst in a.instances:
         path = os.path.join(a.benchmarks, inst + ".slugsin")
