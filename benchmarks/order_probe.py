@@ -37,13 +37,17 @@ def main(argv=None):
     p.add_argument("--jobs", type=int, default=1)
     a = p.parse_args(argv)
 
-    from gr1kit.formats import load_spec
+    from gr1kit.errors import InputError
+    from gr1kit.formats import load_spec, spec_semantics
     from gr1kit.symbolic import available_backends, encode_spec, make_manager, solve_game
     if "cudd" not in available_backends():
         sys.exit("order_probe: needs dd.cudd")
     import dd.cudd
 
-    spec = load_spec(a.file)
+    try:
+        spec = load_spec(a.file)
+    except InputError as e:
+        sys.exit(f"order_probe: {e}")
     mgr = make_manager("cudd")
     if a.max_swaps is not None:
         mgr.bdd.configure(max_swaps=a.max_swaps)
@@ -58,14 +62,17 @@ def main(argv=None):
     enc_order = order()
     applied = None
     if a.order_from:
-        with open(a.order_from, encoding="utf-8") as f:
-            wanted = json.load(f)[a.order_key]
-        if sorted(wanted) != sorted(bdd.vars):
+        try:
+            with open(a.order_from, encoding="utf-8") as f:
+                wanted = json.load(f)[a.order_key]
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            sys.exit(f"order_probe: {a.order_from}: no {a.order_key} read ({type(e).__name__}: {e})")
+        if not isinstance(wanted, list) or sorted(map(str, wanted)) != sorted(bdd.vars):
             sys.exit(f"order_probe: {a.order_from} has the variables of another game")
         t = time.perf_counter()
         dd.cudd.reorder(bdd, {v: k for k, v in enumerate(wanted)})
         applied = time.perf_counter() - t
-    sol = solve_game(game, "standard", keep_layers=False, jobs=a.jobs)
+    sol = solve_game(game, spec_semantics(a.file) or "standard", keep_layers=False, jobs=a.jobs)
     st = mgr.statistics()
     out = {"file": a.file, "max_swaps": a.max_swaps, "order_from": a.order_from,
            "realizable": bool(sol.realizable), "encode": round(encode, 3),

@@ -382,6 +382,18 @@ def child(path, variant, skolem, explicit=None, certify=False, realizability=Fal
     print(json.dumps(out))
 
 
+def _setting_variant(v) -> bool:
+    """Whether ``v`` is ``growthG`` with a float ``G`` or ``swapsN`` with an integer ``N``."""
+    for prefix, kind in (("growth", float), ("swaps", int)):
+        if v.startswith(prefix):
+            try:
+                kind(v[len(prefix):])
+                return True
+            except ValueError:
+                return False
+    return False
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("instances", nargs="*", help="family/stem under the benchmark folder")
@@ -403,8 +415,9 @@ def main(argv=None):
         return 0
     variants = a.variants.split(",")
     for v in variants:
-        if v not in VARIANTS and not v.startswith(("growth", "swaps")):
-            p.error(f"unknown variant {v!r}; choose from {', '.join(VARIANTS)}")
+        if v not in VARIANTS and not _setting_variant(v):
+            p.error(f"unknown variant {v!r}; choose from {', '.join(VARIANTS)},"
+                    " growthG (a float G) or swapsN (an integer N)")
     for inst in a.instances:
         path = os.path.join(a.benchmarks, inst + ".slugsin")
         runs = {v: [] for v in variants}
