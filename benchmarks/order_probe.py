@@ -11,12 +11,14 @@ Usage::
 
     .venv/bin/python benchmarks/order_probe.py FILE [--max-swaps N]
         [--order-from SAVED.json --order-key fin_order|enc_order]
-        [--save SAVED.json] [--jobs N]
+        [--save SAVED.json] [--jobs N] [--declare reversed]
 
 ``--max-swaps`` is CUDD's limit of variable swaps per sifting (its
 default: 2000000).  ``--order-from`` loads an order written by ``--save``
 and applies it (``dd.cudd.reorder`` to those levels) right after encoding;
-dynamic reordering stays on.  docs/performance.md, "Issue 6, tenth pass",
+dynamic reordering stays on.  ``--declare reversed`` declares the
+variables (each bit followed by its primed copy, as encoding does) in the
+reverse of the file's order before encoding.  docs/performance.md, "Issue 6, tenth pass",
 has what this measured.
 """
 from __future__ import annotations
@@ -35,6 +37,7 @@ def main(argv=None):
     p.add_argument("--order-key", default="fin_order", choices=("fin_order", "enc_order"))
     p.add_argument("--save", default=None)
     p.add_argument("--jobs", type=int, default=1)
+    p.add_argument("--declare", choices=("as-given", "reversed"), default="as-given")
     a = p.parse_args(argv)
 
     from gr1kit.errors import InputError
@@ -51,6 +54,14 @@ def main(argv=None):
     mgr = make_manager("cudd")
     if a.max_swaps is not None:
         mgr.bdd.configure(max_swaps=a.max_swaps)
+    if a.declare == "reversed":
+        # encode_spec declares the same names again (a no-op) and groups
+        # each bit with its primed copy, which stay adjacent here.
+        from gr1kit.logic.bitblast import IntLayout
+        layout = IntLayout(spec.variables)
+        for v in reversed(spec.variables):
+            for b in ([v.name] if v.is_bool else layout.bits(v.name)):
+                mgr.bdd.declare(b, b + "'")
     t = time.perf_counter()
     game = encode_spec(spec, mgr=mgr)
     encode = time.perf_counter() - t
@@ -74,7 +85,8 @@ def main(argv=None):
         applied = time.perf_counter() - t
     sol = solve_game(game, spec_semantics(a.file) or "standard", keep_layers=False, jobs=a.jobs)
     st = mgr.statistics()
-    out = {"file": a.file, "max_swaps": a.max_swaps, "order_from": a.order_from,
+    out = {"file": a.file, "declare": a.declare, "max_swaps": a.max_swaps,
+           "order_from": a.order_from,
            "realizable": bool(sol.realizable), "encode": round(encode, 3),
            "order_seconds": None if applied is None else round(applied, 3),
            "fixpoint": round(sol.seconds["fixpoint"], 3),

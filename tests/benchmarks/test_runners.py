@@ -185,8 +185,9 @@ def test_gr1kit_driver_jobs_and_workers_memory():
 
 def test_order_probe_applies_a_saved_order(tmp_path):
     """``order_probe.py`` saves the order, applies one given to it (the
-    levels are the given ones at the end of a game too small to sift), and
-    refuses an order of another game's variables."""
+    levels are the given ones at the end of a game too small to sift),
+    declares the variables in reverse on request, and refuses an order of
+    another game's variables."""
     probe = REPO / "benchmarks" / "order_probe.py"
     spec = tmp_path / "copy.slugsin"
     spec.write_text(COPY)
@@ -204,6 +205,9 @@ def test_order_probe_applies_a_saved_order(tmp_path):
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["realizable"] is True
     assert json.loads(again.read_text())["fin_order"] == ["b", "b'", "a", "a'"]
+    r = _run(probe, spec, "--declare", "reversed", "--save", again)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(again.read_text())["enc_order"] == ["b", "b'", "a", "a'"]
     other = tmp_path / "other.json"
     other.write_text(json.dumps({"fin_order": ["a", "a'", "c", "c'"]}))
     r = _run(probe, spec, "--order-from", other)
