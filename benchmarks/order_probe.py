@@ -18,7 +18,9 @@ default: 2000000).  ``--order-from`` loads an order written by ``--save``
 and applies it (``dd.cudd.reorder`` to those levels) right after encoding;
 dynamic reordering stays on.  ``--declare reversed`` declares the
 variables (each bit followed by its primed copy, as encoding does) in the
-reverse of the file's order before encoding.  docs/performance.md, "Issue 6, tenth pass",
+reverse of the file's order before encoding; ``--declare env-live-first``
+those the environment's liveness goals read first, then the others, each
+in the file's order.  docs/performance.md, "Issue 6, tenth pass",
 has what this measured.
 """
 from __future__ import annotations
@@ -37,7 +39,8 @@ def main(argv=None):
     p.add_argument("--order-key", default="fin_order", choices=("fin_order", "enc_order"))
     p.add_argument("--save", default=None)
     p.add_argument("--jobs", type=int, default=1)
-    p.add_argument("--declare", choices=("as-given", "reversed"), default="as-given")
+    p.add_argument("--declare", choices=("as-given", "reversed", "env-live-first"),
+                   default="as-given")
     a = p.parse_args(argv)
 
     from gr1kit.errors import InputError
@@ -54,12 +57,19 @@ def main(argv=None):
     mgr = make_manager("cudd")
     if a.max_swaps is not None:
         mgr.bdd.configure(max_swaps=a.max_swaps)
-    if a.declare == "reversed":
+    if a.declare != "as-given":
         # encode_spec declares the same names again (a no-op) and groups
         # each bit with its primed copy, which stay adjacent here.
+        from gr1kit.logic.ast import variables_of
         from gr1kit.logic.bitblast import IntLayout
         layout = IntLayout(spec.variables)
-        for v in reversed(spec.variables):
+        if a.declare == "reversed":
+            first = list(reversed(spec.variables))
+        else:
+            read = {x.name for c in spec.part("env_liveness") for x in variables_of(c.formula)}
+            first = ([v for v in spec.variables if v.name in read]
+                     + [v for v in spec.variables if v.name not in read])
+        for v in first:
             for b in ([v.name] if v.is_bool else layout.bits(v.name)):
                 mgr.bdd.declare(b, b + "'")
     t = time.perf_counter()

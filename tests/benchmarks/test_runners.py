@@ -208,6 +208,12 @@ def test_order_probe_applies_a_saved_order(tmp_path):
     r = _run(probe, spec, "--declare", "reversed", "--save", again)
     assert r.returncode == 0, r.stderr
     assert json.loads(again.read_text())["enc_order"] == ["b", "b'", "a", "a'"]
+    # the environment's liveness reading the output b: b is declared first
+    live_b = tmp_path / "live_b.slugsin"
+    live_b.write_text(COPY.replace("[ENV_LIVENESS]\na\n", "[ENV_LIVENESS]\nb\n"))
+    r = _run(probe, live_b, "--declare", "env-live-first", "--save", again)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(again.read_text())["enc_order"] == ["b", "b'", "a", "a'"]
     other = tmp_path / "other.json"
     other.write_text(json.dumps({"fin_order": ["a", "a'", "c", "c'"]}))
     r = _run(probe, spec, "--order-from", other)
