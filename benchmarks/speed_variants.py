@@ -119,6 +119,10 @@ Variants (``--variants a,b,...``):
 ``cache256k``
     CUDD's computed table started at dd's default of 262144 slots
     (``base``: 16384, grown by CUDD on demand).
+``eval_nodes``
+    the batch evaluator of explicit extraction on packed words as before
+    issue 6, tenth pass: one numpy step per BDD node (``base``: one per
+    height, all the nodes of a height at once).
 ``eval_v1``
     the batch evaluator of explicit extraction as before issue 6, part 2
     (a dict of values, the free list rebuilt on every call).
@@ -146,7 +150,7 @@ VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy", "nobudget",
             "cache256k", "priority_strategy", "priority_serial", "winning_invariant",
             "fast_functions", "small_functions", "no_y_stop", "no_x_stop", "prequantify",
-            "rename_primes", "offload", "serial_fixpoint", "serial_offload", "gather_sift", "gather_none")
+            "rename_primes", "offload", "serial_fixpoint", "serial_offload", "gather_sift", "gather_none", "eval_nodes")
 
 
 _MERGE_LAYERS_V1 = 8
@@ -202,9 +206,7 @@ def _goal_relation_v1(game, j, layers, z_next, allowed):
 
 def _evaluate_v1(self, columns, names=None):
     import numpy as np
-    nodes_var = [v for v, _, _, _ in self._plan]
-    lows = [lo for _, lo, _, _ in self._plan]
-    highs = [hi for _, _, hi, _ in self._plan]
+    nodes_var, lows, highs = self.var.tolist(), self.low.tolist(), self.high.tolist()
     last = {}
     for k in range(len(nodes_var)):
         last[lows[k]] = k
@@ -225,6 +227,33 @@ def _evaluate_v1(self, columns, names=None):
             if r > 1 and r not in want:
                 vals.pop(r, None)
     names = self.refs if names is None else names
+    return {n: vals[self.refs[n]] for n in names}
+
+
+def _evaluate_words_by_node(self, words, names=None):
+    # CompiledBDDs.evaluate_words before the evaluation by heights: one
+    # numpy step per node, each value dropped after its last use.
+    import numpy as np
+
+    from gr1kit.symbolic.batch import _select_words
+    last = {}
+    for k, (lo, hi) in enumerate(zip(self.low.tolist(), self.high.tolist())):
+        last[lo] = last[hi] = k
+    for r in self.refs.values():
+        last[r] = len(self.var)
+    frees = [[] for _ in range(len(self.var))]
+    for r, k in last.items():
+        if r > 1 and k < len(self.var):
+            frees[k].append(r)
+    names = self.refs if names is None else names
+    zero = np.zeros(words.shape[1], dtype=np.uint64)
+    vals = [zero, ~zero] + [None] * len(self.var)
+    cols = list(words)
+    for k, (v, lo, hi) in enumerate(zip(self.var.tolist(), self.low.tolist(),
+                                        self.high.tolist())):
+        vals[k + 2] = _select_words(cols[v], vals[hi], vals[lo])
+        for r in frees[k]:
+            vals[r] = None
     return {n: vals[self.refs[n]] for n in names}
 
 
@@ -346,6 +375,9 @@ def child(path, variant, skolem, explicit=None, certify=False, realizability=Fal
         if variant == "eval_v1":
             from gr1kit.symbolic.batch import CompiledBDDs
             CompiledBDDs.evaluate = _evaluate_v1
+        if variant == "eval_nodes":
+            from gr1kit.symbolic.batch import CompiledBDDs
+            CompiledBDDs.evaluate_words = _evaluate_words_by_node
         if explicit is not None:
             from gr1kit.symbolic import extract_explicit
             t = time.perf_counter()

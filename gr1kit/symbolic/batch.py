@@ -4,7 +4,8 @@ Explicit strategy extraction asks, for every reachable state and every
 input, what the strategy answers.  Doing that with one BDD call per
 transition costs microseconds of Python each; here a BDD is exported once
 to arrays and evaluated on a whole batch of assignments (columns of a 0/1
-matrix), one numpy operation per BDD node.
+matrix), one numpy step for all the nodes of a height (the longest path
+from a node down to a constant): its nodes' children are all lower.
 """
 from __future__ import annotations
 
@@ -38,20 +39,19 @@ class CompiledBDDs:
         self.low = np.array([lo for _, lo, _ in nodes], dtype=np.int64)
         self.high = np.array([hi for _, _, hi in nodes], dtype=np.int64)
         self.refs = refs
-        # Last use of each reference, to free values early; roots are never
-        # freed.  One tuple per node: (column, low, high, refs to free).
-        last = {}
-        for k, (_, lo, hi) in enumerate(nodes):
-            last[lo] = k
-            last[hi] = k
-        for r in refs.values():
-            last[r] = len(nodes)
-        frees = [[] for _ in nodes]
-        for r, k in last.items():
-            if r > 1 and k < len(nodes):
-                frees[k].append(r)
-        self._plan = [(index[n], lo, hi, tuple(f))
-                      for (n, lo, hi), f in zip(nodes, frees)]
+        self.n_refs = len(nodes) + 2
+        self._scratch = None
+        # Nodes by height (the longest path down to a constant): a node's
+        # children are lower, so one numpy step evaluates a whole height.
+        # export_dag lists children first, so one pass finds the heights.
+        height = [0, 0]
+        for _, lo, hi in nodes:
+            height.append(1 + max(height[lo], height[hi]))
+        h = np.array(height[2:], dtype=np.int64)
+        by_height = np.argsort(h, kind="stable")
+        cuts = np.flatnonzero(np.diff(h[by_height])) + 1
+        self._heights = [(k + 2, self.var[k], self.low[k], self.high[k])
+                         for k in np.split(by_height, cuts) if len(k)]
 
     def evaluate(self, columns: np.ndarray, names=None) -> dict:
         """Values of the roots on each assignment (bool arrays).
@@ -65,8 +65,9 @@ class CompiledBDDs:
         rows = columns.shape[1]
         names = self.refs if names is None else names
         if rows < _PACK_ROWS:
-            vals = self._run(list(columns), np.zeros(rows, dtype=bool),
-                             np.ones(rows, dtype=bool), _select_bool)
+            vals = np.empty((self.n_refs, rows), dtype=bool)
+            vals[0], vals[1] = False, True
+            self._run(columns, vals, _select_bool)
             return {n: vals[self.refs[n]] for n in names}
         words = pack_words(columns)
         vals = self.evaluate_words(words, names)
@@ -75,25 +76,35 @@ class CompiledBDDs:
     def evaluate_words(self, words: np.ndarray, names=None) -> dict:
         """:meth:`evaluate` on packed assignments: ``words`` has one row of
         ``uint64`` per variable, bit ``k`` of word ``w`` being assignment
-        ``64 w + k`` (:func:`pack_words`); returns packed values."""
+        ``64 w + k`` (:func:`pack_words`); returns packed values.  The
+        values of all nodes on a slice of the words are held at once, so
+        the words go in slices of at most ``_EVALUATION_BYTES`` of values."""
         names = self.refs if names is None else names
-        zero = np.zeros(words.shape[1], dtype=np.uint64)
-        vals = self._run(list(words), zero, ~zero, _select_words)
-        return {n: vals[self.refs[n]] for n in names}
+        n_words = words.shape[1]
+        out = {n: np.empty(n_words, dtype=np.uint64) for n in names}
+        step = min(n_words, max(1, _EVALUATION_BYTES // (8 * self.n_refs)))
+        # One buffer for the values, kept between calls: a fresh one of
+        # megabytes each time costs its page faults again.
+        if self._scratch is None or self._scratch.size < self.n_refs * step:
+            self._scratch = np.empty(self.n_refs * step, dtype=np.uint64)
+        for w0 in range(0, n_words, step):
+            part = words[:, w0:w0 + step]
+            vals = self._scratch[:self.n_refs * part.shape[1]].reshape(self.n_refs, part.shape[1])
+            vals[0], vals[1] = 0, ~np.uint64(0)
+            self._run(part, vals, _select_words)
+            for n in names:
+                out[n][w0:w0 + step] = vals[self.refs[n]]
+        return out
 
-    def _run(self, cols, false, true, select):
-        vals = [None] * (len(self._plan) + 2)
-        vals[0] = false
-        vals[1] = true
-        ref = 2
-        for v, lo, hi, frees in self._plan:
-            vals[ref] = select(cols[v], vals[hi], vals[lo])
-            for r in frees:
-                vals[r] = None
-            ref += 1
-        return vals
+    def _run(self, cols, vals, select):
+        # vals: one row per reference, 0 and 1 set; filled height by height
+        for refs, var, lo, hi in self._heights:
+            vals[refs] = select(cols[var], vals[hi], vals[lo])
 
 
+_EVALUATION_BYTES = 1 << 25
+"""The most bytes of node values :meth:`CompiledBDDs.evaluate_words` holds
+at once (32 MiB)."""
 _PACK_ROWS = 64
 
 

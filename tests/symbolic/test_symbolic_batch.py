@@ -96,3 +96,29 @@ def test_explicit_extraction_stops_on_more_inputs_than_int64():
     ex = extract_explicit(synthesize_strategy(solve_gr1(spec)), max_states=10)
     assert not ex.complete and ex.doc is None
     assert "more than 500 transitions" in ex.reason
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(_formulas(), min_size=1, max_size=4), st.integers(0, 2**32 - 1),
+       st.sampled_from([1, 8 * 7, 8 * 40]))
+def test_evaluate_in_slices_of_words(formulas, seed, budget):
+    # With room for the values of one, a few or many words at a time, the
+    # packed evaluation goes through the words in slices: the same values.
+    from gr1kit.symbolic import batch
+    mgr = make_manager()
+    bdd = mgr.bdd
+    bdd.declare(*NAMES)
+    roots = {f"r{k}": _bdd(bdd, f) for k, f in enumerate(formulas)}
+    rows = 5 * _PACK_ROWS + 3
+    columns = np.random.default_rng(seed).random((len(NAMES), rows)) < 0.5
+    compiled = CompiledBDDs(bdd, roots, NAMES)
+    was = batch._EVALUATION_BYTES
+    batch._EVALUATION_BYTES = budget * compiled.n_refs
+    try:
+        got = compiled.evaluate(np.ascontiguousarray(columns))
+    finally:
+        batch._EVALUATION_BYTES = was
+    for name, u in roots.items():
+        for k in range(rows):
+            value = bdd.let({n: bool(columns[i, k]) for i, n in enumerate(NAMES)}, u)
+            assert got[name][k] == (value == bdd.true)
