@@ -40,7 +40,6 @@ class CompiledBDDs:
         self.high = np.array([hi for _, _, hi in nodes], dtype=np.int64)
         self.refs = refs
         self.n_refs = len(nodes) + 2
-        self._scratch = None
         # Nodes by height (the longest path down to a constant): a node's
         # children are lower, so one numpy step evaluates a whole height.
         # export_dag lists children first, so one pass finds the heights.
@@ -82,14 +81,10 @@ class CompiledBDDs:
         names = self.refs if names is None else names
         n_words = words.shape[1]
         out = {n: np.empty(n_words, dtype=np.uint64) for n in names}
-        step = min(n_words, max(1, _EVALUATION_BYTES // (8 * self.n_refs)))
-        # One buffer for the values, kept between calls: a fresh one of
-        # megabytes each time costs its page faults again.
-        if self._scratch is None or self._scratch.size < self.n_refs * step:
-            self._scratch = np.empty(self.n_refs * step, dtype=np.uint64)
+        step = max(1, _EVALUATION_BYTES // (8 * self.n_refs))
         for w0 in range(0, n_words, step):
             part = words[:, w0:w0 + step]
-            vals = self._scratch[:self.n_refs * part.shape[1]].reshape(self.n_refs, part.shape[1])
+            vals = np.empty((self.n_refs, part.shape[1]), dtype=np.uint64)
             vals[0], vals[1] = 0, ~np.uint64(0)
             self._run(part, vals, _select_words)
             for n in names:
