@@ -335,7 +335,7 @@ _BATCH_ROWS = 1 << 17
 def _extract_batched(strategy, initial, max_states, progress, t0):
     """Breadth-first enumeration with numpy: a frontier batch's (state,
     admissible input) pairs form one matrix on which the output functions
-    and the goals are evaluated node by node (:mod:`gr1kit.symbolic.batch`).
+    and the goals are evaluated a BDD height at a time (:mod:`gr1kit.symbolic.batch`).
     Admissible inputs come from evaluating env safety on every input (at
     most 2^16) or, for more input bits, from its BDD; either way once per
     distinct projection of the state onto env safety's support.  Stops
