@@ -330,6 +330,7 @@ def _extract_explicit(strategy, max_states, progress):
 _BATCH_MAX_INPUT_BITS = 16
 _TRANSITIONS_PER_STATE = 50
 _BATCH_ROWS = 1 << 17
+_COUNT_ROWS = 1 << 20   # (projection, input) pairs per evaluation of env safety
 
 
 def _extract_batched(strategy, initial, max_states, progress, t0):
@@ -393,23 +394,34 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
         if small_inputs:
             # Env safety evaluated on every input, a batch's worth of columns
             # at a time, built packed: a state bit is a constant word.
-            chunk = max(1, _BATCH_ROWS // n_in)
+            chunk = max(1, _COUNT_ROWS // n_in)
             for c0 in range(0, len(new), chunk):
                 part = new[c0:c0 + chunk]
                 reps = S[p_first[part]]
+                # (rows, cols): the admissible (projection, input) pairs, in
+                # order, for the whole chunk at once (a mask over every
+                # input for each projection took genbuf_10 4.7 s).
                 if inputs_w is None:
                     E = np.vstack([np.repeat(reps.T, n_in, axis=1),
                                    np.tile(inputs_t, (1, len(part)))])
                     ok = env_c.evaluate(E)["env"]
+                    rows, cols = np.nonzero(ok.reshape(len(part), n_in))
                 else:
                     W = inputs_w.shape[1]
                     state_w = np.repeat(np.where(reps.T, ~np.uint64(0), np.uint64(0)), W, axis=1)
                     E = np.vstack([state_w, np.tile(inputs_w, (1, len(part)))])
-                    ok = unpack_words(env_c.evaluate_words(E)["env"], len(part) * n_in)
-                ok = ok.reshape(len(part), n_in)
-                for r, k in enumerate(part):
-                    inputs_of[keys[k]] = inputs_t[:, ok[r]]
-                    n_admissible[keys[k]] = int(ok[r].sum())
+                    ok_w = env_c.evaluate_words(E)["env"]
+                    # Few inputs are admissible: only the words with a bit
+                    # set are unpacked.
+                    nz = np.flatnonzero(ok_w)
+                    bits = np.unpackbits(ok_w[nz].view(np.uint8).reshape(-1, 8), axis=1,
+                                         bitorder="little")
+                    w_i, b_i = np.nonzero(bits)
+                    rows, cols = np.divmod(nz[w_i] * 64 + b_i, n_in)
+                per = np.bincount(rows, minlength=len(part))
+                for k, idx, n_ok in zip(part, np.split(cols, np.cumsum(per)[:-1]), per.tolist()):
+                    inputs_of[keys[k]] = inputs_t[:, idx]
+                    n_admissible[keys[k]] = n_ok
         else:
             # Counted on the BDD now, enumerated only if the state is expanded.
             for k in new:
@@ -438,12 +450,28 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
                                 f" ({_TRANSITIONS_PER_STATE} x --max-states)")
 
     width = nx + ny
+    key_bytes = (width + 7) // 8
+
+    def keys_of(rows, goals):
+        """One key per (valuation, goal): the bits packed, then the goal in
+        two bytes; a uint64 where that fits in 8 bytes (np.unique sorts
+        those far quicker than byte strings), else a byte string."""
+        packed = np.packbits(rows, axis=1)
+        gbytes = goals.astype(">u2").view(np.uint8).reshape(-1, 2)
+        if key_bytes + 2 <= 8:
+            buf = np.zeros((len(rows), 8), dtype=np.uint8)
+            buf[:, :key_bytes] = packed
+            buf[:, key_bytes:key_bytes + 2] = gbytes
+            return buf.view(np.uint64).ravel()
+        buf = np.ascontiguousarray(np.hstack([packed, gbytes]))
+        return buf.view(np.dtype((np.void, buf.shape[1]))).ravel()
+
     ids = {}
     bits_of = []       # list of bool rows (np arrays) per state
     goal_of = []
     for a in initial:
         row = np.array([bool(a[b]) for b in game.x + game.y], dtype=bool)
-        key = np.packbits(row).tobytes() + b"\x00\x00"
+        key = keys_of(row[None, :], np.zeros(1, dtype=np.int64)).tolist()[0]
         if key not in ids:
             ids[key] = len(bits_of)
             bits_of.append(row)
@@ -473,7 +501,9 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
         while end < len(bits_of) and rows_in + n_trans[end] <= _BATCH_ROWS:
             rows_in += n_trans[end]
             end += 1
-        batch = list(range(head, end))
+        # Sorted by goal, the batch's transitions are one slice per goal
+        # (a mask per goal cost genbuf_10 seconds of copies).
+        batch = sorted(range(head, end), key=goal_of.__getitem__)
         head = end
         S = np.array([bits_of[i] for i in batch], dtype=bool).reshape(len(batch), width)
         G = np.array([goal_of[i] for i in batch], dtype=np.int64)
@@ -484,17 +514,17 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
         X = (np.hstack([per_proj[p] for p in p_inv.ravel()]) if len(batch)
              else np.zeros((nx, 0), dtype=bool))
         M = np.ascontiguousarray(np.vstack([S.T[:, state_idx], X]))
-        src = np.array(batch, dtype=np.int64)[state_idx]
         g = G[state_idx]
         Y = np.zeros((ny, M.shape[1]), dtype=bool)
         g2 = g.copy()
-        # The goals present (np.unique would import numpy.ma, 30 ms, to ask
-        # whether g is masked).
-        for j in np.flatnonzero(np.bincount(g, minlength=n_goals)):
-            j = int(j)
-            sel = g == j
+        # Goal j's transitions are the slice starts[j]:starts[j + 1].
+        starts = np.searchsorted(g, np.arange(n_goals + 1)).tolist()
+        for j in range(n_goals):
+            if starts[j] == starts[j + 1]:
+                continue
+            sel = slice(starts[j], starts[j + 1])
             (comp, order), goal_j = compiled(j)
-            Mj = np.ascontiguousarray(M[:, sel])
+            Mj = M[:, sel]
             vals = comp.evaluate(Mj)
             Yj = (np.stack([vals[b] for b in order]) if order
                   else np.zeros((0, Mj.shape[1]), dtype=bool))
@@ -502,14 +532,10 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
             reached = goal_j.evaluate(np.vstack([Mj, Yj]))["J"]
             g2[sel] = np.where(reached, (j + 1) % n_goals, j)
         nxt = np.vstack([M[width:width + nx], Y]).T
-        packed = np.packbits(nxt, axis=1)
-        gbytes = g2.astype(">u2").view(np.uint8).reshape(-1, 2)
-        keyrows = np.ascontiguousarray(np.hstack([packed, gbytes]))
-        view = keyrows.view(np.dtype((np.void, keyrows.shape[1]))).ravel()
-        uniq, first, inv = np.unique(view, return_index=True, return_inverse=True)
+        uniq, first, inv = np.unique(keys_of(nxt, g2), return_index=True, return_inverse=True)
         uid = np.empty(len(uniq), dtype=np.int64)
         n_before = len(bits_of)
-        for k, key in enumerate(uniq.tolist()):   # void scalars -> bytes
+        for k, key in enumerate(uniq.tolist()):   # ints, or void scalars -> bytes
             sid = ids.get(key)
             if sid is None:
                 sid = len(bits_of)
@@ -532,7 +558,7 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
                 return too_many()
         dst = uid[inv.ravel()].tolist()
         # rows are grouped by source state, in batch order
-        bounds = np.searchsorted(src, np.array(batch + [batch[-1] + 1])).tolist()
+        bounds = [0] + np.cumsum(counts).tolist()
         for k, sid in enumerate(batch):
             successors[sid] = dst[bounds[k]:bounds[k + 1]]
         if progress is not None:

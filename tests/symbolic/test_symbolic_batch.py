@@ -122,3 +122,33 @@ def test_evaluate_in_slices_of_words(formulas, seed, budget):
         for k in range(rows):
             value = bdd.let({n: bool(columns[i, k]) for i, n in enumerate(NAMES)}, u)
             assert got[name][k] == (value == bdd.true)
+
+
+def test_explicit_extraction_of_a_wide_game():
+    # 52 state bits and the goal do not fit in a 64-bit key: the states are
+    # told apart by byte strings (narrower games use integers).  The
+    # automaton is checked by z3 and against its known shape: e2..e49 stay
+    # false, e0 and e1 are free, s copies e0 and t alternates.
+    from gr1kit.check import verify_strategy
+    from gr1kit.formats.structuredslugs import parse_structuredslugs
+    from gr1kit.symbolic import extract_explicit, solve_gr1, synthesize_strategy
+
+    env = [f"e{k}" for k in range(50)]
+    text = "\n".join(["[INPUT]", *env, "[OUTPUT]", "s", "t", "[ENV_INIT]", *(f"!{e}" for e in env),
+                      "[ENV_TRANS]", *(f"{e}' <-> {e}" for e in env[2:]),
+                      "[SYS_TRANS]", "s' <-> e0'", "t' <-> !t", "[SYS_LIVENESS]", "t", ""])
+    spec = parse_structuredslugs(text, "wide.structuredslugs")
+    ex = extract_explicit(synthesize_strategy(solve_gr1(spec)))
+    assert ex.complete
+    res = verify_strategy(spec, ex.doc)
+    assert res.ok, res
+    states = ex.doc["states"]
+    assert all(not st_["valuation"][e] for st_ in states for e in env[2:])
+    assert all(len(st_["successors"]) == 4 for st_ in states)
+    vals = [tuple(st_["valuation"][v] for v in ("e0", "e1", "s", "t")) for st_ in states]
+    assert len(set(vals)) == len(vals)     # no two states alike
+    # after the first step: every e0 = s, with each e1 and t
+    later = {v for v in vals if v[0] == v[2]}
+    assert {(e0, e1, t) for e0, e1, _, t in later} == {(a, b, c) for a in (False, True)
+                                                      for b in (False, True)
+                                                      for c in (False, True)}
