@@ -343,7 +343,7 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
     beyond ``max_states`` states or ``50 * max_states`` transitions."""
     import numpy as np
 
-    from .batch import CompiledBDDs, pack_words, unpack_words
+    from .batch import CompiledBDDs, pack_words
 
     game = strategy.game
     sol = strategy.solution
