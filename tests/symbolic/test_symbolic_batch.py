@@ -32,6 +32,15 @@ def _bdd(bdd, f):
     return u & v if f[0] == "and" else u | v if f[0] == "or" else bdd.apply("xor", u, v)
 
 
+def _assert_values(bdd, roots, columns, got):
+    """``got`` holds each root's value on each column of ``columns``."""
+    for name, u in roots.items():
+        assert got[name].dtype == bool and got[name].shape == (columns.shape[1],)
+        for k in range(columns.shape[1]):
+            value = bdd.let({n: bool(columns[i, k]) for i, n in enumerate(NAMES)}, u)
+            assert got[name][k] == (value == bdd.true)
+
+
 @settings(max_examples=60, deadline=None)
 @given(st.lists(_formulas(), min_size=1, max_size=4),
        st.sampled_from([1, 7, _PACK_ROWS - 1, _PACK_ROWS, 3 * _PACK_ROWS + 5]),
@@ -43,11 +52,7 @@ def test_evaluate_matches_bdd(formulas, rows, seed):
     roots = {f"r{k}": _bdd(bdd, f) for k, f in enumerate(formulas)}
     columns = np.random.default_rng(seed).random((len(NAMES), rows)) < 0.5
     got = CompiledBDDs(bdd, roots, NAMES).evaluate(np.ascontiguousarray(columns))
-    for name, u in roots.items():
-        assert got[name].dtype == bool and got[name].shape == (rows,)
-        for k in range(rows):
-            value = bdd.let({n: bool(columns[i, k]) for i, n in enumerate(NAMES)}, u)
-            assert got[name][k] == (value == bdd.true)
+    _assert_values(bdd, roots, columns, got)
 
 
 @pytest.mark.parametrize("n_env", [5, 6, 7])
@@ -118,10 +123,7 @@ def test_evaluate_in_slices_of_words(formulas, seed, budget):
         got = compiled.evaluate(np.ascontiguousarray(columns))
     finally:
         batch._EVALUATION_BYTES = was
-    for name, u in roots.items():
-        for k in range(rows):
-            value = bdd.let({n: bool(columns[i, k]) for i, n in enumerate(NAMES)}, u)
-            assert got[name][k] == (value == bdd.true)
+    _assert_values(bdd, roots, columns, got)
 
 
 def test_explicit_extraction_of_a_wide_game():
