@@ -204,15 +204,20 @@ def _goal_relation_v1(game, j, layers, z_next, allowed):
     return rel & allowed
 
 
+def _last_uses(self) -> dict:
+    """Reference -> the last node (index) that reads it; roots: past the end."""
+    last = {}
+    for k, (lo, hi) in enumerate(zip(self.low.tolist(), self.high.tolist())):
+        last[lo] = last[hi] = k
+    for r in self.refs.values():
+        last[r] = len(self.var)
+    return last
+
+
 def _evaluate_v1(self, columns, names=None):
     import numpy as np
     nodes_var, lows, highs = self.var.tolist(), self.low.tolist(), self.high.tolist()
-    last = {}
-    for k in range(len(nodes_var)):
-        last[lows[k]] = k
-        last[highs[k]] = k
-    for r in self.refs.values():
-        last[r] = len(nodes_var)
+    last = _last_uses(self)
     rows = columns.shape[1]
     vals = {0: np.zeros(rows, dtype=bool), 1: np.ones(rows, dtype=bool)}
     want = set(self.refs.values()) if names is None else {self.refs[n] for n in names}
@@ -236,13 +241,8 @@ def _evaluate_words_by_node(self, words, names=None):
     import numpy as np
 
     from gr1kit.symbolic.batch import _select_words
-    last = {}
-    for k, (lo, hi) in enumerate(zip(self.low.tolist(), self.high.tolist())):
-        last[lo] = last[hi] = k
-    for r in self.refs.values():
-        last[r] = len(self.var)
     frees = [[] for _ in range(len(self.var))]
-    for r, k in last.items():
+    for r, k in _last_uses(self).items():
         if r > 1 and k < len(self.var):
             frees[k].append(r)
     names = self.refs if names is None else names

@@ -347,13 +347,12 @@ class _Goals:
         if j not in self.mine:
             self.mine.append(j)
 
-    def layers(self, goals=None) -> dict:
-        """Goal -> its layers from its last computation (copied back from
-        the side store, if any, last: with them alive a sifting in the
-        initial checks cost genbuf_50 8 s)."""
+    def layers(self) -> dict:
+        """Goal -> its layers from its last computation, for the goals of
+        this process (copied back from the side store, if any, last: with
+        them alive a sifting in the initial checks cost genbuf_50 8 s)."""
         get = self.store.get if self.store is not None else (lambda u: u)
-        return {j: tuple(_map_held(get, self.held[j])[0])
-                for j in (self.mine if goals is None else goals)}
+        return {j: tuple(_map_held(get, self.held[j])[0]) for j in self.mine}
 
 
 class _Partner:

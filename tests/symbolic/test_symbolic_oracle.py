@@ -463,7 +463,6 @@ def _failing_partner(when):
     ``"start"`` (exits before any goal), ``"round"`` (an error at its first
     goal of the second round) or ``"layers"`` (an error when asked for the
     layers)."""
-    import os
     from gr1kit.symbolic import fixpoint
     real = fixpoint._partner_main
 
@@ -492,7 +491,7 @@ def _failing_partner(when):
             return run(j, z)
         goals.run = failing_run
         if when == "layers":
-            goals.layers = lambda goals=None: 1 / 0
+            goals.layers = lambda: 1 / 0
         real(conn, parent_end, goals, left, ends, z, tmp)
     return main
 
@@ -501,7 +500,6 @@ def _failing_partner(when):
 def test_a_failed_partner_leaves_its_goals_here(monkeypatch, when):
     from gr1kit.formats import load_spec
     from gr1kit.symbolic import encode_spec, fixpoint, goal_layers, solve_game
-    import os
     here = os.path.dirname(os.path.abspath(__file__))
     spec = load_spec(os.path.join(here, "..", "..", "..", "shared", "benchmarks", "genbuf",
                                   "genbuf_5.slugsin"))
