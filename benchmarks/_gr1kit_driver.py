@@ -70,12 +70,14 @@ def run(path, until, max_states, jobs=None):
     _phase("fixpoint")
     stop = UNTIL.index(until)
     # Realizability alone keeps no layers for a strategy (with the fixpoint
-    # in two processes they would be sent back for nothing).
-    sol = solve_game(game, semantics, jobs=jobs, keep_layers=stop >= 1)
+    # in two processes they would be sent back for nothing).  race_spec as
+    # solve_gr1 passes it: the same default way of using two processes.
+    sol = solve_game(game, semantics, jobs=jobs, keep_layers=stop >= 1, race_spec=spec)
     seconds.update(sol.seconds)
     seconds["encode"] = encode
     out["realizable"] = bool(sol.realizable)
     out["fixpoint_processes"] = sol.iterations.get("processes", 1)
+    out["rival_won"] = sol.iterations.get("rival_won")
     if sol.realizable and stop >= 1:
         _phase("strategy")
         t = time.perf_counter()

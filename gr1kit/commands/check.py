@@ -41,15 +41,22 @@ def add_parser(sub):
                    help="skip the independent z3 verification")
     p.add_argument("--realizability-only", action="store_true",
                    help="decide realizability and stop: no strategy, so nothing for z3 to"
-                        " verify (the fixpoint then runs in two processes on a machine with"
-                        " two CPUs, docs/performance.md)")
+                        " verify (the fixpoint then shares its goals between two processes on"
+                        " a machine with two CPUs, docs/performance.md)")
     p.add_argument("--timeout", type=positive_float, default=None, metavar="S",
                    help="give up after S seconds (exit 3)")
     p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
-                   help="processes for the fixpoint (at most 2; by default 2 only with"
+                   help="processes for the fixpoint (at most 2; by default 2 on a machine"
+                        " with two CPUs, but with --parallel goals only with"
                         " --realizability-only), the strategy relations, the certificate's"
                         " output functions and its verification (default: one per CPU for"
                         " large games, at most 4 for the relations and the functions)")
+    p.add_argument("--parallel", choices=("orders", "goals"), default=None,
+                   help="how a fixpoint in two processes divides the work: 'orders' races a"
+                        " second process that encodes the game with the variables declared"
+                        " in reverse, and the first to finish gives the result; 'goals'"
+                        " shares the goals between the two.  Default: 'goals' with"
+                        " --realizability-only, else 'orders'.  The result is the same")
     p.add_argument("--backend", choices=("auto", "cudd", "autoref"), default="auto",
                    help="BDD package (default: dd.cudd, else dd.autoref)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
@@ -100,7 +107,7 @@ def _run(args, report, seconds, say) -> int:
     semantics = args.semantics or spec_semantics(args.file) or "standard"
     report["phase"] = "solve"
     sol = solve_gr1(spec, semantics, backend=args.backend, progress=say, jobs=args.jobs,
-                    keep_layers=not only)
+                    keep_layers=not only, parallel=args.parallel)
     seconds.update(sol.seconds)
     report.update(realizable=sol.realizable, semantics=semantics,
                   env_vacuous=sol.env_vacuous,

@@ -41,6 +41,7 @@ __all__ = ["Solution", "solve_gr1", "solve_game", "cpre", "goal_layers",
            "initial_ok", "env_vacuous", "SEMANTICS"]
 
 SEMANTICS = ("standard", "robotics")
+PARALLEL = ("orders", "goals")
 
 
 @dataclass(frozen=True, eq=False)
@@ -121,7 +122,8 @@ def solve_game(game: Game, semantics: str = "standard",
                progress: Callable[[str], None] | None = None,
                recycle: bool = True, keep_layers: bool = True,
                reuse: bool = True, offload: float | None = None,
-               jobs: int | None = None, fork_after: float | None = None) -> Solution:
+               jobs: int | None = None, fork_after: float | None = None,
+               race_spec: GR1Spec | None = None, parallel: str | None = None) -> Solution:
     """Compute the winning set ``Z`` of ``game`` and decide realizability.
 
     Parameters
@@ -163,6 +165,30 @@ def solve_game(game: Game, semantics: str = "standard",
         of them into one order.  A partner that fails leaves its goals to
         this process.  Changes no result (``Z`` and the layers are the
         same sets), only the counts in :attr:`Solution.iterations`.
+    race_spec : GR1Spec, optional
+        The specification ``game`` is ``encode_spec(race_spec)`` of (the
+        caller vouches for it).  Given, two processes may race instead of
+        sharing the goals (``parallel="orders"``, the default then for a
+        solve that keeps its layers): once
+        the solve has run ``fork_after`` seconds, a forked rival encodes
+        ``race_spec`` afresh with its variables declared in reverse (so
+        that encoding and sifting start from another order, which decides
+        the cost of some games: docs/performance.md, "Issue 6, eleventh
+        pass") and solves it in one process, while this process goes on
+        alone.  The first to finish gives the result; when the rival
+        wins, this process drops its iterates, takes on the rival's
+        variable order and loads its ``Z`` and layers (DDDMP files).
+        Either way ``Z`` and the layers are the same sets; the rival
+        failing changes nothing.  ``iterations["rival_won"]`` says which
+        finished first.  With ``jobs`` None, two processes on a machine
+        with two CPUs or more, whether or not the layers are kept.
+    parallel : {"orders", "goals"}, optional
+        How two processes divide a solve: race two variable orders (needs
+        ``race_spec``) or share the goals.  Default: ``orders`` when
+        ``race_spec`` is given and the layers are kept (the two processes
+        slow each other down, so racing pays where the order decides the
+        cost, and sharing the goals would have to send the layers back),
+        else ``goals`` (docs/performance.md, "Issue 6, eleventh pass").
     """
     _check_semantics(semantics)
     mgr = game.mgr
@@ -170,26 +196,52 @@ def solve_game(game: Game, semantics: str = "standard",
     z = mgr.true
     iters = {"Z": 0, "Y": 0, "X": 0, "goals_reused": 0, "processes": 1}
     n = len(game.sys_live)
-    jobs = fixpoint_jobs(mgr, n, jobs, keep_layers)
+    if parallel is None:
+        parallel = "orders" if race_spec is not None and keep_layers else "goals"
+    if parallel not in PARALLEL:
+        raise ValueError(f"unknown parallel {parallel!r}; choose one of {', '.join(PARALLEL)}")
+    if parallel == "orders" and race_spec is None:
+        raise ValueError('parallel="orders" needs the race_spec the game was encoded from')
+    racing = parallel == "orders"
+    if racing:
+        jobs = race_jobs(mgr, jobs)
+    else:
+        jobs = fixpoint_jobs(mgr, n, jobs, keep_layers)
     if fork_after is None:
         fork_after = PARALLEL_FIXPOINT_SECONDS
     goals = _Goals(game, list(range(n)), iters, recycle, keep_layers, reuse, offload)
-    partner = None
+    partner = rival = won = None
     say = progress or (lambda msg: None)
 
     def said(j):
-        extra = " (2 processes)" if partner is not None else ""
+        extra = (" (2 processes)" if partner is not None
+                 else " (racing a second variable order)" if rival is not None else "")
         say(f"Z iteration {iters['Z']}, goal {j + 1}/{n}{extra}")
 
     try:
-        while True:
+        while won is None:
             iters["Z"] += 1
             z_old = z
             if partner is not None:
                 partner.start_round(z)
             k = 0
             while k < len(goals.mine):
-                if (jobs > 1 and partner is None and len(goals.mine) - k >= 2
+                if (racing and jobs > 1 and rival is None
+                        and time.perf_counter() - t0 >= fork_after):
+                    try:
+                        rival = _Rival(race_spec, semantics, keep_layers, recycle, reuse,
+                                       mgr.reordering_enabled()
+                                       or mgr.reordering_stopped is not None)
+                    except OSError:
+                        jobs = 1     # no fork: one process, as with a partner
+                        continue
+                    iters["processes"] = 2
+                    iters["rival_won"] = 0
+                if rival is not None:
+                    won = rival.answer(wait=_WAIT_FOR_RIVAL)
+                    if won is not None:
+                        break
+                if (not racing and jobs > 1 and partner is None and len(goals.mine) - k >= 2
                         and time.perf_counter() - t0 >= fork_after):
                     try:
                         partner = _Partner(goals, k, z)
@@ -215,14 +267,26 @@ def solve_game(game: Game, semantics: str = "standard",
                     partner = None
                 else:
                     z = z & got
-            if z == z_old:
+            if won is None and z == z_old:
                 break
         t1 = time.perf_counter()
+        kept = None
+        adopting = 0.0
+        if won is not None:
+            # This process's iterates go first, so that taking on the
+            # rival's order moves only the game's own BDDs.
+            del z, z_old
+            goals.keep_only([])
+            z, kept, counts = rival.adopt(game)
+            iters = {**counts, "processes": 2, "rival_won": 1}
+            adopting = time.perf_counter() - t1
+        elif rival is not None:
+            rival.close()
+            rival = None
         realizable = initial_ok(game, z, semantics)
         vacuous = env_vacuous(game)
         t2 = time.perf_counter()
-        kept = None
-        if keep_layers:
+        if keep_layers and won is None:
             by_goal = goals.layers()
             if partner is not None:
                 got = partner.layers()
@@ -244,10 +308,13 @@ def solve_game(game: Game, semantics: str = "standard",
     finally:
         if partner is not None:
             partner.close()
+        if rival is not None:
+            rival.close()
     # Disjoint phases (a runner may sum them): the loop, the initial
-    # checks, and the layers brought back (from a partner, from the store)
-    # with the partner stopped.
-    seconds = {"fixpoint": t1 - t0, "initial": t2 - t1, "gather": time.perf_counter() - t2}
+    # checks, and the layers brought back (from a partner, from the store,
+    # or with Z from a rival that won) with the partner stopped.
+    seconds = {"fixpoint": t1 - t0, "initial": t2 - t1 - adopting,
+               "gather": time.perf_counter() - t2 + adopting}
     if goals.store is not None:
         iters["offloaded"] = 1
     return Solution(game=game, semantics=semantics, winning=z, realizable=realizable,
@@ -275,6 +342,18 @@ def fixpoint_jobs(mgr, n_goals: int, jobs: int | None = None,
         return 1
     if jobs is None:
         jobs = 1 if keep_layers else (os.cpu_count() or 1)
+    return 2 if int(jobs) >= 2 else 1
+
+
+def race_jobs(mgr, jobs: int | None = None) -> int:
+    """Processes a racing :func:`solve_game` (``race_spec`` given) uses: 2
+    when ``jobs`` is at least 2, or by default on a machine with two CPUs
+    or more; 1 on a backend other than CUDD, without the ``fork`` start
+    method, or in a daemonic process."""
+    if mgr.name != "cudd" or no_children():
+        return 1
+    if jobs is None:
+        jobs = os.cpu_count() or 1
     return 2 if int(jobs) >= 2 else 1
 
 
@@ -490,6 +569,139 @@ class _Partner:
         shutil.rmtree(self.tmp, ignore_errors=True)
 
 
+class _Rival:
+    """A forked process solving the same specification from another
+    variable order: it encodes the specification in a manager of its own
+    with the variables declared in reverse (each bit still next to its
+    primed copy), runs the fixpoint in one process and, when done, sends
+    ``Z``, the layers (if kept), its variable order and its iteration
+    counts back, BDDs as DDDMP files in a private directory.  The parent
+    asks for the answer between goals (:meth:`answer`) and, when there is
+    one, takes it with :meth:`adopt`.
+    """
+
+    def __init__(self, spec, semantics, keep_layers, recycle, reuse, reordering):
+        import tempfile
+        self.tmp = tempfile.mkdtemp(prefix="gr1kit-rival-")
+        self.alive = True
+        self.got = None
+        ctx = multiprocessing.get_context("fork")
+        self.conn, child = ctx.Pipe(duplex=False)
+        self.proc = ctx.Process(target=_rival_main,
+                                args=(child, self.conn, spec, semantics, keep_layers,
+                                      recycle, reuse, reordering, self.tmp),
+                                daemon=True)
+        try:
+            self.proc.start()
+        except BaseException:
+            import shutil
+            child.close()
+            self.conn.close()
+            shutil.rmtree(self.tmp, ignore_errors=True)
+            self.proc = None
+            raise
+        child.close()
+
+    def answer(self, wait: bool = False):
+        """The rival's answer if it has finished (None while it runs, and
+        for good once it failed).  With ``wait``, block until it has one
+        (tests use it to make the rival win)."""
+        if self.got is None and self.alive:
+            try:
+                if wait or self.conn.poll():
+                    got = self.conn.recv()
+                    if got[0] == "done":
+                        self.got = got
+                    else:
+                        self.close()
+            except (OSError, EOFError):
+                self.close()
+        return self.got
+
+    def adopt(self, game):
+        """``(Z, layers or None, iteration counts)`` of the answer, loaded
+        into ``game``'s manager after it takes on the rival's order."""
+        _, z_ref, layer_refs, order, counts = self.got
+        mgr = game.mgr
+        bdd = mgr.bdd
+        if sorted(order) == sorted(bdd.vars):
+            mgr._mod.reorder(bdd, {v: k for k, v in enumerate(order)})
+        loaded = {}
+
+        def get(ref):
+            if ref not in loaded:
+                loaded[ref] = _get(bdd, ref)
+            return loaded[ref]
+
+        with mgr.reordering_paused():
+            z = get(z_ref)
+            layers = None
+            if layer_refs is not None:
+                layers = tuple(tuple((get(y), [get(x) for x in xs]) for y, xs in ls)
+                               for ls in layer_refs)
+        return z, layers, counts
+
+    def close(self) -> None:
+        """Stop the process (if still running) and remove its directory."""
+        import shutil
+        if self.proc is not None:
+            proc, self.proc = self.proc, None
+            if proc.is_alive():
+                proc.terminate()
+            proc.join()
+            self.conn.close()
+        self.alive = False
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+
+def _rival_main(conn, parent_end, spec, semantics, keep_layers, recycle, reuse,
+                reordering, tmp):
+    """The forked side of :class:`_Rival`."""
+    parent_end.close()
+    code = 0
+    try:
+        from .backend import Manager
+        mgr = Manager("cudd", reordering)
+        declare_reversed(mgr, spec)
+        game = encode_spec(spec, mgr=mgr)
+        sol = solve_game(game, semantics, recycle=recycle, keep_layers=keep_layers,
+                         reuse=reuse, jobs=1)
+        bdd = mgr.bdd
+        names = {}
+
+        def ref(u):
+            if u not in names:
+                names[u] = _put(bdd, u, os.path.join(tmp, f"r{len(names)}.dddmp"))
+            return names[u]
+
+        layers = None
+        if sol.layers is not None:
+            layers = [[(ref(y), [ref(x) for x in xs]) for y, xs in ls] for ls in sol.layers]
+        order = sorted(bdd.vars, key=bdd.level_of_var)
+        counts = {k: v for k, v in sol.iterations.items() if k != "processes"}
+        conn.send(("done", ref(sol.winning), layers, order, counts))
+    except BaseException as e:  # noqa: BLE001 - reported; the parent goes on alone
+        code = 1
+        try:
+            conn.send(("error", f"{type(e).__name__}: {e}"))
+        except BaseException:  # noqa: BLE001
+            pass
+    finally:
+        os._exit(code)
+
+
+def declare_reversed(mgr, spec) -> None:
+    """Declare the bits of ``spec``'s variables in ``mgr``, the variables
+    in reverse order of the specification (a variable's bits, each followed
+    by its primed copy, in their own order), before :func:`encode_spec`
+    declares them again (a no-op) and groups each bit with its primed copy."""
+    from ..logic.bitblast import IntLayout
+    layout = IntLayout(spec.variables)
+    for v in reversed(spec.variables):
+        for b in ([v.name] if v.is_bool else layout.bits(v.name)):
+            mgr.bdd.declare(b, b + "'")
+
+
 def _take(ends, side):
     """The next index for ``side`` (0 front, 1 back) of the shared
     ``ends``, or None once the two have met."""
@@ -677,6 +889,7 @@ _STOP_AT_Y = True
 _PREQUANTIFY = False  # variant ``prequantify`` sets it
 _REUSE_PRIMES = True  # variant ``rename_primes`` clears it
 _GATHER = "sift"  # variant ``gather_none``: "none"
+_WAIT_FOR_RIVAL = False  # tests set it: the parent waits for a racing rival's answer
 
 OFFLOAD_NODES = float("inf")
 """Nodes of the iterates a solve holds for later (each goal's own shared
@@ -741,7 +954,7 @@ def solve_gr1(spec: GR1Spec, semantics: str = "standard", backend: str = "auto",
               reordering: bool = True,
               progress: Callable[[str], None] | None = None,
               recycle: bool = True, keep_layers: bool = True,
-              jobs: int | None = None) -> Solution:
+              jobs: int | None = None, parallel: str | None = None) -> Solution:
     """Decide realizability of ``spec``.
 
     Parameters
@@ -754,6 +967,10 @@ def solve_gr1(spec: GR1Spec, semantics: str = "standard", backend: str = "auto",
         Called with a short message after each goal of each Z iteration.
     jobs : int, optional
         Processes for the fixpoint (:func:`solve_game`).
+    parallel : {"orders", "goals"}, optional
+        How two processes divide the fixpoint: race a second variable
+        order or share the goals (:func:`solve_game`, which gives the
+        default).
 
     Returns
     -------
@@ -770,6 +987,6 @@ def solve_gr1(spec: GR1Spec, semantics: str = "standard", backend: str = "auto",
     game = encode_spec(spec, backend=backend, reordering=reordering)
     t1 = time.perf_counter()
     sol = solve_game(game, semantics, progress, recycle=recycle, keep_layers=keep_layers,
-                     jobs=jobs)
+                     jobs=jobs, race_spec=spec, parallel=parallel)
     sol.seconds["encode"] = t1 - t0
     return sol

@@ -564,3 +564,127 @@ def test_no_fork_means_one_process(monkeypatch, tmp_path):
     assert sol.winning == plain.winning
     for j in range(len(game.sys_live)):
         assert goal_layers(sol, j) == goal_layers(plain, j)
+
+
+class _RivalFirst:
+    """The parent waits for a racing rival's answer, so that the rival wins
+    (a context manager rather than monkeypatch: hypothesis runs many
+    examples per test)."""
+
+    def __enter__(self):
+        from gr1kit.symbolic import fixpoint
+        self._old, fixpoint._WAIT_FOR_RIVAL = fixpoint._WAIT_FOR_RIVAL, True
+
+    def __exit__(self, *exc):
+        from gr1kit.symbolic import fixpoint
+        fixpoint._WAIT_FOR_RIVAL = self._old
+
+
+@settings(max_examples=30, deadline=None)
+@given(gr1_specs(max_bits=5), st.sampled_from(["standard", "robotics"]))
+@example(zoo_spec("integer_counter"), "standard")
+@example(zoo_spec("integer_chase"), "standard")
+@example(zoo_spec("init_choice"), "robotics")
+def test_a_rival_that_wins_the_race_changes_nothing(spec, semantics):
+    """With a rival forked before the first goal and let win (it encodes
+    the spec afresh with the variables declared in reverse), Z, the
+    verdict and every goal's layers, loaded here from its DDDMP files
+    after this manager takes on its order, are the textbook iteration's,
+    and Z is the oracle's."""
+    from gr1kit.symbolic import encode_spec, goal_layers, solve_game
+    game = encode_spec(spec)
+    with _RivalFirst():
+        sol = solve_game(game, semantics, jobs=2, fork_after=0.0, race_spec=spec)
+        bare = solve_game(game, semantics, jobs=2, fork_after=0.0, race_spec=spec,
+                          keep_layers=False, parallel="orders")
+    if game.mgr.name != "cudd":
+        assert sol.iterations["processes"] == 1
+        return
+    assert sol.iterations["processes"] == 2 and sol.iterations["rival_won"] == 1
+    assert bare.iterations["rival_won"] == 1 and bare.layers is None
+    plain = solve_game(game, semantics, jobs=1)
+    assert sol.winning == plain.winning == bare.winning
+    assert sol.realizable == plain.realizable == bare.realizable
+    assert sol.env_vacuous == plain.env_vacuous
+    for j, goal in enumerate(game.sys_live):
+        assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
+    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+
+
+def test_a_rival_that_wins_gives_a_verified_strategy():
+    """The strategy built on a rival's Z and layers, in the order taken
+    from it, is verified by z3 and matches the plain solve's automaton."""
+    from gr1kit.check import verify_strategy
+    spec = zoo_spec("integer_counter")
+    with _RivalFirst():
+        sol = solve_gr1(spec, jobs=2)
+    ex = extract_explicit(synthesize_strategy(sol))
+    assert ex.complete
+    res = verify_strategy(spec, ex.doc)
+    assert res.ok, res
+    plain = extract_explicit(synthesize_strategy(solve_gr1(spec, jobs=1)))
+    assert len(ex.doc["states"]) == len(plain.doc["states"])
+
+
+def _rival_stand_in(how):
+    """A stand-in for ``fixpoint._rival_main``: ``"slow"`` never answers
+    (the parent wins), ``"exit"`` dies at once, ``"error"`` reports an
+    error."""
+    import time as _time
+
+    def main(conn, parent_end, *args):
+        parent_end.close()
+        if how == "slow":
+            _time.sleep(600)
+        elif how == "error":
+            conn.send(("error", "MemoryError: a test"))
+        os._exit(1)
+    return main
+
+
+@pytest.mark.parametrize("how", ["slow", "exit", "error"])
+def test_a_rival_that_loses_or_fails_changes_nothing(monkeypatch, tmp_path, how):
+    """The parent finishes alone and stops the rival; no process and no
+    directory is left."""
+    import multiprocessing
+    import tempfile
+    from gr1kit.symbolic import encode_spec, fixpoint, goal_layers, solve_game
+    spec = zoo_spec("late_goal")
+    game = encode_spec(spec)
+    if game.mgr.name != "cudd":
+        pytest.skip("racing needs dd.cudd")
+    monkeypatch.setattr(fixpoint, "_rival_main", _rival_stand_in(how))
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    before = set(multiprocessing.active_children())
+    sol = solve_game(game, jobs=2, fork_after=0.0, race_spec=spec)
+    assert sol.iterations["processes"] == 2 and sol.iterations["rival_won"] == 0
+    assert set(multiprocessing.active_children()) <= before
+    assert list(tmp_path.iterdir()) == []
+    plain = solve_game(game, jobs=1)
+    assert sol.winning == plain.winning and sol.realizable == plain.realizable
+    for j in range(len(game.sys_live)):
+        assert goal_layers(sol, j) == goal_layers(plain, j)
+
+
+def test_race_defaults_and_bad_arguments():
+    from gr1kit.symbolic import encode_spec, solve_game
+    from gr1kit.symbolic.fixpoint import race_jobs
+    spec = zoo_spec("integer_counter")
+    game = encode_spec(spec)
+    cpus = os.cpu_count() or 1
+    if game.mgr.name == "cudd":
+        assert race_jobs(game.mgr) == (2 if cpus >= 2 else 1)
+        assert race_jobs(game.mgr, 1) == 1 and race_jobs(game.mgr, 5) == 2
+    assert race_jobs(encode_spec(spec, backend="autoref").mgr, 2) == 1
+    # The default: race when the layers are kept, share the goals when not
+    # (forked at once, the rival made to win: visible in the counts).
+    with _RivalFirst():
+        kept = solve_game(game, jobs=2, fork_after=0.0, race_spec=spec)
+        bare = solve_game(game, jobs=2, fork_after=0.0, race_spec=spec, keep_layers=False)
+    if game.mgr.name == "cudd":
+        assert kept.iterations["rival_won"] == 1
+        assert "rival_won" not in bare.iterations and bare.iterations["processes"] == 2
+    with pytest.raises(ValueError, match="race_spec"):
+        solve_game(game, parallel="orders")
+    with pytest.raises(ValueError, match="unknown parallel"):
+        solve_game(game, race_spec=spec, parallel="both")
