@@ -589,9 +589,12 @@ def write_docs(path, summary, tools, info, command, skipped_tools, args, started
                     f"({picture.name})\n" if picture else "")
     jobs_line = ("gr1kit's fixpoint and strategy relations: "
                  + ("its default process count (in mode `realizability` the fixpoint"
-                    " forks a second process once it has run 0.25 s, as `gr1kit check"
-                    " --realizability-only` does; in mode `strategy` the relations of"
-                    " large multi-goal games use up to one process per CPU, here 2;"
+                    " forks a second process once it has run 0.25 s that shares the"
+                    " goals, as `gr1kit check --realizability-only` does; in mode"
+                    " `strategy` it forks, at the same point, a rival that solves the"
+                    " game from another variable order, the first to finish giving the"
+                    " result, and the relations of large multi-goal games use up to one"
+                    " process per CPU, here 2;"
                     " omega uses one; the memory column is this process's, or the"
                     " largest process's for the relations)" if args.gr1kit_jobs is None
                     else f"{args.gr1kit_jobs} process(es) (`--gr1kit-jobs`)") + ".")

@@ -245,3 +245,24 @@ def test_realizability_only_refuses_outputs(capsys, tmp_path, flag):
     lines = err.strip().splitlines()
     assert len(lines) == 1 and flag in lines[0] and "Traceback" not in err
     assert not (tmp_path / "out").exists()
+
+
+def test_parallel_reaches_the_solver(capsys, monkeypatch):
+    """``--parallel`` goes to the fixpoint as given (default: the solver's
+    own choice); a bad value is one line and exit 2."""
+    import gr1kit.symbolic as symbolic
+    seen = []
+    real = symbolic.solve_gr1
+
+    def spy(*args, **kw):
+        seen.append(kw.get("parallel", "missing"))
+        return real(*args, **kw)
+    monkeypatch.setattr(symbolic, "solve_gr1", spy)
+    for extra in ([], ["--parallel", "goals"], ["--parallel", "orders"]):
+        code, out, err = run(capsys, "check", EXAMPLE, "--json", *extra)
+        assert code == 0 and json.loads(out)["verified"] is True
+    assert seen == [None, "goals", "orders"]
+    with pytest.raises(SystemExit) as e:
+        main(["check", EXAMPLE, "--parallel", "both"])
+    out, err = capsys.readouterr()
+    assert e.value.code == 2 and "--parallel" in err and "Traceback" not in err
