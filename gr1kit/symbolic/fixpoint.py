@@ -465,20 +465,8 @@ class _Partner:
         # goal is the partner's from the start, so that it has one even if
         # this process would be quicker to take them all.
         self.ends = ctx.Array("i", [0, len(self.left) - 2])
-        self.conn, child = ctx.Pipe()
-        self.proc = ctx.Process(target=_partner_main,
-                                args=(child, self.conn, goals, self.left, self.ends, z,
-                                      self.tmp),
-                                daemon=True)
-        try:
-            self.proc.start()
-        except BaseException:
-            import shutil
-            child.close()
-            self.conn.close()
-            shutil.rmtree(self.tmp, ignore_errors=True)
-            raise
-        child.close()
+        self.conn, self.proc = _fork(_partner_main, (goals, self.left, self.ends, z),
+                                     self.tmp)
 
     def share(self, goals, z, said):
         """This process's side of the round the partner was forked in."""
@@ -585,22 +573,9 @@ class _Rival:
         self.tmp = tempfile.mkdtemp(prefix="gr1kit-rival-")
         self.alive = True
         self.got = None
-        ctx = multiprocessing.get_context("fork")
-        self.conn, child = ctx.Pipe(duplex=False)
-        self.proc = ctx.Process(target=_rival_main,
-                                args=(child, self.conn, spec, semantics, keep_layers,
-                                      recycle, reuse, reordering, self.tmp),
-                                daemon=True)
-        try:
-            self.proc.start()
-        except BaseException:
-            import shutil
-            child.close()
-            self.conn.close()
-            shutil.rmtree(self.tmp, ignore_errors=True)
-            self.proc = None
-            raise
-        child.close()
+        self.conn, self.proc = _fork(
+            _rival_main, (spec, semantics, keep_layers, recycle, reuse, reordering),
+            self.tmp, duplex=False)
 
     def answer(self, wait: bool = False):
         """The rival's answer if it has finished (None while it runs, and
@@ -700,6 +675,27 @@ def declare_reversed(mgr, spec) -> None:
     for v in reversed(spec.variables):
         for b in ([v.name] if v.is_bool else layout.bits(v.name)):
             mgr.bdd.declare(b, b + "'")
+
+
+def _fork(target, args, tmp, duplex=True):
+    """Start a forked daemon process running ``target(its end, this end,
+    *args, tmp)`` (it closes this end; a one-way pipe towards this process
+    unless ``duplex``), and return ``(this end, process)``.  If it cannot
+    start, the pipe is closed, the directory ``tmp`` removed and the error
+    raised."""
+    ctx = multiprocessing.get_context("fork")
+    conn, child = ctx.Pipe(duplex)
+    proc = ctx.Process(target=target, args=(child, conn, *args, tmp), daemon=True)
+    try:
+        proc.start()
+    except BaseException:
+        import shutil
+        child.close()
+        conn.close()
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    child.close()
+    return conn, proc
 
 
 def _take(ends, side):

@@ -531,9 +531,10 @@ def test_fixpoint_jobs():
     assert fixpoint_jobs(slow.mgr, 2, 2) == 1
 
 
-def test_no_fork_means_one_process(monkeypatch, tmp_path):
+@pytest.mark.parametrize("race", [False, True])
+def test_no_fork_means_one_process(monkeypatch, tmp_path, race):
     # Where the fork fails (no memory, no process slot), the solve goes on
-    # in one process and leaves no directory.
+    # in one process and leaves no directory, with a partner or a rival.
     import multiprocessing
     import tempfile
     from gr1kit.symbolic import encode_spec, fixpoint, goal_layers, solve_game
@@ -556,9 +557,10 @@ def test_no_fork_means_one_process(monkeypatch, tmp_path):
 
     monkeypatch.setattr(fixpoint.multiprocessing, "get_context", lambda m: NoFork(real(m)))
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
-    game = encode_spec(zoo_spec("late_goal"))
-    sol = solve_game(game, jobs=2, fork_after=0.0)
-    assert sol.iterations["processes"] == 1
+    spec = zoo_spec("late_goal")
+    game = encode_spec(spec)
+    sol = solve_game(game, jobs=2, fork_after=0.0, race_spec=spec if race else None)
+    assert sol.iterations["processes"] == 1 and "rival_won" not in sol.iterations
     assert list(tmp_path.iterdir()) == []
     plain = solve_game(game, jobs=1)
     assert sol.winning == plain.winning
