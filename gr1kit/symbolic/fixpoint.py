@@ -657,10 +657,7 @@ def _rival_main(conn, parent_end, spec, semantics, keep_layers, recycle, reuse,
         conn.send(("done", ref(sol.winning), layers, order, counts))
     except BaseException as e:  # noqa: BLE001 - reported; the parent goes on alone
         code = 1
-        try:
-            conn.send(("error", f"{type(e).__name__}: {e}"))
-        except BaseException:  # noqa: BLE001
-            pass
+        _send_error(conn, e)
     finally:
         os._exit(code)
 
@@ -772,12 +769,17 @@ def _partner_main(conn, parent_end, goals, left, ends, z, tmp):
         code = 1
     except BaseException as e:  # noqa: BLE001 - reported; the parent takes the goals over
         code = 1
-        try:
-            conn.send(("error", f"{type(e).__name__}: {e}"))
-        except BaseException:  # noqa: BLE001
-            pass
+        _send_error(conn, e)
     finally:
         os._exit(code)
+
+
+def _send_error(conn, e) -> None:
+    """A forked process's last message: its error, if the pipe still takes it."""
+    try:
+        conn.send(("error", f"{type(e).__name__}: {e}"))
+    except BaseException:  # noqa: BLE001 - exiting anyway
+        pass
 
 
 def _held_bdds(held) -> list:
