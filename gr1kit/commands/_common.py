@@ -34,10 +34,13 @@ def dumps_document(doc: dict, rows=("states",)) -> str:
     """
     items = list(doc.items())
     out = ["{"]
+    # One encoder for all the rows: json.dumps with any option builds a new
+    # one per call (genbuf_5: 0.052 -> 0.045 s).
+    compact = json.JSONEncoder(separators=(",", ":")).encode
     for n, (key, value) in enumerate(items):
         comma = "," if n < len(items) - 1 else ""
         if key in rows and isinstance(value, list) and value:
-            body = ",\n  ".join(json.dumps(v, separators=(",", ":")) for v in value)
+            body = ",\n  ".join(map(compact, value))
             out.append(f" {json.dumps(key)}: [\n  {body}\n ]{comma}")
         else:
             text = json.dumps(value, indent=1).replace("\n", "\n ")
