@@ -526,35 +526,18 @@ class _Partner:
         got = self._receive()
         if got is None:
             return None
-        bdd, loaded = self.mgr.bdd, {}
-
-        def get(ref):
-            if ref not in loaded:
-                loaded[ref] = _get(bdd, ref)
-            return loaded[ref]
-
+        get = _loader(self.mgr.bdd)
         with self.mgr.reordering_paused():
             # The shape of _Goals.layers: a tuple of (Y, [X ...]).
             return {j: tuple((get(y), [get(x) for x in xs]) for y, xs in ls)
                     for j, ls in got[1].items()}
 
     def close(self) -> None:
-        """Stop the process (if still running) and remove its directory."""
-        import shutil
-        if self.proc is not None:
-            proc, self.proc = self.proc, None
-            if self.alive:
-                try:
-                    self.conn.send(("stop",))
-                except (OSError, EOFError, ValueError):
-                    pass
-            proc.join(timeout=1.0)
-            if proc.is_alive():
-                proc.terminate()
-                proc.join()
-            self.conn.close()
+        """Stop the process (asked first, if still answering) and remove its
+        directory."""
+        proc, self.proc = self.proc, None
+        _stop(proc, self.conn, self.tmp, ask=self.alive)
         self.alive = False
-        shutil.rmtree(self.tmp, ignore_errors=True)
 
 
 class _Rival:
@@ -601,13 +584,7 @@ class _Rival:
         bdd = mgr.bdd
         if sorted(order) == sorted(bdd.vars):
             mgr._mod.reorder(bdd, {v: k for k, v in enumerate(order)})
-        loaded = {}
-
-        def get(ref):
-            if ref not in loaded:
-                loaded[ref] = _get(bdd, ref)
-            return loaded[ref]
-
+        get = _loader(bdd)
         with mgr.reordering_paused():
             z = get(z_ref)
             layers = None
@@ -618,15 +595,9 @@ class _Rival:
 
     def close(self) -> None:
         """Stop the process (if still running) and remove its directory."""
-        import shutil
-        if self.proc is not None:
-            proc, self.proc = self.proc, None
-            if proc.is_alive():
-                proc.terminate()
-            proc.join()
-            self.conn.close()
+        proc, self.proc = self.proc, None
+        _stop(proc, self.conn, self.tmp, ask=False)
         self.alive = False
-        shutil.rmtree(self.tmp, ignore_errors=True)
 
 
 def _rival_main(conn, parent_end, spec, semantics, keep_layers, recycle, reuse,
@@ -693,6 +664,37 @@ def _fork(target, args, tmp, duplex=True):
         raise
     child.close()
     return conn, proc
+
+
+def _stop(proc, conn, tmp, ask) -> None:
+    """Stop forked process ``proc`` (None: already stopped) and close this
+    end of its pipe: with ``ask``, send it ``("stop",)`` and give it a
+    second to exit; then terminate it.  Remove its directory ``tmp``."""
+    import shutil
+    if proc is not None:
+        if ask:
+            try:
+                conn.send(("stop",))
+            except (OSError, EOFError, ValueError):
+                pass
+            proc.join(timeout=1.0)
+        if proc.is_alive():
+            proc.terminate()
+        proc.join()
+        conn.close()
+    shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _loader(bdd):
+    """A function loading a message's BDD (:func:`_put`) into ``bdd``, once
+    per file however often it is named."""
+    loaded = {}
+
+    def get(ref):
+        if ref not in loaded:
+            loaded[ref] = _get(bdd, ref)
+        return loaded[ref]
+    return get
 
 
 def _take(ends, side):
