@@ -61,17 +61,14 @@ def main(argv=None):
         # encode_spec declares the same names again (a no-op) and groups
         # each bit with its primed copy, which stay adjacent here.
         from gr1kit.logic.ast import variables_of
-        from gr1kit.logic.bitblast import IntLayout
-        layout = IntLayout(spec.variables)
+        from gr1kit.symbolic.fixpoint import declare_in_order
         if a.declare == "reversed":
             first = list(reversed(spec.variables))
         else:
             read = {x.name for c in spec.part("env_liveness") for x in variables_of(c.formula)}
             first = ([v for v in spec.variables if v.name in read]
                      + [v for v in spec.variables if v.name not in read])
-        for v in first:
-            for b in ([v.name] if v.is_bool else layout.bits(v.name)):
-                mgr.bdd.declare(b, b + "'")
+        declare_in_order(mgr, spec, first)
     t = time.perf_counter()
     game = encode_spec(spec, mgr=mgr)
     encode = time.perf_counter() - t

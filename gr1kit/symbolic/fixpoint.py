@@ -608,18 +608,12 @@ def _rival_main(conn, parent_end, spec, semantics, keep_layers, recycle, reuse,
     try:
         from .backend import Manager
         mgr = Manager("cudd", reordering)
-        declare_reversed(mgr, spec)
+        declare_in_order(mgr, spec, reversed(spec.variables))
         game = encode_spec(spec, mgr=mgr)
         sol = solve_game(game, semantics, recycle=recycle, keep_layers=keep_layers,
                          reuse=reuse, jobs=1)
         bdd = mgr.bdd
-        names = {}
-
-        def ref(u):
-            if u not in names:
-                names[u] = _put(bdd, u, os.path.join(tmp, f"r{len(names)}.dddmp"))
-            return names[u]
-
+        ref = _writer(bdd, tmp, "r")
         layers = None
         if sol.layers is not None:
             layers = [[(ref(y), [ref(x) for x in xs]) for y, xs in ls] for ls in sol.layers]
@@ -633,14 +627,15 @@ def _rival_main(conn, parent_end, spec, semantics, keep_layers, recycle, reuse,
         os._exit(code)
 
 
-def declare_reversed(mgr, spec) -> None:
-    """Declare the bits of ``spec``'s variables in ``mgr``, the variables
-    in reverse order of the specification (a variable's bits, each followed
-    by its primed copy, in their own order), before :func:`encode_spec`
-    declares them again (a no-op) and groups each bit with its primed copy."""
+def declare_in_order(mgr, spec, variables) -> None:
+    """Declare the bits of ``spec``'s ``variables`` in ``mgr`` in that order
+    (a variable's bits, each followed by its primed copy, in their own
+    order), before :func:`encode_spec` declares them again (a no-op) and
+    groups each bit with its primed copy.  The rival declares them in
+    reverse; ``benchmarks/order_probe.py`` tries other orders."""
     from ..logic.bitblast import IntLayout
     layout = IntLayout(spec.variables)
-    for v in reversed(spec.variables):
+    for v in variables:
         for b in ([v.name] if v.is_bool else layout.bits(v.name)):
             mgr.bdd.declare(b, b + "'")
 
@@ -683,6 +678,18 @@ def _stop(proc, conn, tmp, ask) -> None:
         proc.join()
         conn.close()
     shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _writer(bdd, tmp, prefix):
+    """A function writing a BDD of ``bdd`` as a message (:func:`_put`) into
+    ``tmp`` (files ``prefix0.dddmp``, ...), once however often it is sent."""
+    names = {}
+
+    def ref(u):
+        if u not in names:
+            names[u] = _put(bdd, u, os.path.join(tmp, f"{prefix}{len(names)}.dddmp"))
+        return names[u]
+    return ref
 
 
 def _loader(bdd):
@@ -756,12 +763,7 @@ def _partner_main(conn, parent_end, goals, left, ends, z, tmp):
             for j in mine:
                 z = goals.run(j, z)
         if msg[0] == "layers":
-            refs, names = {}, {}
-
-            def ref(u):
-                if u not in names:
-                    names[u] = _put(bdd, u, os.path.join(tmp, f"l{len(names)}.dddmp"))
-                return names[u]
+            refs, ref = {}, _writer(bdd, tmp, "l")
 
             for j, ls in goals.layers().items():
                 refs[j] = [(ref(y), [ref(x) for x in xs]) for y, xs in ls]
