@@ -116,9 +116,12 @@ class Game:
         return self._cached("_tc", lambda: {b + "'": b for b in self.env_bits + self.sys_bits})
 
 
-def formula_to_bdd(mgr: Manager, formula, layout: IntLayout):
-    """The BDD of ``formula`` (integers bit-blasted per ``layout``)."""
+def formula_to_bdd(mgr: Manager, formula, layout: IntLayout, tick=None):
+    """The BDD of ``formula`` (integers bit-blasted per ``layout``);
+    ``tick()``, if given, is called where the reordering budget is checked
+    (after each conjunction and disjunction)."""
     bdd = mgr.bdd
+    check = _checker(mgr, tick)
     f = blast_formula(formula, layout)
 
     def combine(node, kids):
@@ -132,13 +135,13 @@ def formula_to_bdd(mgr: Manager, formula, layout: IntLayout):
             u = kids[0]
             for k in kids[1:]:
                 u = u & k
-            mgr.check_reordering_budget()
+            check()
             return u
         if isinstance(node, Or):
             u = kids[0]
             for k in kids[1:]:
                 u = u | k
-            mgr.check_reordering_budget()
+            check()
             return u
         if isinstance(node, Xor):
             return bdd.apply("xor", kids[0], kids[1])
@@ -151,13 +154,25 @@ def formula_to_bdd(mgr: Manager, formula, layout: IntLayout):
     return fold(f, combine)
 
 
+def _checker(mgr, tick):
+    if tick is None:
+        return mgr.check_reordering_budget
+
+    def check():
+        mgr.check_reordering_budget()
+        tick()
+    return check
+
+
 def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto",
-                reordering: bool = True, group_pairs: bool = True) -> Game:
+                reordering: bool = True, group_pairs: bool = True, tick=None) -> Game:
     """Build the :class:`Game` of ``spec`` (which must be validated).
 
     With ``group_pairs`` (CUDD only) each bit and its primed copy form a
     group that dynamic reordering moves as one block, so they stay
-    adjacent.
+    adjacent.  ``tick()``, if given, is called every so often (where the
+    reordering budget is checked); :func:`~gr1kit.symbolic.fixpoint.solve_gr1`
+    uses it to start a rival while the encoding runs.
     """
     if mgr is None:
         mgr = make_manager(backend, reordering)
@@ -177,8 +192,9 @@ def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto"
     for v in spec.variables:
         if v.is_bool:
             continue
-        c = formula_to_bdd(mgr, range_constraint(v.name, v.lo, v.hi), layout)
-        cp = formula_to_bdd(mgr, range_constraint(v.name, v.lo, v.hi, primed=True), layout)
+        c = formula_to_bdd(mgr, range_constraint(v.name, v.lo, v.hi), layout, tick)
+        cp = formula_to_bdd(mgr, range_constraint(v.name, v.lo, v.hi, primed=True), layout,
+                            tick)
         if v.owner == "env":
             env_type, env_type_p = env_type & c, env_type_p & cp
         else:
@@ -188,16 +204,18 @@ def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto"
     for part in PARTS:
         us = []
         for c in spec.part(part):
-            u = formula_to_bdd(mgr, c.formula, layout)
+            u = formula_to_bdd(mgr, c.formula, layout, tick)
             conj_bdds[c.id] = u
             us.append(u)
         parts[part] = us
+
+    check = _checker(mgr, tick)
 
     def conj_all(us, start):
         u = start
         for w in us:
             u = u & w
-            mgr.check_reordering_budget()
+            check()
         return u
 
     return Game(

@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from ..logic.spec import GR1Spec
+from .backend import make_manager
 from .encoding import Game, encode_spec
 
 __all__ = ["Solution", "solve_gr1", "solve_game", "cpre", "goal_layers",
@@ -123,7 +124,8 @@ def solve_game(game: Game, semantics: str = "standard",
                recycle: bool = True, keep_layers: bool = True,
                reuse: bool = True, offload: float | None = None,
                jobs: int | None = None, fork_after: float | None = None,
-               race_spec: GR1Spec | None = None, parallel: str | None = None) -> Solution:
+               race_spec: GR1Spec | None = None, parallel: str | None = None,
+               rival: "_Rival | None" = None) -> Solution:
     """Compute the winning set ``Z`` of ``game`` and decide realizability.
 
     Parameters
@@ -170,7 +172,10 @@ def solve_game(game: Game, semantics: str = "standard",
         caller vouches for it).  Given, two processes may race instead of
         sharing the goals (``parallel="orders"``, the default then for a
         solve that keeps its layers): once
-        the solve has run ``fork_after`` seconds, a forked rival encodes
+        the solve has run ``fork_after`` seconds (or, from
+        :func:`solve_gr1`, once the encoding and the solve together have
+        run ``PARALLEL_FIXPOINT_SECONDS``: it starts the rival while it
+        encodes and hands it over as ``rival``), a forked rival encodes
         ``race_spec`` afresh with its variables declared in reverse (so
         that encoding and sifting start from another order, which decides
         the cost of some games: docs/performance.md, "Issue 6, eleventh
@@ -189,6 +194,10 @@ def solve_game(game: Game, semantics: str = "standard",
         slow each other down, so racing pays where the order decides the
         cost, and sharing the goals would have to send the layers back),
         else ``goals`` (docs/performance.md, "Issue 6, eleventh pass").
+    rival : _Rival, optional
+        A rival already racing on ``race_spec`` (:func:`solve_gr1` starts
+        it while it encodes the game, so that the two encodings overlap);
+        this function takes it over, and stops it when it does not win.
     """
     _check_semantics(semantics)
     mgr = game.mgr
@@ -209,8 +218,14 @@ def solve_game(game: Game, semantics: str = "standard",
         jobs = fixpoint_jobs(mgr, n, jobs, keep_layers)
     if fork_after is None:
         fork_after = PARALLEL_FIXPOINT_SECONDS
+    partner = won = None
+    if rival is not None:
+        if not racing or jobs < 2:
+            rival.close()
+            raise ValueError("a rival needs a racing solve (parallel='orders', 2 jobs)")
+        iters["processes"] = 2
+        iters["rival_won"] = 0
     goals = _Goals(game, list(range(n)), iters, recycle, keep_layers, reuse, offload)
-    partner = rival = won = None
     say = progress or (lambda msg: None)
 
     def said(j):
@@ -986,9 +1001,34 @@ def solve_gr1(spec: GR1Spec, semantics: str = "standard", backend: str = "auto",
     True
     """
     t0 = time.perf_counter()
-    game = encode_spec(spec, backend=backend, reordering=reordering)
-    t1 = time.perf_counter()
-    sol = solve_game(game, semantics, progress, recycle=recycle, keep_layers=keep_layers,
-                     jobs=jobs, race_spec=spec, parallel=parallel)
+    mgr = make_manager(backend, reordering)
+    rival = []
+    if ((parallel or ("orders" if keep_layers else "goals")) == "orders"
+            and race_jobs(mgr, jobs) > 1):
+        # Race from the start of the encoding, which sifting dominates on
+        # the larger games (genbuf_40: 1.4 s, the rival's as long), once
+        # it has run as long as a solve runs before it forks.
+        def tick():
+            if not rival and time.perf_counter() - t0 >= PARALLEL_FIXPOINT_SECONDS:
+                try:
+                    rival.append(_Rival(spec, semantics, keep_layers, recycle, True,
+                                        reordering))
+                except OSError:
+                    rival.append(None)    # solve_game tries once more
+    else:
+        tick = None
+    try:
+        game = encode_spec(spec, mgr=mgr, tick=tick)
+        t1 = time.perf_counter()
+        # The race's clock started with the encoding.
+        sol = solve_game(game, semantics, progress, recycle=recycle, keep_layers=keep_layers,
+                         jobs=jobs, race_spec=spec, parallel=parallel,
+                         rival=rival[0] if rival else None,
+                         fork_after=None if tick is None
+                         else max(0.0, PARALLEL_FIXPOINT_SECONDS - (t1 - t0)))
+    except BaseException:
+        if rival and rival[0] is not None:
+            rival[0].close()     # a no-op once solve_game has stopped it
+        raise
     sol.seconds["encode"] = t1 - t0
     return sol

@@ -613,13 +613,156 @@ def test_a_rival_that_wins_the_race_changes_nothing(spec, semantics):
     assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
 
 
+class _RaceAtOnce:
+    """``solve_gr1`` races from its first tick (the race's threshold at 0),
+    and records whether ``solve_game`` was handed a rival started while
+    the game was encoded (a context manager: hypothesis runs many examples
+    per test)."""
+
+    def __enter__(self):
+        from gr1kit.symbolic import fixpoint
+        self.handed = []
+        real = self._real = fixpoint.solve_game
+        self._old = fixpoint.PARALLEL_FIXPOINT_SECONDS
+
+        def spy(*args, **kw):
+            self.handed.append(kw.get("rival") is not None)
+            return real(*args, **kw)
+        fixpoint.solve_game = spy
+        fixpoint.PARALLEL_FIXPOINT_SECONDS = 0.0
+        return self
+
+    def __exit__(self, *exc):
+        from gr1kit.symbolic import fixpoint
+        fixpoint.solve_game = self._real
+        fixpoint.PARALLEL_FIXPOINT_SECONDS = self._old
+
+
+@settings(max_examples=25, deadline=None)
+@given(gr1_specs(max_bits=5), st.sampled_from(["standard", "robotics"]))
+@example(zoo_spec("integer_counter"), "standard")
+@example(zoo_spec("init_choice"), "robotics")
+def test_a_rival_started_while_encoding_changes_nothing(spec, semantics):
+    """``solve_gr1`` starts its rival during the encoding (here at its
+    first tick; a spec with no conjunction to tick on forks it before the
+    first goal); let win, it gives the oracle's Z and verdict, and every
+    goal's layers are the textbook iteration's in the order taken on."""
+    from gr1kit.symbolic import goal_layers
+    with _RivalFirst(), _RaceAtOnce() as race:
+        sol = solve_gr1(spec, semantics, jobs=2)
+    game = sol.game
+    if game.mgr.name != "cudd":
+        assert sol.iterations["processes"] == 1 and race.handed == [False]
+        return
+    assert sol.iterations["processes"] == 2 and sol.iterations["rival_won"] == 1
+    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    plain = solve_gr1(spec, semantics, jobs=1)
+    assert sol.realizable == plain.realizable and sol.env_vacuous == plain.env_vacuous
+    for j, goal in enumerate(game.sys_live):
+        assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
+
+
+def test_the_rival_starts_during_the_encoding(monkeypatch, tmp_path):
+    """On a spec with conjunctions the rival is forked while encoding
+    (handed to solve_game), and only when the layers are kept; no process
+    and no directory is left."""
+    import multiprocessing
+    import tempfile
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    before = set(multiprocessing.active_children())
+    spec = zoo_spec("integer_counter")
+    with _RivalFirst(), _RaceAtOnce() as race:
+        kept = solve_gr1(spec, jobs=2)
+        bare = solve_gr1(spec, jobs=2, keep_layers=False)
+        one = solve_gr1(spec, jobs=1)
+    if kept.game.mgr.name != "cudd":
+        pytest.skip("racing needs dd.cudd")
+    assert race.handed == [True, False, False]
+    assert kept.iterations["rival_won"] == 1
+    assert set(multiprocessing.active_children()) <= before
+    assert list(tmp_path.iterdir()) == []
+    assert "rival_won" not in bare.iterations and "rival_won" not in one.iterations
+
+
+@pytest.mark.parametrize("where", ["encoding", "solve"])
+def test_a_failure_after_the_rival_started_stops_it(monkeypatch, tmp_path, where):
+    """An error (a timeout's, say) in the encoding after the rival was
+    forked, or in the solve it was handed to, stops the rival: no process
+    and no directory is left, and the error reaches the caller."""
+    import multiprocessing
+    import tempfile
+    from gr1kit.symbolic import encode_spec, fixpoint
+    if encode_spec(zoo_spec("late_goal")).mgr.name != "cudd":
+        pytest.skip("racing needs dd.cudd")
+    monkeypatch.setattr(fixpoint, "_rival_main", _rival_stand_in("slow"))
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    monkeypatch.setattr(fixpoint, "PARALLEL_FIXPOINT_SECONDS", 0.0)
+    real_encode = fixpoint.encode_spec
+    started = []
+
+    class Stop(Exception):
+        pass
+
+    def encode(spec, mgr=None, tick=None, **kw):
+        game = real_encode(spec, mgr=mgr, tick=tick, **kw)
+        tick()
+        started.append(len(multiprocessing.active_children()))
+        if where == "encoding":
+            raise Stop
+        return game
+
+    def solve(*args, **kw):
+        raise Stop
+    monkeypatch.setattr(fixpoint, "encode_spec", encode)
+    if where == "solve":
+        monkeypatch.setattr(fixpoint, "solve_game", solve)
+    before = set(multiprocessing.active_children())
+    with pytest.raises(Stop):
+        solve_gr1(zoo_spec("late_goal"), jobs=2)
+    assert started and started[0] >= 1          # the rival was running
+    assert set(multiprocessing.active_children()) <= before
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_rival_handed_to_a_solve_that_does_not_race_is_stopped(monkeypatch, tmp_path):
+    import multiprocessing
+    import tempfile
+    from gr1kit.symbolic import encode_spec, fixpoint, solve_game
+    spec = zoo_spec("late_goal")
+    game = encode_spec(spec)
+    if game.mgr.name != "cudd":
+        pytest.skip("racing needs dd.cudd")
+    monkeypatch.setattr(fixpoint, "_rival_main", _rival_stand_in("slow"))
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    before = set(multiprocessing.active_children())
+    rival = fixpoint._Rival(spec, "standard", True, True, True, True)
+    with pytest.raises(ValueError, match="racing solve"):
+        solve_game(game, jobs=2, race_spec=spec, parallel="goals", rival=rival)
+    assert set(multiprocessing.active_children()) <= before
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_encoding_ticks_change_nothing():
+    """``encode_spec(tick=...)`` calls it and builds the same BDDs."""
+    from gr1kit.symbolic import encode_spec
+    spec = zoo_spec("integer_counter")
+    plain = encode_spec(spec)
+    ticks = []
+    again = encode_spec(spec, mgr=plain.mgr, tick=lambda: ticks.append(1))
+    assert ticks
+    for name in ("env_init", "sys_init", "env_trans", "sys_trans", "env_live", "sys_live"):
+        assert getattr(again, name) == getattr(plain, name)
+
+
 def test_a_rival_that_wins_gives_a_verified_strategy():
     """The strategy built on a rival's Z and layers, in the order taken
     from it, is verified by z3 and matches the plain solve's automaton."""
     from gr1kit.check import verify_strategy
     spec = zoo_spec("integer_counter")
-    with _RivalFirst():
+    with _RivalFirst(), _RaceAtOnce():
         sol = solve_gr1(spec, jobs=2)
+    if sol.game.mgr.name == "cudd":
+        assert sol.iterations["rival_won"] == 1
     ex = extract_explicit(synthesize_strategy(sol))
     assert ex.complete
     res = verify_strategy(spec, ex.doc)
