@@ -663,7 +663,8 @@ def _fork(target, args, tmp, duplex=True):
     raised."""
     ctx = multiprocessing.get_context("fork")
     conn, child = ctx.Pipe(duplex)
-    proc = ctx.Process(target=target, args=(child, conn, *args, tmp), daemon=True)
+    proc = ctx.Process(target=_expendable_main, args=(target, child, conn, *args, tmp),
+                       daemon=True)
     try:
         proc.start()
     except BaseException:
@@ -674,6 +675,24 @@ def _fork(target, args, tmp, duplex=True):
         raise
     child.close()
     return conn, proc
+
+
+def _expendable_main(target, *args):
+    expendable()
+    target(*args)
+
+
+def expendable() -> None:
+    """Ask the kernel to pick this process first when the machine runs out
+    of memory (Linux's ``oom_score_adj``; elsewhere nothing).  For forked
+    helpers whose loss the parent survives (a partner, a rival, a strategy
+    worker): racing holds two copies of a game, and the parent should not
+    be the one lost."""
+    try:
+        with open("/proc/self/oom_score_adj", "w") as f:
+            f.write("1000")
+    except OSError:
+        pass
 
 
 def _stop(proc, conn, tmp, ask) -> None:

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 from ..errors import InputError
 from .backend import export_dag, import_dag
-from .fixpoint import Solution, goal_layers, no_children
+from .fixpoint import Solution, expendable, goal_layers, no_children
 
 __all__ = ["SymbolicStrategy", "ExplicitStrategy", "synthesize_strategy",
            "extract_explicit", "certificate", "dump_symbolic_strategy",
@@ -200,6 +200,7 @@ def _relations_in_processes(game, layers, z_next, allowed, jobs, say):
 
     with tempfile.TemporaryDirectory(prefix="gr1kit-strategy-") as tmp:
         def work():
+            expendable()
             code = 0
             try:
                 j = take()

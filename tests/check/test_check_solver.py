@@ -270,3 +270,36 @@ def test_pipeline_in_a_pool_worker_stays_in_one_process():
     with multiprocessing.get_context("fork").Pool(1) as pool:
         processes, realizable, ok, jobs = pool.apply(_pipeline_in_a_pool_worker, (path,))
     assert (processes, realizable, ok, jobs) == (1, True, True, 1)
+
+
+def test_strategy_workers_are_the_first_to_go_when_memory_runs_out(monkeypatch, tmp_path):
+    """A forked strategy worker asks the kernel to pick it before this
+    process when memory runs out (its goals would be computed here)."""
+    import time
+
+    from gr1kit.symbolic import strategy as mod
+    path = "/proc/self/oom_score_adj"
+    if not os.path.exists(path) or mod.no_children():
+        pytest.skip("needs Linux's oom_score_adj and fork")
+    sol = solve_gr1(_bench_spec("genbuf/genbuf_3.slugsin"), "standard")
+    serial = synthesize_strategy(sol, jobs=1).relations
+    with open(path) as f:
+        mine = f.read().strip()
+    parent = os.getpid()
+    real = mod._goal_relation
+
+    def record(game, j, *rest):
+        if os.getpid() == parent:
+            time.sleep(0.2)     # so that the forked worker takes some goals
+        else:
+            with open(path) as f:
+                (tmp_path / f"adj{j}").write_text(f.read().strip())
+        return real(game, j, *rest)
+
+    monkeypatch.setattr(mod, "_goal_relation", record)
+    got = synthesize_strategy(sol, jobs=2).relations
+    seen = [p.read_text() for p in tmp_path.glob("adj*")]
+    assert seen and set(seen) == {"1000"}
+    with open(path) as f:
+        assert f.read().strip() == mine
+    assert got == serial

@@ -568,6 +568,32 @@ def test_no_fork_means_one_process(monkeypatch, tmp_path, race):
         assert goal_layers(sol, j) == goal_layers(plain, j)
 
 
+def _report_oom_score(conn, parent_end, tmp):
+    parent_end.close()
+    with open("/proc/self/oom_score_adj") as f:
+        conn.send(int(f.read()))
+    os._exit(0)
+
+
+def test_forked_helpers_are_the_first_to_go_when_memory_runs_out(tmp_path):
+    """A partner or a rival (forked by ``_fork``) asks the kernel to pick
+    it before this process when memory runs out; this process is left
+    as it was."""
+    from gr1kit.symbolic import fixpoint
+    path = "/proc/self/oom_score_adj"
+    if not os.path.exists(path) or fixpoint.no_children():
+        pytest.skip("needs Linux's oom_score_adj and fork")
+    with open(path) as f:
+        mine = int(f.read())
+    conn, proc = fixpoint._fork(_report_oom_score, (), str(tmp_path), duplex=False)
+    try:
+        assert conn.recv() == 1000
+    finally:
+        fixpoint._stop(proc, conn, str(tmp_path), ask=False)
+    with open(path) as f:
+        assert int(f.read()) == mine
+
+
 class _RivalFirst:
     """The parent waits for a racing rival's answer, so that the rival wins
     (a context manager rather than monkeypatch: hypothesis runs many
