@@ -43,8 +43,8 @@ def _phase(name):
 
 def run(path, until, max_states, jobs=None):
     from gr1kit.formats import load_spec, spec_semantics
-    from gr1kit.symbolic import (available_backends, certificate, encode_spec,
-                                 extract_explicit, solve_game, synthesize_strategy)
+    from gr1kit.symbolic import (available_backends, certificate, extract_explicit,
+                                 solve_gr1, synthesize_strategy)
     # Import the BDD package (dd.cudd, which imports networkx: about 0.1 s)
     # and the slugs readers (which load_spec imports on first use; 3-4 ms
     # of compiling where PYTHONDONTWRITEBYTECODE is set, as on the
@@ -61,20 +61,16 @@ def run(path, until, max_states, jobs=None):
     seconds["load"] = time.perf_counter() - t
     semantics = spec_semantics(path) or "standard"
 
-    # solve_gr1 is encode_spec then solve_game; called apart so that the
-    # phase marker falls between them.
+    # solve_gr1 as gr1kit check calls it (the rival forked while encoding,
+    # the choice between racing and sharing the goals); the phase marker
+    # falls between the encoding and the fixpoint.
     _phase("encode")
-    t = time.perf_counter()
-    game = encode_spec(spec)
-    encode = time.perf_counter() - t
-    _phase("fixpoint")
     stop = UNTIL.index(until)
     # Realizability alone keeps no layers for a strategy (with the fixpoint
-    # in two processes they would be sent back for nothing).  race_spec as
-    # solve_gr1 passes it: the same default way of using two processes.
-    sol = solve_game(game, semantics, jobs=jobs, keep_layers=stop >= 1, race_spec=spec)
+    # in two processes they would be sent back for nothing).
+    sol = solve_gr1(spec, semantics, jobs=jobs, keep_layers=stop >= 1,
+                    encoded=lambda: _phase("fixpoint"))
     seconds.update(sol.seconds)
-    seconds["encode"] = encode
     out["realizable"] = bool(sol.realizable)
     out["fixpoint_processes"] = sol.iterations.get("processes", 1)
     out["rival_won"] = sol.iterations.get("rival_won")

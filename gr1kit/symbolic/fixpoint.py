@@ -342,6 +342,13 @@ shorter solves stay in one process (docs/performance.md, "Issue 6, ninth
 pass")."""
 
 
+RACE_ENCODING_SECONDS = 1.0
+"""A realizability check of :func:`solve_gr1` (no layers kept, ``parallel``
+not given) whose encoding takes this long races two variable orders;
+a shorter one shares the goals between two processes (docs/performance.md,
+"Issue 6, twelfth pass")."""
+
+
 def fixpoint_jobs(mgr, n_goals: int, jobs: int | None = None,
                   keep_layers: bool = True) -> int:
     """Processes :func:`solve_game` uses for ``n_goals`` goals: 2 when
@@ -990,7 +997,8 @@ def solve_gr1(spec: GR1Spec, semantics: str = "standard", backend: str = "auto",
               reordering: bool = True,
               progress: Callable[[str], None] | None = None,
               recycle: bool = True, keep_layers: bool = True,
-              jobs: int | None = None, parallel: str | None = None) -> Solution:
+              jobs: int | None = None, parallel: str | None = None,
+              encoded: Callable[[], None] | None = None) -> Solution:
     """Decide realizability of ``spec``.
 
     Parameters
@@ -1005,8 +1013,13 @@ def solve_gr1(spec: GR1Spec, semantics: str = "standard", backend: str = "auto",
         Processes for the fixpoint (:func:`solve_game`).
     parallel : {"orders", "goals"}, optional
         How two processes divide the fixpoint: race a second variable
-        order or share the goals (:func:`solve_game`, which gives the
-        default).
+        order or share the goals.  Default: ``orders`` when the layers
+        are kept; for a realizability check (``keep_layers=False``)
+        ``orders`` if the encoding takes ``RACE_ENCODING_SECONDS`` or
+        more, else ``goals``.
+    encoded : callable, optional
+        Called once the game is encoded, before the fixpoint (the
+        benchmark driver marks its phases with it).
 
     Returns
     -------
@@ -1021,9 +1034,11 @@ def solve_gr1(spec: GR1Spec, semantics: str = "standard", backend: str = "auto",
     """
     t0 = time.perf_counter()
     mgr = make_manager(backend, reordering)
+    # None: a realizability check (no layers kept) that races only if the
+    # encoding takes RACE_ENCODING_SECONDS or more, else shares the goals.
+    mode = parallel or ("orders" if keep_layers else None)
     rival = []
-    if ((parallel or ("orders" if keep_layers else "goals")) == "orders"
-            and race_jobs(mgr, jobs) > 1):
+    if mode in ("orders", None) and race_jobs(mgr, jobs) > 1:
         # Race from the start of the encoding, which sifting dominates on
         # the larger games (genbuf_40: 1.4 s, the rival's as long), once
         # it has run as long as a solve runs before it forks.
@@ -1039,11 +1054,19 @@ def solve_gr1(spec: GR1Spec, semantics: str = "standard", backend: str = "auto",
     try:
         game = encode_spec(spec, mgr=mgr, tick=tick)
         t1 = time.perf_counter()
+        if encoded is not None:
+            encoded()
+        if mode is None:
+            mode = "orders" if t1 - t0 >= RACE_ENCODING_SECONDS else "goals"
+            if mode == "goals" and rival:
+                if rival[0] is not None:
+                    rival[0].close()
+                rival.clear()
         # The race's clock started with the encoding.
         sol = solve_game(game, semantics, progress, recycle=recycle, keep_layers=keep_layers,
-                         jobs=jobs, race_spec=spec, parallel=parallel,
+                         jobs=jobs, race_spec=spec, parallel=mode,
                          rival=rival[0] if rival else None,
-                         fork_after=None if tick is None
+                         fork_after=None if tick is None or mode == "goals"
                          else max(0.0, PARALLEL_FIXPOINT_SECONDS - (t1 - t0)))
     except BaseException:
         if rival and rival[0] is not None:

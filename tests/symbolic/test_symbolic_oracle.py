@@ -710,6 +710,39 @@ def test_the_rival_starts_during_the_encoding(monkeypatch, tmp_path):
     assert "rival_won" not in bare.iterations and "rival_won" not in one.iterations
 
 
+@pytest.mark.parametrize("long_encoding", [True, False])
+def test_a_realizability_check_races_only_after_a_long_encoding(
+        monkeypatch, tmp_path, long_encoding):
+    """Without layers and without ``parallel``, ``solve_gr1`` races when
+    the encoding took ``RACE_ENCODING_SECONDS`` (here 0: always) and else
+    shares the goals (here: never races), stopping a rival it forked
+    during the encoding.  The verdict and Z are the oracle's either way;
+    no process and no directory is left."""
+    import multiprocessing
+    import tempfile
+    from gr1kit.symbolic import fixpoint
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    monkeypatch.setattr(fixpoint, "RACE_ENCODING_SECONDS",
+                        0.0 if long_encoding else float("inf"))
+    before = set(multiprocessing.active_children())
+    spec = zoo_spec("integer_counter")
+    with _RivalFirst(), _RaceAtOnce() as race:
+        sol = solve_gr1(spec, keep_layers=False, jobs=2)
+        goals = solve_gr1(spec, keep_layers=False, jobs=2, parallel="goals")
+    assert set(multiprocessing.active_children()) <= before
+    assert list(tmp_path.iterdir()) == []
+    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert sol.realizable == goals.realizable and sol.layers is None
+    if sol.game.mgr.name != "cudd":
+        return
+    assert race.handed == [long_encoding, False]
+    assert sol.iterations["processes"] == 2 == goals.iterations["processes"]
+    assert ("rival_won" in sol.iterations) == long_encoding
+    assert "rival_won" not in goals.iterations
+    if long_encoding:
+        assert sol.iterations["rival_won"] == 1
+
+
 @pytest.mark.parametrize("where", ["encoding", "solve"])
 def test_a_failure_after_the_rival_started_stops_it(monkeypatch, tmp_path, where):
     """An error (a timeout's, say) in the encoding after the rival was
