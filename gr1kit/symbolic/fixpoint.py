@@ -1037,18 +1037,20 @@ def solve_gr1(spec: GR1Spec, semantics: str = "standard", backend: str = "auto",
     # None: a realizability check (no layers kept) that races only if the
     # encoding takes RACE_ENCODING_SECONDS or more, else shares the goals.
     mode = parallel or ("orders" if keep_layers else None)
-    rival = []
+    rival = None
+    forked = False     # tried once; a failed fork leaves rival None for solve_game to retry
     if mode in ("orders", None) and race_jobs(mgr, jobs) > 1:
         # Race from the start of the encoding, which sifting dominates on
         # the larger games (genbuf_40: 1.4 s, the rival's as long), once
         # it has run as long as a solve runs before it forks.
         def tick():
-            if not rival and time.perf_counter() - t0 >= PARALLEL_FIXPOINT_SECONDS:
+            nonlocal rival, forked
+            if not forked and time.perf_counter() - t0 >= PARALLEL_FIXPOINT_SECONDS:
+                forked = True
                 try:
-                    rival.append(_Rival(spec, semantics, keep_layers, recycle, True,
-                                        reordering))
+                    rival = _Rival(spec, semantics, keep_layers, recycle, True, reordering)
                 except OSError:
-                    rival.append(None)    # solve_game tries once more
+                    pass
     else:
         tick = None
     try:
@@ -1058,19 +1060,17 @@ def solve_gr1(spec: GR1Spec, semantics: str = "standard", backend: str = "auto",
             encoded()
         if mode is None:
             mode = "orders" if t1 - t0 >= RACE_ENCODING_SECONDS else "goals"
-            if mode == "goals" and rival:
-                if rival[0] is not None:
-                    rival[0].close()
-                rival.clear()
+            if mode == "goals" and rival is not None:
+                rival.close()
+                rival = None
         # The race's clock started with the encoding.
         sol = solve_game(game, semantics, progress, recycle=recycle, keep_layers=keep_layers,
-                         jobs=jobs, race_spec=spec, parallel=mode,
-                         rival=rival[0] if rival else None,
+                         jobs=jobs, race_spec=spec, parallel=mode, rival=rival,
                          fork_after=None if tick is None or mode == "goals"
                          else max(0.0, PARALLEL_FIXPOINT_SECONDS - (t1 - t0)))
     except BaseException:
-        if rival and rival[0] is not None:
-            rival[0].close()     # a no-op once solve_game has stopped it
+        if rival is not None:
+            rival.close()     # a no-op once solve_game has stopped it
         raise
     sol.seconds["encode"] = t1 - t0
     return sol
