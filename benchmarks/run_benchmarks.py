@@ -199,8 +199,8 @@ def run_one(args, path, rel, key, family, series, param, expectations):
         cmd.append("--no-verify")
     if args.max_states is not None:
         cmd += ["--max-states", str(args.max_states)]
-    # gr1kit's own --timeout raises between BDD operations; the hard kill
-    # (a little later) catches a single operation that runs past it.
+    # gr1kit's own --timeout stops the run, a long BDD operation included,
+    # at most 5 s late (docs/solver.md); this kill is only a backstop.
     res = run_child(cmd, timeout=args.timeout + 30)
     row = dict.fromkeys(COLUMNS, "")
     row.update(file=rel, family=family, series=series,

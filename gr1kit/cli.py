@@ -18,7 +18,7 @@ import sys
 
 from .errors import Gr1kitError
 
-__all__ = ["main", "COMMANDS"]
+__all__ = ["main", "entry", "COMMANDS"]
 
 # name -> module under gr1kit.commands
 COMMANDS = {
@@ -48,9 +48,27 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv=None) -> int:
+def entry() -> int:
+    """The ``gr1kit`` program (console script and ``python -m gr1kit``):
+    :func:`main` with the hard stop of ``--timeout``."""
+    return main(supervise=True)
+
+
+def main(argv=None, supervise: bool = False) -> int:
+    """Run the command line ``argv`` (default ``sys.argv[1:]``); return the
+    exit code.  With ``supervise``, a command given ``--timeout`` runs in a
+    forked child that is killed, helpers and all, if it overruns its budget
+    by more than a few seconds (:mod:`gr1kit.commands._supervise`)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    seconds = getattr(args, "timeout", None)
+    if supervise and seconds:
+        from .commands._supervise import supervised
+        return supervised(seconds, lambda: _dispatch(args))
+    return _dispatch(args)
+
+
+def _dispatch(args) -> int:
     try:
         return int(args.run(args) or 0)
     except Gr1kitError as exc:
@@ -80,4 +98,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    raise SystemExit(main())
+    raise SystemExit(entry())

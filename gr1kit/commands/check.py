@@ -13,6 +13,7 @@ import time
 from ..errors import BudgetExceeded, InputError, VerificationFailed
 from ._common import (add_spec_arguments, deadline, dumps_document, positive_float,
                       positive_int, progress_printer, write_output)
+from ._supervise import publish
 
 __all__ = ["add_parser", "run"]
 
@@ -77,11 +78,22 @@ def run(args) -> int:
     except BudgetExceeded:
         # Say how far it got: the phase it was in and the phases done.
         if args.json:
-            print(json.dumps({"file": args.file, "over_budget": True,
-                              "phase": report.get("phase"),
-                              "seconds": {k: round(v, 4) for k, v in seconds.items()}},
-                             indent=1))
+            print(json.dumps(_over_budget(args, report, seconds), indent=1))
+            publish(report.get("phase"), None)  # printed: a hard stop prints none
         raise
+
+
+def _over_budget(args, report, seconds) -> dict:
+    """The JSON report of a run stopped by its time budget."""
+    return {"file": args.file, "over_budget": True, "phase": report.get("phase"),
+            "seconds": {k: round(v, 4) for k, v in seconds.items()}}
+
+
+def _enter(args, report, seconds, phase) -> None:
+    """Start ``phase``; tell a supervising process what to print if it has
+    to stop this one in it (gr1kit.commands._supervise)."""
+    report["phase"] = phase
+    publish(phase, _over_budget(args, report, seconds) if args.json else None)
 
 
 def _run(args, report, seconds, say) -> int:
@@ -96,7 +108,7 @@ def _run(args, report, seconds, say) -> int:
                              " has nothing to write")
     # Set before the imports, which take a budget's first tenths of a
     # second on a busy machine.
-    report["phase"] = "load"
+    _enter(args, report, seconds, "load")
     from ..formats import load_spec, spec_semantics
     from ..symbolic import (certificate, dump_symbolic_strategy, extract_explicit,
                             solve_gr1, synthesize_strategy)
@@ -105,7 +117,7 @@ def _run(args, report, seconds, say) -> int:
     spec = load_spec(args.file)
     seconds["load"] = time.perf_counter() - t
     semantics = args.semantics or spec_semantics(args.file) or "standard"
-    report["phase"] = "solve"
+    _enter(args, report, seconds, "solve")
     sol = solve_gr1(spec, semantics, backend=args.backend, progress=say, jobs=args.jobs,
                     keep_layers=not only, parallel=args.parallel)
     seconds.update(sol.seconds)
@@ -119,13 +131,13 @@ def _run(args, report, seconds, say) -> int:
     if only:
         report["realizability_only"] = True
     if sol.realizable and not only:
-        report["phase"] = "strategy"
+        _enter(args, report, seconds, "strategy")
         t = time.perf_counter()
         strat = synthesize_strategy(sol, jobs=args.jobs, progress=say)
         seconds["strategy"] = time.perf_counter() - t
         if args.symbolic_strategy:
             write_output(args.symbolic_strategy, dump_symbolic_strategy(strat))
-        report["phase"] = "explicit"
+        _enter(args, report, seconds, "explicit")
         t = time.perf_counter()
         explicit = extract_explicit(strat, args.max_states, progress=say)
         seconds["explicit"] = time.perf_counter() - t
@@ -144,7 +156,7 @@ def _run(args, report, seconds, say) -> int:
                                            + "; use --symbolic-strategy")
         cert = None
         if args.certificate or (not args.no_verify and not explicit.complete):
-            report["phase"] = "certificate"
+            _enter(args, report, seconds, "certificate")
             t = time.perf_counter()
             cert = certificate(strat, jobs=args.jobs, progress=say, functions=args.functions)
             seconds["certificate"] = time.perf_counter() - t
@@ -154,7 +166,7 @@ def _run(args, report, seconds, say) -> int:
             if args.certificate:
                 write_output(args.certificate, json.dumps(cert, separators=(",", ":")))
         if not args.no_verify:
-            report["phase"] = "verify"
+            _enter(args, report, seconds, "verify")
             t = time.perf_counter()
             verified, vreport = _verify(spec, semantics, explicit, cert,
                                         jobs=args.jobs, progress=say)

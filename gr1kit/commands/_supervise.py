@@ -1,0 +1,240 @@
+"""The hard stop behind ``--timeout``.
+
+:func:`~gr1kit.commands._common.deadline` stops a command with ``SIGALRM``,
+whose handler runs between two Python steps: a BDD operation that runs for
+minutes inside CUDD delays it by minutes (docs/performance.md, jcss12_20).
+So the ``gr1kit`` command, given a time budget, runs the command in a forked
+child and waits.  If the child has not ended :func:`grace` seconds after the
+budget, this process freezes and kills the child and every process it
+started, removes the temporary files they made, prints what the child last
+published (the JSON report it would have printed) and exits 3.  ``SIGTERM``
+or ``SIGHUP`` sent to this process does the same with exit ``128 + signal``.
+
+Only the command-line entry point supervises (:func:`gr1kit.cli.entry`);
+``main()`` called from Python runs the command in the calling process.
+Linux only (it reads ``/proc``); elsewhere the command runs unsupervised.
+"""
+from __future__ import annotations
+
+import json
+import mmap
+import os
+import shutil
+import signal
+import struct
+import sys
+import tempfile
+import time
+
+__all__ = ["supervised", "publish", "grace", "can_supervise"]
+
+_SLOT = 1 << 15
+_board = None  # the child's _Board while supervised
+
+
+def grace(seconds: float) -> float:
+    """Seconds past the budget before the hard stop: a tenth of the budget,
+    at least 1 and at most 5 (room for the soft stop to close its helpers
+    and print its report)."""
+    return min(5.0, max(1.0, 0.1 * seconds))
+
+
+def can_supervise() -> bool:
+    return sys.platform.startswith("linux") and hasattr(os, "fork") \
+        and os.path.isdir("/proc/self")
+
+
+class _Board:
+    """A page shared with the forked child: two slots and the index of the
+    one last written, flipped only after the slot is complete, so a child
+    stopped while writing leaves the previous message readable."""
+
+    def __init__(self):
+        self.mem = mmap.mmap(-1, 1 + 2 * (4 + _SLOT))
+
+    def write(self, obj) -> None:
+        data = json.dumps(obj).encode()
+        if len(data) > _SLOT:
+            return
+        slot = 1 - self.mem[0]
+        at = 1 + slot * (4 + _SLOT)
+        self.mem[at:at + 4] = struct.pack("<I", len(data))
+        self.mem[at + 4:at + 4 + len(data)] = data
+        self.mem[0] = slot
+
+    def read(self):
+        at = 1 + self.mem[0] * (4 + _SLOT)
+        (n,) = struct.unpack("<I", self.mem[at:at + 4])
+        if n == 0:
+            return None
+        try:
+            return json.loads(self.mem[at + 4:at + 4 + n])
+        except ValueError:
+            return None
+
+
+def publish(phase: str, document=None) -> None:
+    """Tell the supervising process (if any) the phase the command is in and
+    the JSON ``document`` to print (None: none) if it has to stop it."""
+    if _board is not None:
+        _board.write({"phase": phase, "document": document})
+
+
+def supervised(seconds: float, body) -> int:
+    """Run ``body() -> exit code`` in a forked child with a hard stop
+    :func:`grace` seconds after ``seconds``; return its exit code."""
+    global _board
+    if not can_supervise():
+        return body()
+    base = tempfile.mkdtemp(prefix="gr1kit-run-")
+    board = _Board()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    _subreaper()
+    start = time.monotonic()
+    pid = os.fork()
+    if pid == 0:  # the child: run the command, never return
+        code = 5
+        try:
+            os.environ["TMPDIR"] = base
+            tempfile.tempdir = base
+            _board = board
+            code = body()
+        except SystemExit as exc:
+            code = exc.code if isinstance(exc.code, int) else 2
+        except BaseException:  # noqa: BLE001 - body() reports its own errors
+            code = 5
+        finally:
+            for stream in (sys.stdout, sys.stderr):
+                try:
+                    stream.flush()
+                except (OSError, ValueError):
+                    pass
+            os._exit(code)
+    return _wait(pid, start + seconds + grace(seconds), seconds, board, base)
+
+
+def _wait(pid, hard_at, seconds, board, base) -> int:
+    waited = {signal.SIGCHLD, signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
+    old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, waited)
+    try:
+        while True:
+            done, status = os.waitpid(pid, os.WNOHANG)
+            if done:
+                code = os.waitstatus_to_exitcode(status)
+                _kill_tree()  # anything the child left running
+                return code if code >= 0 else 128 - code
+            left = hard_at - time.monotonic()
+            if left <= 0:
+                return _hard_stop(pid, seconds, board)
+            info = signal.sigtimedwait(waited, left)
+            if info is None or info.si_signo in (signal.SIGCHLD, signal.SIGINT):
+                # SIGINT: the terminal sends it to the child and its
+                # helpers too; they stop themselves and the child's exit
+                # code says so.
+                continue
+            _kill_tree()
+            _reap(pid)
+            name = signal.Signals(info.si_signo).name
+            sys.stderr.write(f"gr1kit: stopped by {name}\n")
+            return 128 + info.si_signo
+    finally:
+        _reap_orphans()
+        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
+        shutil.rmtree(base, ignore_errors=True)
+
+
+def _hard_stop(pid, seconds, board) -> int:
+    _kill_tree()
+    _reap(pid)
+    said = board.read() or {}
+    phase = said.get("phase") or "load"
+    doc = said.get("document")
+    if doc is not None:
+        doc = dict(doc, hard_stop=True)
+        try:
+            sys.stdout.write(json.dumps(doc, indent=1) + "\n")
+            sys.stdout.flush()
+        except (OSError, ValueError):
+            pass
+    sys.stderr.write(f"gr1kit: over the time budget of {seconds:g} s (stopped"
+                     f" {grace(seconds):g} s later in phase {phase}: one operation did"
+                     " not return)\n")
+    return 3
+
+
+def _reap(pid) -> None:
+    try:
+        os.waitpid(pid, 0)
+    except ChildProcessError:
+        pass
+
+
+def _reap_orphans() -> None:
+    """Reap the helpers that ended as this process's children (it is their
+    subreaper once the child is gone)."""
+    while True:
+        try:
+            done, _ = os.waitpid(-1, os.WNOHANG)
+        except ChildProcessError:
+            return
+        if not done:
+            return
+
+
+def _subreaper() -> None:
+    """Become the subreaper of the processes the child starts, so that
+    helpers outliving it are found here (Linux's PR_SET_CHILD_SUBREAPER;
+    without it they are only found while the child lives)."""
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(36, 1, 0, 0, 0)  # PR_SET_CHILD_SUBREAPER
+    except (OSError, AttributeError):
+        pass
+
+
+def _descendants(root: int) -> set:
+    """The processes below ``root``, from the parent ids in ``/proc``."""
+    children = {}
+    for name in os.listdir("/proc"):
+        if not name.isdigit():
+            continue
+        try:
+            with open(f"/proc/{name}/stat", "rb") as f:
+                stat = f.read()
+        except OSError:
+            continue
+        ppid = int(stat[stat.rindex(b")") + 2:].split()[1])
+        children.setdefault(ppid, []).append(int(name))
+    found, todo = set(), [root]
+    while todo:
+        for c in children.get(todo.pop(), ()):
+            if c not in found:
+                found.add(c)
+                todo.append(c)
+    return found
+
+
+def _kill_tree() -> None:
+    """Freeze every process below this one (again, until no new one
+    appears: a frozen process cannot fork), then kill them all."""
+    frozen = set()
+    while True:
+        new = _descendants(os.getpid()) - frozen
+        if not new:
+            break
+        for p in new:
+            try:
+                os.kill(p, signal.SIGSTOP)
+            except ProcessLookupError:
+                pass
+        frozen |= new
+    for p in frozen:
+        try:
+            os.kill(p, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
