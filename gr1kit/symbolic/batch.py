@@ -13,7 +13,7 @@ import numpy as np
 
 from .backend import export_dag
 
-__all__ = ["CompiledBDDs", "pack_words", "unpack_words"]
+__all__ = ["CompiledBDDs", "pack_words", "unpack_words", "minterm_columns"]
 
 
 class CompiledBDDs:
@@ -125,3 +125,48 @@ def _select_bool(c, hi, lo):
 def _select_words(c, hi, lo):
     # lo where c is 0, hi where it is 1, bit by bit
     return lo ^ (c & (hi ^ lo))
+
+
+def minterm_columns(bdd, u, names) -> np.ndarray:
+    """Every assignment to ``names`` that satisfies ``u`` (whose support
+    they must cover), as a bool matrix with one row per name and one column
+    per assignment, in increasing order of the number whose bit ``k`` is
+    ``names[k]``.
+
+    The BDD's paths to true are cubes; each is widened with numpy over the
+    names it leaves free.  On synt15_10 an input state's admissible inputs
+    are 2 cubes and 24576 assignments, which ``pick_iter`` built as one
+    dict each.
+    """
+    n = len(names)
+    nodes, refs = export_dag(bdd, {"u": u})
+    index = {name: k for k, name in enumerate(names)}
+    missing = {v for v, _, _ in nodes if v not in index}
+    if missing:
+        raise ValueError(f"support outside the names: {sorted(missing)}")
+    blocks = []
+    # Depth first over the paths: (reference, the path's fixed bits so far).
+    stack = [(refs["u"], {})]
+    while stack:
+        r, fixed = stack.pop()
+        if r == 0:
+            continue
+        if r == 1:
+            free = [k for k in range(n) if k not in fixed]
+            block = np.empty((n, 1 << len(free)), dtype=bool)
+            for k, value in fixed.items():
+                block[k] = value
+            if free:
+                block[free] = (np.arange(1 << len(free))[None, :]
+                               >> np.arange(len(free))[:, None]) & 1
+            blocks.append(block)
+            continue
+        var, lo, hi = nodes[r - 2]
+        k = index[var]
+        stack.append((lo, {**fixed, k: False}))
+        stack.append((hi, {**fixed, k: True}))
+    if not blocks:
+        return np.zeros((n, 0), dtype=bool)
+    out = np.hstack(blocks)
+    # np.lexsort's last key is the primary one: names[n - 1], the top bit.
+    return out[:, np.lexsort(out)] if n else out

@@ -344,7 +344,7 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
     beyond ``max_states`` states or ``50 * max_states`` transitions."""
     import numpy as np
 
-    from .batch import CompiledBDDs, pack_words
+    from .batch import CompiledBDDs, minterm_columns, pack_words
 
     game = strategy.game
     sol = strategy.solution
@@ -440,9 +440,7 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
     def admissible(key):
         xs = inputs_of[key]
         if not isinstance(xs, np.ndarray):
-            cubes = list(bdd.pick_iter(xs, care_vars=set(game.xp)))
-            xs = inputs_of[key] = np.array([[cube[b] for cube in cubes] for b in game.xp],
-                                           dtype=bool).reshape(nx, len(cubes))
+            xs = inputs_of[key] = minterm_columns(bdd, xs, game.xp)
         return xs
 
     def too_many():

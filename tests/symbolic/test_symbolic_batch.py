@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from gr1kit.symbolic import make_manager
-from gr1kit.symbolic.batch import _PACK_ROWS, CompiledBDDs
+from gr1kit.symbolic.batch import _PACK_ROWS, CompiledBDDs, minterm_columns
 
 NAMES = ["a", "b", "c", "d", "e"]
 
@@ -53,6 +53,31 @@ def test_evaluate_matches_bdd(formulas, rows, seed):
     columns = np.random.default_rng(seed).random((len(NAMES), rows)) < 0.5
     got = CompiledBDDs(bdd, roots, NAMES).evaluate(np.ascontiguousarray(columns))
     _assert_values(bdd, roots, columns, got)
+
+
+@settings(max_examples=80, deadline=None)
+@given(_formulas(), st.permutations(NAMES + ["f"]), st.sampled_from(["cudd", "autoref"]))
+def test_minterm_columns_are_the_satisfying_assignments_in_order(f, names, backend):
+    # ``names`` in any order, and one name ("f") that no formula reads
+    mgr = make_manager(backend)
+    bdd = mgr.bdd
+    bdd.declare(*NAMES, "f")
+    u = _bdd(bdd, f)
+    got = minterm_columns(bdd, u, names)
+    want = [k for k in range(1 << len(names))
+            if bdd.let({n: bool(k >> i & 1) for i, n in enumerate(names)}, u) == bdd.true]
+    assert got.dtype == bool and got.shape == (len(names), len(want))
+    weights = 1 << np.arange(len(names))
+    assert (weights @ got.astype(np.int64)).tolist() == want
+
+
+def test_minterm_columns_need_every_name_of_the_support():
+    bdd = make_manager().bdd
+    bdd.declare("a", "b")
+    with pytest.raises(ValueError, match="support outside"):
+        minterm_columns(bdd, bdd.add_expr("a & b"), ["a"])
+    assert minterm_columns(bdd, bdd.false, ["a"]).shape == (1, 0)
+    assert minterm_columns(bdd, bdd.true, []).shape == (0, 1)
 
 
 @pytest.mark.parametrize("n_env", [5, 6, 7])
