@@ -11,7 +11,8 @@ from contextlib import contextmanager
 from ..errors import BudgetExceeded, InputError
 
 __all__ = ["write_output", "deadline", "run_releasing_games", "add_spec_arguments",
-           "positive_int", "positive_float", "dumps_document"]
+           "positive_int", "positive_float", "dumps_document", "add_timeout_argument",
+           "within_budget"]
 
 
 def dumps_document(doc: dict, rows=("states",)) -> str:
@@ -78,6 +79,34 @@ def deadline(seconds):
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
+
+
+def add_timeout_argument(p) -> None:
+    """``--timeout S`` (see :func:`within_budget`)."""
+    p.add_argument("--timeout", type=positive_float, default=None, metavar="S",
+                   help="give up after S seconds (exit 3; the run and its helper processes"
+                        " are killed at most 5 s later if one operation holds it up)")
+
+
+def within_budget(args, body, phase: str, document):
+    """``body()`` under ``args.timeout`` (:func:`deadline`).
+
+    ``document()`` is the JSON report of a run stopped in ``phase``
+    (printed with ``--json``): printed here when the budget runs out
+    between two Python steps, and published first for the supervising
+    process (gr1kit.commands._supervise), which prints it if it has to stop
+    this one.  A body with phases of its own publishes each (``publish``).
+    """
+    from ._supervise import publish
+    publish(phase, document() if args.json else None)
+    try:
+        with deadline(args.timeout):
+            return body()
+    except BudgetExceeded:
+        if args.json:
+            print(json.dumps(document(), indent=1))
+            publish(phase, None)  # printed: a hard stop prints none
+        raise
 
 
 def run_releasing_games(body, args) -> int:

@@ -10,9 +10,9 @@ import os
 import sys
 import time
 
-from ..errors import BudgetExceeded, InputError, VerificationFailed
-from ._common import (add_spec_arguments, deadline, dumps_document, positive_float,
-                      positive_int, progress_printer, write_output)
+from ..errors import InputError, VerificationFailed
+from ._common import (add_spec_arguments, add_timeout_argument, dumps_document,
+                      positive_int, progress_printer, within_budget, write_output)
 from ._supervise import publish
 
 __all__ = ["add_parser", "run"]
@@ -44,8 +44,7 @@ def add_parser(sub):
                    help="decide realizability and stop: no strategy, so nothing for z3 to"
                         " verify (the fixpoint then shares its goals between two processes on"
                         " a machine with two CPUs, docs/performance.md)")
-    p.add_argument("--timeout", type=positive_float, default=None, metavar="S",
-                   help="give up after S seconds (exit 3)")
+    add_timeout_argument(p)
     p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
                    help="processes for the fixpoint (at most 2; by default 2 on a machine"
                         " with two CPUs, but with --parallel goals only with"
@@ -69,18 +68,13 @@ def _progress(args):
 
 
 def run(args) -> int:
-    report = {"file": args.file}
+    report = {"file": args.file, "phase": "load"}
     seconds = {}
     say = _progress(args)
-    try:
-        with deadline(args.timeout):
-            return _run(args, report, seconds, say)
-    except BudgetExceeded:
-        # Say how far it got: the phase it was in and the phases done.
-        if args.json:
-            print(json.dumps(_over_budget(args, report, seconds), indent=1))
-            publish(report.get("phase"), None)  # printed: a hard stop prints none
-        raise
+    # The report of a run stopped by its budget says how far it got: the
+    # phase it was in and the phases done.
+    return within_budget(args, lambda: _run(args, report, seconds, say), "load",
+                         lambda: _over_budget(args, report, seconds))
 
 
 def _over_budget(args, report, seconds) -> dict:

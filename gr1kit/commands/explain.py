@@ -17,7 +17,8 @@ import time
 from dataclasses import dataclass, field
 
 from ..errors import InputError
-from ._common import add_spec_arguments, dumps_document, run_releasing_games, write_output
+from ._common import (add_spec_arguments, add_timeout_argument, dumps_document,
+                      run_releasing_games, within_budget, write_output)
 from ..logic.printer import to_text
 
 __all__ = ["add_parser", "run", "Explanation", "explain_spec", "render",
@@ -48,6 +49,7 @@ def add_parser(sub):
                    help="bound on the counter-run (default 10000)")
     p.add_argument("--backend", choices=("auto", "cudd", "autoref"), default="auto",
                    help="BDD package (default: dd.cudd, else dd.autoref)")
+    add_timeout_argument(p)
     p.set_defaults(run=run)
 
 
@@ -337,7 +339,8 @@ def _line_list(ex, ids) -> list:
 
 def run(args) -> int:
     """Run the command; see the module docstring for exit codes."""
-    return run_releasing_games(_run, args)
+    return within_budget(args, lambda: run_releasing_games(_run, args), "explain",
+                         lambda: {"file": args.file, "over_budget": True, "phase": "explain"})
 
 
 def _run(args, keep: list) -> int:

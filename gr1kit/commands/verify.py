@@ -2,7 +2,8 @@
 
 Exit codes: 0 verified, 4 the strategy failed verification (a bug of
 gr1kit's solver, never a user error), 2 bad input (unreadable spec, or a
-document that is not a strategy/certificate for this spec).
+document that is not a strategy/certificate for this spec), 3 over the
+``--timeout`` budget.
 """
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import json
 import sys
 
 from ..formats import load_spec
-from ._common import positive_int, progress_printer
+from ._common import add_timeout_argument, positive_int, progress_printer, within_budget
 
 __all__ = ["add_parser", "run"]
 
@@ -33,12 +34,19 @@ def add_parser(subparsers) -> None:
     p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
                    help="certificates: goals checked in N processes (default: one per CPU"
                         " for large certificates)")
+    add_timeout_argument(p)
     p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
     p.set_defaults(run=run)
 
 
 def run(args) -> int:
     """Verify; print the verdict; return 0 (verified) or 4 (failed)."""
+    return within_budget(args, lambda: _run(args), "verify",
+                         lambda: {"spec": args.spec, "strategy": args.strategy,
+                                  "over_budget": True, "phase": "verify"})
+
+
+def _run(args) -> int:
     from ..check import verify_document   # z3 and networkx: only when verifying
     spec = load_spec(args.spec)
     options = {"max_failures": args.max_failures}

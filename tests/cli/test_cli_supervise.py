@@ -176,3 +176,25 @@ def test_board_keeps_the_last_complete_message():
 
 def test_grace_is_a_tenth_of_the_budget_within_1_and_5_seconds():
     assert grace(0.2) == 1.0 and grace(30) == 3.0 and grace(3600) == 5.0
+
+
+@pytest.mark.parametrize("command", ["verify", "explain"])
+def test_verify_and_explain_keep_a_budget_too(tmp_path, command):
+    cert = tmp_path / "cert.json"
+    made = subprocess.run([sys.executable, "-m", "gr1kit", "check", EXAMPLE, "--no-verify",
+                           "--certificate", str(cert), "-q"], capture_output=True, text=True,
+                          timeout=180)
+    assert made.returncode == 0, made.stderr
+    args = [EXAMPLE, str(cert)] if command == "verify" else [EXAMPLE]
+    # 10 ms: less than importing z3 or the BDD package takes
+    p = subprocess.run([sys.executable, "-m", "gr1kit", command, *args, "--timeout", "0.01",
+                        "--json"], capture_output=True, text=True, timeout=180,
+                       env=_env(tmp_path))
+    assert p.returncode == 3, p.stderr
+    assert p.stderr.strip().splitlines() == ["gr1kit: over the time budget of 0.01 s"]
+    doc = json.loads(p.stdout)
+    assert doc["over_budget"] is True and doc["phase"] == command
+    assert os.listdir(tmp_path) == ["cert.json"]
+    bad = subprocess.run([sys.executable, "-m", "gr1kit", command, *args, "--timeout", "0"],
+                         capture_output=True, text=True, timeout=180)
+    assert bad.returncode == 2 and "positive number of seconds" in bad.stderr
