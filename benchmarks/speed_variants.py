@@ -123,6 +123,12 @@ Variants (``--variants a,b,...``):
     the batch evaluator of explicit extraction on packed words as before
     issue 6, tenth pass: one numpy step per BDD node (``base``: one per
     height, all the nodes of a height at once).
+``plain_layers``, ``narrow_layers``
+    the strategy relations with the layers conjoined with the allowed
+    moves only at the end (``plain_layers``, as before issue 6,
+    thirteenth pass) or always before the primed sets
+    (``narrow_layers``); ``base`` decides per specification
+    (``strategy._narrow_first``).
 ``eval_v1``
     the batch evaluator of explicit extraction as before issue 6, part 2
     (a dict of values, the free list rebuilt on every call).
@@ -150,13 +156,14 @@ VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy", "nobudget",
             "cache256k", "priority_strategy", "priority_serial", "winning_invariant",
             "fast_functions", "small_functions", "no_y_stop", "no_x_stop", "prequantify",
-            "rename_primes", "offload", "serial_fixpoint", "serial_offload", "gather_sift", "gather_none", "eval_nodes")
+            "rename_primes", "offload", "serial_fixpoint", "serial_offload", "gather_sift", "gather_none",
+            "eval_nodes", "plain_layers", "narrow_layers")
 
 
 _MERGE_LAYERS_V1 = 8
 
 
-def _goal_relation_v1(game, j, layers, z_next, allowed):
+def _goal_relation_v1(game, j, layers, z_next, allowed, narrow=False):
     """The strategy relation before issue 6, sixth pass: a preference
     order within each (state, input) pair -- goal, then into the layer
     below, then stays by env liveness -- each candidate added outside the
@@ -303,6 +310,9 @@ def child(path, variant, skolem, explicit=None, certify=False, realizability=Fal
     elif variant in ("priority_strategy", "priority_serial"):
         from gr1kit.symbolic import strategy
         strategy._goal_relation = _goal_relation_v1
+    elif variant in ("plain_layers", "narrow_layers"):
+        from gr1kit.symbolic import strategy
+        strategy._NARROW_FIRST = variant == "narrow_layers"
     elif variant == "no_y_stop":
         from gr1kit.symbolic import fixpoint
         fixpoint._STOP_AT_Z = False

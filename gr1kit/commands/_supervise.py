@@ -143,6 +143,10 @@ def _wait(pid, hard_at, seconds, board, base) -> int:
             return 128 + info.si_signo
     finally:
         _reap_orphans()
+        # A second Ctrl-C that came after the last wait would otherwise be
+        # raised here, on unblocking, as a KeyboardInterrupt.
+        while signal.sigpending() & waited:
+            signal.sigtimedwait(waited, 0)
         signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
         shutil.rmtree(base, ignore_errors=True)
 

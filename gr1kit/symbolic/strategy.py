@@ -88,14 +88,16 @@ def synthesize_strategy(solution: Solution, jobs: int | None = None,
         # conjoining Z last: docs/performance.md, "Issue 6, sixth pass").
         allowed = game.sys_trans & z
         layers = [goal_layers(solution, j) for j in range(n)]
+        narrow = _narrow_first(game, layers, allowed)
         jobs = _strategy_jobs(mgr, layers, jobs)
         if jobs <= 1:
             relations = []
             for j in range(n):
-                relations.append(_goal_relation(game, j, layers[j], z_next, allowed))
+                relations.append(_goal_relation(game, j, layers[j], z_next, allowed, narrow))
                 say(f"strategy: goal {j + 1}/{n}")
         else:
-            relations = _relations_in_processes(game, layers, z_next, allowed, jobs, say)
+            relations = _relations_in_processes(game, layers, z_next, allowed, narrow,
+                                                 jobs, say)
     all_layers = tuple(tuple((y, tuple(xs)) for y, xs in ls) for ls in layers)
     return SymbolicStrategy(solution, tuple(relations), all_layers,
                             time.perf_counter() - t0)
@@ -126,7 +128,7 @@ def _strategy_jobs(mgr, layers, jobs):
         [u for ls in layers for y, xs in ls for u in (y, *xs)]) >= PARALLEL_STRATEGY_NODES)
 
 
-def _goal_relation(game, j, layers, z_next, allowed):
+def _goal_relation(game, j, layers, z_next, allowed, narrow=False):
     """The strategy relation ``rho_j`` of goal ``j`` from its iterates.
 
     With ``r(s)`` the least layer holding state ``s`` and ``i(s)`` the least
@@ -139,20 +141,27 @@ def _goal_relation(game, j, layers, z_next, allowed):
     (``sys_trans & Z``; ``z_next`` is ``Z'``): no projection of candidate
     moves, which a preference order among them within a (state, input)
     pair would need (docs/performance.md, "Issue 6, sixth pass": in one
-    process jcss12_5 24.6 -> 9.9 s, genbuf_40 6.3 -> 1.5 s).
+    process jcss12_5 24.6 -> 9.9 s, genbuf_40 6.3 -> 1.5 s).  With
+    ``narrow`` (:func:`_narrow_first`) each layer is conjoined with
+    ``allowed`` before it meets a primed set; the relation is the same.
     """
     mgr = game.mgr
     # The moves reaching the goal, going down a layer, and staying; with
-    # many layers the last two are collected apart and joined at the end
-    # (each "or" then meets a smaller BDD: grid_int_64, 127 layers, 0.77
-    # -> 0.30 s), with few in one disjunction (genbuf_40, 3 layers: 2.0 ->
-    # 1.4 s).
-    acc = [game.sys_live[j] & z_next, mgr.false, mgr.false]
+    # many layers the last two are collected apart, each as a balanced
+    # disjunction, and joined at the end (each "or" then meets a smaller
+    # BDD: grid_int_64, 127 layers, 0.77 -> 0.30 s; basicEvasion's goal 0,
+    # 36 layers, 110 -> 78 s for the balanced one), with few in one
+    # disjunction (genbuf_40, 3 layers: 2.0 -> 1.4 s).
     apart = len(layers) > _MANY_LAYERS
+    reach = game.sys_live[j] & z_next
+    acc = {1: _Disjunction(mgr.false), 2: _Disjunction(mgr.false)} if apart else None
 
     def add(kind, piece):
-        k = kind if apart else 0
-        acc[k] = acc[k] | piece
+        nonlocal reach
+        if apart:
+            acc[kind].add(piece)
+        else:
+            reach = reach | piece
 
     # No waiting for an env liveness that is ``true`` (as when there is
     # none): its X sets need not even be primed.
@@ -160,6 +169,8 @@ def _goal_relation(game, j, layers, z_next, allowed):
     prev_y = None
     for y_r, xs in layers:
         exact = y_r if prev_y is None else y_r & ~prev_y
+        if narrow:
+            exact = allowed & exact
         if prev_y is not None:
             add(1, exact & game.prime(prev_y))
         lower = mgr.false   # states of this layer in a lower mode
@@ -170,13 +181,89 @@ def _goal_relation(game, j, layers, z_next, allowed):
             if i + 1 < len(xs):
                 lower = lower | x_ri
         prev_y = y_r
-    return allowed & (acc[0] | acc[1] | acc[2])
+    if apart:
+        reach = reach | acc[1].result() | acc[2].result()
+    return allowed & reach
+
+
+def _narrow_first(game, layers, allowed) -> bool:
+    """Whether :func:`_goal_relation` should conjoin each layer with
+    ``allowed`` before the primed sets, decided once for all goals on the
+    first goal with two layers: whether its first move down a layer is the
+    smaller BDD that way.  A layer times a primed set can be far larger
+    than the relation (grid_onehot_16, goal 0: 6.5 million nodes for the
+    plain moves down, 84194 for the relation; its strategy 41 -> 2.9 s),
+    or smaller than the layer's part of ``allowed`` (genbuf_40: 20054
+    nodes against 31735, and the narrowed relations 20% slower).  The
+    goals of a specification are alike in the families measured; deciding
+    per goal cost genbuf_40 0.6 s.  ``_NARROW_FIRST`` overrides it."""
+    if _NARROW_FIRST is not None:
+        return _NARROW_FIRST
+    for ls in layers:
+        if len(ls) >= 2:
+            (y0, _), (y1, _) = ls[0], ls[1]
+            exact, down = y1 & ~y0, game.prime(y0)
+            return len((allowed & exact) & down) < len(exact & down)
+    return False
 
 
 _MANY_LAYERS = 8
 
+_NARROW_FIRST = None
+"""Whether :func:`_goal_relation` conjoins the layers with ``allowed``
+before the primed sets: None decides per goal (the default), True or False
+forces one way (the tests check both)."""
 
-def _relations_in_processes(game, layers, z_next, allowed, jobs, say):
+
+class _Disjunction:
+    """A disjunction of many BDDs.  Pieces go into one open BDD until it
+    is found to have ``_BALANCED_NODES`` nodes or more (looked at after 1,
+    2, 4, 8, ... pieces: a node count walks the BDD); from then on the
+    pieces are joined as a balanced tree, holding only a logarithmic number
+    of parts: two parts of the same height are joined as soon as both
+    exist, so that each "or" on large BDDs joins two of similar size
+    instead of adding every piece to one growing BDD."""
+
+    def __init__(self, false):
+        self.false = false
+        self.open = false
+        self.added = 0
+        self.look_at = 1
+        self.balanced = False
+        self.parts = []  # (height, BDD), heights decreasing
+
+    def add(self, u) -> None:
+        if not self.balanced:
+            self.open = self.open | u
+            self.added += 1
+            if self.added < self.look_at:
+                return
+            self.look_at *= 2
+            if len(self.open) < _BALANCED_NODES:
+                return
+            self.balanced = True
+            u, self.open = self.open, self.false
+        height = 0
+        while self.parts and self.parts[-1][0] == height:
+            u = u | self.parts.pop()[1]
+            height += 1
+        self.parts.append((height, u))
+
+    def result(self):
+        u = self.open
+        for _, v in reversed(self.parts):  # the smallest first
+            u = u | v
+        return u
+
+
+_BALANCED_NODES = 50_000
+"""From this many nodes a :class:`_Disjunction` joins its pieces as a
+balanced tree; below, it adds each to one BDD, which measured faster on
+small relations (grid_int_64, 127 layers, relations of 226 nodes:
+strategy 0.43 s, against 0.60 s with every disjunction balanced)."""
+
+
+def _relations_in_processes(game, layers, z_next, allowed, narrow, jobs, say):
     """:func:`_goal_relation` of every goal, in this process and ``jobs - 1``
     forked ones sharing a goal counter.  A forked process writes each
     relation it computes to a DDDMP file (a constant is sent as such) and
@@ -205,7 +292,7 @@ def _relations_in_processes(game, layers, z_next, allowed, jobs, say):
             try:
                 j = take()
                 while j < n:
-                    rel = _goal_relation(game, j, layers[j], z_next, allowed)
+                    rel = _goal_relation(game, j, layers[j], z_next, allowed, narrow)
                     if rel == bdd.false or rel == bdd.true:
                         done.put((j, rel == bdd.true))
                     else:
@@ -227,7 +314,7 @@ def _relations_in_processes(game, layers, z_next, allowed, jobs, say):
             k = 0
             j = take()
             while j < n:
-                relations[j] = _goal_relation(game, j, layers[j], z_next, allowed)
+                relations[j] = _goal_relation(game, j, layers[j], z_next, allowed, narrow)
                 k += 1
                 say(f"strategy: goal {k}/{n} ({jobs} processes)")
                 j = take()
@@ -252,7 +339,7 @@ def _relations_in_processes(game, layers, z_next, allowed, jobs, say):
                 p.join()
     for j in range(n):
         if relations[j] is None:  # a forked process failed or died
-            relations[j] = _goal_relation(game, j, layers[j], z_next, allowed)
+            relations[j] = _goal_relation(game, j, layers[j], z_next, allowed, narrow)
     return relations
 
 

@@ -79,20 +79,28 @@ def test_verdict_and_winning_set_match_oracle(spec, semantics):
 def test_strategy_relation_is_the_rank_rule(spec):
     # Each goal's relation allows exactly the moves of the rank rule
     # (proofs/gr1-fixpoint.md, section 3), computed by the oracle from its
-    # own iterates; both ways of collecting the moves (one disjunction, or
-    # three apart above strategy._MANY_LAYERS layers) are checked.
-    from gr1kit.symbolic import strategy as strategy_module
+    # own iterates; every way of collecting the moves (one disjunction, or
+    # three apart above strategy._MANY_LAYERS layers, each added up one
+    # piece at a time or, above strategy._BALANCED_NODES, as a balanced
+    # tree; the layers conjoined with the allowed moves first or not,
+    # strategy._NARROW_FIRST) is checked.
+    from gr1kit.symbolic import strategy as m
     sol = solve_gr1(spec)
     if not sol.realizable:
         return
-    many = strategy_module._MANY_LAYERS
+    saved = m._MANY_LAYERS, m._BALANCED_NODES, m._NARROW_FIRST
+    ways = []
     try:
-        strategy_module._MANY_LAYERS = 0
-        apart = synthesize_strategy(sol).relations
+        for m._NARROW_FIRST in (None, True, False):
+            m._MANY_LAYERS, m._BALANCED_NODES = saved[:2]
+            ways.append(synthesize_strategy(sol).relations)
+            m._MANY_LAYERS = 0
+            for m._BALANCED_NODES in (saved[1], 0):
+                ways.append(synthesize_strategy(sol).relations)
     finally:
-        strategy_module._MANY_LAYERS = many
+        m._MANY_LAYERS, m._BALANCED_NODES, m._NARROW_FIRST = saved
     strat = synthesize_strategy(sol)
-    assert apart == strat.relations
+    assert ways == [strat.relations] * len(ways)
     oracle = ExplicitGame(spec)
     z = oracle.winning()
     for j, rel in enumerate(strat.relations):
