@@ -9,6 +9,7 @@ import time
 from contextlib import contextmanager
 
 from ..errors import BudgetExceeded, InputError
+from ._supervise import publish
 
 __all__ = ["write_output", "deadline", "run_releasing_games", "add_spec_arguments",
            "positive_int", "positive_float", "dumps_document", "add_timeout_argument",
@@ -97,7 +98,6 @@ def within_budget(args, body, phase: str, document):
     process (gr1kit.commands._supervise), which prints it if it has to stop
     this one.  A body with phases of its own publishes each (``publish``).
     """
-    from ._supervise import publish
     publish(phase, document() if args.json else None)
     try:
         with deadline(args.timeout):

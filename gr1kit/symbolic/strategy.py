@@ -150,7 +150,7 @@ def _goal_relation(game, j, layers, z_next, allowed, narrow=False):
     # many layers the last two are collected apart, each as a balanced
     # disjunction, and joined at the end (each "or" then meets a smaller
     # BDD: grid_int_64, 127 layers, 0.77 -> 0.30 s; basicEvasion's goal 0,
-    # 36 layers, 110 -> 78 s for the balanced one), with few in one
+    # 36 layers, 110 -> 71 s as a balanced tree), with few in one
     # disjunction (genbuf_40, 3 layers: 2.0 -> 1.4 s).
     apart = len(layers) > _MANY_LAYERS
     reach = game.sys_live[j] & z_next

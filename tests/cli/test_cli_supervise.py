@@ -102,13 +102,19 @@ def test_sigterm_stops_the_command_and_its_helpers(tmp_path):
     assert os.listdir(tmp_path) == ["pids"]
 
 
-def test_sigterm_during_a_race_leaves_no_rival_behind(tmp_path):
+def _start_long_check(tmp_path, **popen):
+    """``gr1kit check genbuf_30 --timeout 300`` started, not waited for: a
+    solve that races two processes for a few seconds."""
     spec = os.path.join(BENCH, "genbuf_30.slugsin")
     if not os.path.exists(spec):
         pytest.skip("benchmarks not present")
-    proc = subprocess.Popen([sys.executable, "-m", "gr1kit", "check", spec, "--timeout",
+    return subprocess.Popen([sys.executable, "-m", "gr1kit", "check", spec, "--timeout",
                              "300", "--no-verify", "-q"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env=_env(tmp_path))
+                            stderr=subprocess.PIPE, text=True, env=_env(tmp_path), **popen)
+
+
+def test_sigterm_during_a_race_leaves_no_rival_behind(tmp_path):
+    proc = _start_long_check(tmp_path)
 
     def rivals():
         return [os.path.join(r, d) for r, ds, _ in os.walk(tmp_path) for d in ds
@@ -141,13 +147,7 @@ def test_a_supervised_run_passes_on_its_output_and_exit_code(tmp_path):
 
 
 def test_ctrl_c_reaches_the_command_once(tmp_path):
-    spec = os.path.join(BENCH, "genbuf_30.slugsin")
-    if not os.path.exists(spec):
-        pytest.skip("benchmarks not present")
-    proc = subprocess.Popen([sys.executable, "-m", "gr1kit", "check", spec, "--timeout",
-                             "300", "--no-verify", "-q"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env=_env(tmp_path),
-                            start_new_session=True)
+    proc = _start_long_check(tmp_path, start_new_session=True)
     end = time.monotonic() + 120
     while not os.listdir(tmp_path):  # the supervisor's directory: the child has started
         assert time.monotonic() < end and proc.poll() is None
