@@ -86,16 +86,23 @@ def supervised(seconds: float, body) -> int:
     global _board
     if not can_supervise():
         return body()
-    base = tempfile.mkdtemp(prefix="gr1kit-run-")
-    board = _Board()
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
         except (OSError, ValueError):
             pass
+    try:
+        base = tempfile.mkdtemp(prefix="gr1kit-run-")
+    except OSError:
+        return body()  # no private directory (TMPDIR unwritable): the SIGALRM alone
+    board = _Board()
     _subreaper()
     start = time.monotonic()
-    pid = os.fork()
+    try:
+        pid = os.fork()
+    except OSError:  # no process to spare: the SIGALRM alone
+        shutil.rmtree(base, ignore_errors=True)
+        return body()
     if pid == 0:  # the child: run the command, never return
         code = 5
         try:
@@ -104,7 +111,7 @@ def supervised(seconds: float, body) -> int:
             _board = board
             code = body()
         except SystemExit as exc:
-            code = exc.code if isinstance(exc.code, int) else 2
+            code = 0 if exc.code is None else exc.code if isinstance(exc.code, int) else 2
         except BaseException:  # noqa: BLE001 - body() reports its own errors
             code = 5
         finally:

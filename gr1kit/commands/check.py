@@ -100,9 +100,8 @@ def _run(args, report, seconds, say) -> int:
         if given:
             raise InputError(f"--realizability-only extracts no strategy, so {given[0]}"
                              " has nothing to write")
-    # Set before the imports, which take a budget's first tenths of a
-    # second on a busy machine.
-    _enter(args, report, seconds, "load")
+    # The phase is "load" from the start (run), before these imports,
+    # which take a budget's first tenths of a second on a busy machine.
     from ..formats import load_spec, spec_semantics
     from ..symbolic import (certificate, dump_symbolic_strategy, extract_explicit,
                             solve_gr1, synthesize_strategy)

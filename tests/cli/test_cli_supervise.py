@@ -198,3 +198,18 @@ def test_verify_and_explain_keep_a_budget_too(tmp_path, command):
     bad = subprocess.run([sys.executable, "-m", "gr1kit", command, *args, "--timeout", "0"],
                          capture_output=True, text=True, timeout=180)
     assert bad.returncode == 2 and "positive number of seconds" in bad.stderr
+
+
+def test_without_a_process_to_spare_the_command_runs_unsupervised(tmp_path):
+    script = textwrap.dedent("""
+        import os, sys
+        from gr1kit.commands import _supervise as s
+        def no_fork():
+            raise BlockingIOError(11, "Resource temporarily unavailable")
+        os.fork = no_fork
+        sys.exit(s.supervised(60, lambda: 7 if s._board is None else 8))
+    """)
+    p = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                       timeout=60, env=_env(tmp_path))
+    assert p.returncode == 7 and p.stderr == ""
+    assert os.listdir(tmp_path) == []
