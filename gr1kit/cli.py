@@ -30,6 +30,16 @@ COMMANDS = {
 }
 
 
+DESCRIPTION = ("Provably correct high-level controllers from GR(1) specifications:"
+               " decide realizability, extract a strategy, check it independently"
+               " with z3, and explain a specification that cannot be met.")
+EPILOG = ("Exit codes: 0 success (check: realizable), 1 unrealizable (check), 2 bad input"
+          " or usage,"
+          " 3 over the --timeout budget or interrupted, 4 a strategy failed"
+          " verification (a bug of gr1kit's), 5 an internal error.  'gr1kit COMMAND"
+          " --help' lists a command's options.")
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, exit 2, like every input error
         sys.stderr.write(f"gr1kit: {message}\n")
@@ -37,7 +47,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="gr1kit", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="gr1kit", description=DESCRIPTION, epilog=EPILOG)
     from . import __version__
     parser.add_argument("--version", action="version", version=f"gr1kit {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)

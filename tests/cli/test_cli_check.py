@@ -180,6 +180,20 @@ def test_command_line_is_built_without_the_heavy_packages():
     assert out == "[]"
 
 
+def test_top_level_help_describes_the_program_and_its_exit_codes(capsys):
+    # The description is written for users (it was the module docstring's
+    # first line, reST markup and all); the epilog gives every exit code.
+    with pytest.raises(SystemExit) as exc:
+        main(["--help"])
+    assert exc.value.code == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "``" not in out and "argument parsing" not in out
+    for code in range(6):
+        assert f" {code} " in out.split("Exit codes:")[1]
+    from gr1kit.cli import COMMANDS
+    assert all(f" {name} " in out for name in COMMANDS)
+
+
 def test_compile_command_encodings_match_the_language():
     from gr1kit.commands import compile as compile_command
     from gr1kit.lang import ENCODINGS
