@@ -172,7 +172,8 @@ def _summary(spec, class_, core, run, env_core, init_input, semantics) -> str:
         return ("The specification is realizable, but only vacuously: the environment"
                 f" assumptions cannot be met —{why} — so every system 'wins' by default"
                 " and the controller is meaningless. Fix the assumptions.")
-    where = "" if run is None or not run.steps else f" (counter-run: {len(run.steps)} steps)"
+    where = "" if run is None or not run.steps else (
+        f" (counter-run: {len(run.steps)} step{'s' if len(run.steps) != 1 else ''})")
     if class_ == "unsatisfiable_init":
         inp = f" {_fmt_assign(init_input)}" if init_input else " an allowed value"
         return (f"The initial conditions cannot be met: when the environment starts with{inp},"

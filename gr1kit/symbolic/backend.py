@@ -1,7 +1,7 @@
 """BDD backends: ``dd.cudd`` (CUDD), with ``dd.autoref`` as fallback.
 
 The solver uses only the operations of :class:`BDDManager`, which both
-backends provide; ``tests/symbolic/test_backend_conformance.py`` runs one
+backends provide; ``tests/symbolic/test_symbolic_backends.py`` runs one
 suite against each.  This package is the only place that imports ``dd``.
 """
 from __future__ import annotations
@@ -12,8 +12,15 @@ import warnings
 from typing import Iterable, Protocol
 
 __all__ = ["BDDManager", "make_manager", "available_backends", "export_dag",
-           "import_dag", "SideStore"]
+           "import_dag", "SideStore", "let"]
 
+
+
+def let(bdd, mapping: dict, u):
+    """``bdd.let(mapping, u)``; ``u`` itself when ``mapping`` is empty (a
+    specification without env or sys variables), where dd would log a
+    warning to stderr."""
+    return bdd.let(mapping, u) if mapping else u
 
 class BDDManager(Protocol):
     """What gr1kit needs of a BDD package (a subset of ``dd``'s BDD)."""
@@ -134,7 +141,7 @@ class Manager:
         return self.bdd.forall(qvars, u) if qvars else u
 
     def rename(self, u, mapping: dict):
-        return self.bdd.let(mapping, u) if mapping else u
+        return let(self.bdd, mapping, u)
 
     def node_count(self) -> int:
         return len(self.bdd)

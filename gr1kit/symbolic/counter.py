@@ -39,6 +39,7 @@ import time
 from dataclasses import dataclass, field
 
 from ..logic.bitblast import value_of_bits
+from .backend import let
 from .core import SYS_PARTS, subgame, winning_set
 from .encoding import Game
 from .strategy import variables_doc
@@ -136,7 +137,7 @@ def counter_strategy(game: Game, semantics: str = "standard") -> CounterStrategy
 # -- evaluation at explicit states -----------------------------------------
 
 def _holds(bdd, assignment, u) -> bool:
-    return bdd.let(assignment, u) == bdd.true
+    return let(bdd, assignment, u) == bdd.true
 
 
 def decode(game: Game, assignment: dict, primed: bool = False, owner=None) -> dict:
@@ -226,7 +227,7 @@ def env_input(cs: CounterStrategy, a: dict, memory: tuple):
             break
     else:
         raise AssertionError("Y[k][j] lies inside every X[k][j][i]")
-    u = bdd.let(a, _moves(cs, k, j, i, r))
+    u = let(bdd, a, _moves(cs, k, j, i, r))
     xp = bdd.pick(u, care_vars=set(game.xp))
     if xp is None:
         raise AssertionError("Epre promised an input")
@@ -253,7 +254,7 @@ def legal_moves(game: Game, a: dict, xp: dict, limit: int | None = None) -> list
     bdd = game.bdd
     full = dict(a)
     full.update(xp)
-    u = bdd.let(full, game.sys_trans)
+    u = let(bdd, full, game.sys_trans)
     out = []
     if u == bdd.false:
         return out
@@ -304,7 +305,7 @@ def matching_move(game: Game, a: dict, xp: dict, values: dict):
     """
     bdd = game.bdd
     full = {**a, **xp, **encode_values(game, values, primed=True)}
-    u = bdd.let(full, game.sys_trans)
+    u = let(bdd, full, game.sys_trans)
     yp = bdd.pick(u, care_vars=set(game.yp))
     if yp is None:
         return None
@@ -354,7 +355,7 @@ def losing_initial(cs: CounterStrategy, play: Game | None = None):
     if x0 is None:
         raise ValueError("no losing initial input: the game is realizable")
     x0 = dict(x0)
-    u = bdd.let(x0, play.env_init & play.sys_init)
+    u = let(bdd, x0, play.env_init & play.sys_init)
     states = []
     if u != bdd.false:
         for ya in bdd.pick_iter(u, care_vars=ys):

@@ -19,7 +19,7 @@ import time
 from dataclasses import dataclass, field
 
 from ..errors import InputError
-from .backend import export_dag, import_dag
+from .backend import export_dag, import_dag, let
 from .fixpoint import Solution, expendable, goal_layers, no_children
 
 __all__ = ["SymbolicStrategy", "ExplicitStrategy", "synthesize_strategy",
@@ -404,7 +404,7 @@ def _extract_explicit(strategy, max_states, progress):
         initial = []
         good = game.env_init & game.sys_init & sol.winning
         for xa in bdd.pick_iter(env_only, care_vars=set(game.x)):
-            u = bdd.let(xa, good)
+            u = let(bdd, xa, good)
             ya = bdd.pick(u, care_vars=set(game.y))
             if ya is None:
                 raise AssertionError("realizable, yet an env init has no winning sys init")
@@ -515,7 +515,7 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
             for k in new:
                 row = S[p_first[k]]
                 a = {game.x[c] if c < nx else game.y[c - nx]: bool(row[c]) for c in env_cols}
-                u = bdd.let(a, game.env_trans) if a else game.env_trans
+                u = let(bdd, a, game.env_trans)
                 # Capped beyond the budget (any count above it stops the
                 # enumeration): 2^nx need not fit the int64 counts below.
                 n_admissible[keys[k]] = (min(int(bdd.count(u, nvars=nx)), max_transitions + 1)

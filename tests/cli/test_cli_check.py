@@ -280,3 +280,21 @@ def test_parallel_reaches_the_solver(capsys, monkeypatch):
         main(["check", EXAMPLE, "--parallel", "both"])
     out, err = capsys.readouterr()
     assert e.value.code == 2 and "--parallel" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("goal, command, code", [("1", "check", 0), ("0", "check", 1),
+                                                 ("0", "explain", 0)])
+def test_a_spec_without_variables_prints_nothing_of_the_bdd_library(tmp_path, goal,
+                                                                    command, code):
+    # With no env (or sys) variables some substitutions are empty, and dd
+    # logs a warning for those unless gr1kit skips them.  In a fresh
+    # interpreter, as a user runs it (pytest would capture the log record).
+    f = write(tmp_path, "none.slugsin", f"[SYS_LIVENESS]\n{goal}\n")
+    got = subprocess.run([sys.executable, "-m", "gr1kit", command, f], capture_output=True,
+                         text=True)
+    assert got.returncode == code, got.stderr
+    assert got.stderr == ""
+    if command == "check" and code == 0:
+        assert "verification (explicit): passed" in got.stdout
+    if command == "explain":
+        assert "(counter-run: 1 step)" in got.stdout
