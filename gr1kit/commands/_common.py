@@ -16,6 +16,12 @@ __all__ = ["write_output", "deadline", "run_releasing_games", "add_spec_argument
            "within_budget"]
 
 
+def warn(message: str) -> None:
+    """One warning line on stderr (compiler warnings, as ``gr1kit compile``
+    prints them)."""
+    sys.stderr.write(f"gr1kit: warning: {message}\n")
+
+
 def dumps_document(doc: dict, rows=("states",)) -> str:
     """JSON text of ``doc``: indented, except that each item of the lists
     named in ``rows`` is written compactly on a line of its own.

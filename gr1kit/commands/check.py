@@ -12,7 +12,7 @@ import time
 
 from ..errors import InputError, VerificationFailed
 from ._common import (add_spec_arguments, add_timeout_argument, dumps_document,
-                      positive_int, progress_printer, within_budget, write_output)
+                      positive_int, progress_printer, warn, within_budget, write_output)
 from ._supervise import publish
 
 __all__ = ["add_parser", "run"]
@@ -107,7 +107,7 @@ def _run(args, report, seconds, say) -> int:
                             solve_gr1, synthesize_strategy)
     from ..symbolic.strategy import function_kind
     t = time.perf_counter()
-    spec = load_spec(args.file)
+    spec = load_spec(args.file, warn=warn)
     seconds["load"] = time.perf_counter() - t
     semantics = args.semantics or spec_semantics(args.file) or "standard"
     _enter(args, report, seconds, "solve")

@@ -12,6 +12,7 @@ import sys
 from dataclasses import replace
 
 from ..errors import InputError
+from ._common import warn
 
 #: ``gr1kit.lang.ENCODINGS``, spelled out so that building the command line
 #: does not import the language compiler (tests/cli checks they agree).
@@ -76,5 +77,5 @@ def run(args) -> int:
                      f" ({task.region_encoding}), {len(task.groups)} groups,"
                      f" {len(task.resynthesis_triggers)} re-synthesis triggers\n")
     for w in task.warnings:
-        sys.stderr.write(f"gr1kit: warning: {w}\n")
+        warn(w)
     return 0

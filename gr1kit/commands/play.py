@@ -23,7 +23,7 @@ import os
 import sys
 
 from ..errors import InputError
-from ._common import add_spec_arguments, run_releasing_games
+from ._common import add_spec_arguments, run_releasing_games, warn
 
 __all__ = ["add_parser", "run", "parse_move"]
 
@@ -143,7 +143,7 @@ def _run(args, keep: list) -> int:
 
     if args.max_steps < 1 or args.show < 1:
         raise InputError("--max-steps and --show must be positive")
-    spec = load_spec(args.file)
+    spec = load_spec(args.file, warn=warn)
     semantics = args.semantics or spec_semantics(args.file) or "standard"
     ex = explain_spec(spec, semantics, backend=args.backend, max_steps=1)
     keep.append(ex)

@@ -11,7 +11,7 @@ import json
 import sys
 
 from ..formats import load_spec
-from ._common import add_timeout_argument, positive_int, progress_printer, within_budget
+from ._common import add_timeout_argument, positive_int, progress_printer, warn, within_budget
 
 __all__ = ["add_parser", "run"]
 
@@ -48,7 +48,7 @@ def run(args) -> int:
 
 def _run(args) -> int:
     from ..check import verify_document   # z3 and networkx: only when verifying
-    spec = load_spec(args.spec)
+    spec = load_spec(args.spec, warn=warn)
     options = {"max_failures": args.max_failures}
     say = progress_printer(args.quiet or args.json)
     if say is not None:

@@ -33,8 +33,12 @@ def read_text(path: str) -> str:
         raise InputError(exc.strerror or str(exc), path) from None
 
 
-def load_spec(path: str):
+def load_spec(path: str, warn=None):
     """Load the GR(1) specification in ``path``, whatever its format.
+
+    ``warn``, if given, is called with each warning of the structured-English
+    compiler (task files and LTLMoP projects), so that a command can show
+    them as ``gr1kit compile`` does.
 
     Raises
     ------
@@ -42,6 +46,12 @@ def load_spec(path: str):
         Unknown format, or any error of the reader (with file, line, column).
     """
     ext = os.path.splitext(path)[1].lower()
+    if warn is not None and ext in (".spec", ".json"):
+        task = _compiled_task(path)
+        if task is not None:
+            for w in task.warnings:
+                warn(w)
+            return task.spec
     text = read_text(path)
     if ext == ".slugsin":
         from .slugsin import parse_slugsin
@@ -64,6 +74,22 @@ def load_spec(path: str):
         return parse_slugsin(text, path)
     raise InputError("unknown file kind; expected .slugsin, .structuredslugs, .json"
                      " (gr1kit spec or task) or .spec (LTLMoP)", path)
+
+
+def _compiled_task(path: str):
+    """The compiled task of a task file or LTLMoP project, else None."""
+    if path.lower().endswith(".spec"):
+        from .ltlmop import read_ltlmop_project
+        return read_ltlmop_project(path)
+    import json
+    try:
+        doc = json.loads(read_text(path))
+    except ValueError:
+        return None     # the reader gives the error, with line and column
+    if isinstance(doc, dict) and doc.get("format") == "gr1kit-task":
+        from .task import read_task
+        return read_task(path).compiled
+    return None
 
 
 def spec_semantics(path: str):

@@ -754,6 +754,12 @@ class _Compiler:
                     " has 'robot starts in ...'; keep one", self.file)
             pre_init.append(Conjunct("location:start", disj(*[enc.at(x) for x in self.covering[r]]),
                                      Source(self.file, text=f"the robot starts in {r}")))
+            lost = _unreachable(self.topo, self.covering[r], nb)
+            if lost:
+                self.warnings.append(
+                    (f"{self.file}: " if self.file else "")
+                    + f"the robot cannot reach {_listed(lost)} from its"
+                    f" initial region {r!r}: no chain of adjacent regions leads there")
         env_init = self.parts["env_init"]
         sys_init = pre_init + self.parts["sys_init"]
         if self.initial_state is not None:
@@ -831,6 +837,24 @@ def _iter_names(tree):
         elif t.data in ("near", "within", "between"):
             yield "\0loc", None
     return
+
+
+def _unreachable(topo, start, nb) -> list:
+    """The locations of ``topo`` no path of neighbours ``nb`` reaches from
+    the locations ``start``, in encoding order."""
+    seen, todo = set(start), list(start)
+    while todo:
+        for n in nb[todo.pop()]:
+            if n not in seen:
+                seen.add(n)
+                todo.append(n)
+    return [l for l in topo.locations if l not in seen]
+
+
+def _listed(names, most: int = 5) -> str:
+    shown = ", ".join(repr(n) for n in names[:most])
+    more = len(names) - most
+    return shown + (f" and {more} more" if more > 0 else "")
 
 
 def compile_program(program: Program, vocabulary: Vocabulary, topology: Topology,

@@ -298,3 +298,27 @@ def test_a_spec_without_variables_prints_nothing_of_the_bdd_library(tmp_path, go
         assert "verification (explicit): passed" in got.stdout
     if command == "explain":
         assert "(counter-run: 1 step)" in got.stdout
+
+
+@pytest.mark.parametrize("command", ["check", "explain", "compile"])
+def test_compiler_warnings_reach_every_command(tmp_path, capsys, command):
+    # Example 2's map with one more room that touches nothing: every command
+    # reading the task says once that the robot cannot get there.
+    examples = os.path.join(HERE, "..", "..", "docs", "examples")
+    with open(os.path.join(examples, "example2_classroom.map.json")) as f:
+        m = json.load(f)
+    m["regions"].append({"name": "shed", "polygon": [[50, 50], [52, 50], [52, 52], [50, 52]]})
+    (tmp_path / "m.map.json").write_text(json.dumps(m))
+    with open(os.path.join(examples, "example2_classroom.task.json")) as f:
+        task = json.load(f)
+    task["map"] = "m.map.json"
+    (tmp_path / "t.task.json").write_text(json.dumps(task))
+    argv = [command, str(tmp_path / "t.task.json")]
+    argv += {"check": ["--json", "-q"], "explain": ["--json"],
+             "compile": ["-o", str(tmp_path / "out.json")]}[command]
+    code, out, err = run(capsys, *argv)
+    assert code == 0, err
+    want = "the robot cannot reach 'shed' from its initial region 'classroom1'"
+    assert err.count(want) == 1 and f"gr1kit: warning: {tmp_path / 't.task.json'}: {want}" in err
+    if command == "check":
+        assert json.loads(out)["verified"] is True

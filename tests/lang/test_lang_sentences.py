@@ -216,6 +216,28 @@ def test_initial_region_option_conflicts():
     assert to_text(t.spec.conjunct("location:start").formula) == "r2"
 
 
+def test_locations_out_of_reach_of_the_initial_region_are_warned_about():
+    topo = Topology(("r1", "r2", "r3", "far", "farther"),
+                    (("r1", "r2"), ("r2", "r3"), ("far", "farther")))
+    t = compile_english("visit r3", VOCAB, topo, CompileOptions(initial_region="r2"),
+                        file="t.txt")
+    assert t.warnings == ("t.txt: the robot cannot reach 'far', 'farther' from its initial"
+                          " region 'r2': no chain of adjacent regions leads there",)
+    assert compile_english("visit r3", VOCAB, TOPO,
+                           CompileOptions(initial_region="r2")).warnings == ()
+    # Without an initial region nothing is known to be out of reach.
+    assert compile_english("visit r3", VOCAB, topo).warnings == ()
+
+
+def test_present_tense_robot_proposition_in_an_assumption_is_warned_about():
+    # LTLMoP reads "activating a" in an env assumption unprimed; gr1kit
+    # does the same and says so.
+    t = comp("If you are activating a then do not s")
+    assert to_text(t.spec.env_safety[0].formula) == "a -> !s'"
+    assert t.warnings == ("t.txt:1: a robot proposition in the present tense in an"
+                          " environment assumption is not primed (LTLMoP)",)
+
+
 def test_recompile_with_state_groups_and_goal_order():
     text = "Group G is r1\nvisit all G\nvisit r3"
     t = comp(text)
