@@ -46,12 +46,6 @@ def load_spec(path: str, warn=None):
         Unknown format, or any error of the reader (with file, line, column).
     """
     ext = os.path.splitext(path)[1].lower()
-    if warn is not None and ext in (".spec", ".json"):
-        task = _compiled_task(path)
-        if task is not None:
-            for w in task.warnings:
-                warn(w)
-            return task.spec
     text = read_text(path)
     if ext == ".slugsin":
         from .slugsin import parse_slugsin
@@ -61,10 +55,10 @@ def load_spec(path: str, warn=None):
         return parse_structuredslugs(text, path)
     if ext == ".spec":
         from .ltlmop import load_ltlmop_project
-        return load_ltlmop_project(path)
+        return load_ltlmop_project(path, warn=warn)
     if ext == ".json" or text.lstrip().startswith("{"):
         from .jsonspec import load_json_document
-        return load_json_document(text, path)
+        return load_json_document(text, path, warn=warn)
     if text.lstrip().startswith("[") and "[INPUT]" in text or "[OUTPUT]" in text:
         # Section headers without a known extension: slugs, by content.
         from .structuredslugs import looks_structured, parse_structuredslugs
@@ -74,22 +68,6 @@ def load_spec(path: str, warn=None):
         return parse_slugsin(text, path)
     raise InputError("unknown file kind; expected .slugsin, .structuredslugs, .json"
                      " (gr1kit spec or task) or .spec (LTLMoP)", path)
-
-
-def _compiled_task(path: str):
-    """The compiled task of a task file or LTLMoP project, else None."""
-    if path.lower().endswith(".spec"):
-        from .ltlmop import read_ltlmop_project
-        return read_ltlmop_project(path)
-    import json
-    try:
-        doc = json.loads(read_text(path))
-    except ValueError:
-        return None     # the reader gives the error, with line and column
-    if isinstance(doc, dict) and doc.get("format") == "gr1kit-task":
-        from .task import read_task
-        return read_task(path).compiled
-    return None
 
 
 def spec_semantics(path: str):

@@ -63,7 +63,7 @@ _SOURCE_FIELDS = ("file", "line", "column", "text", "sentence")
 
 # ---------------------------------------------------------------- reading
 
-def load_json_document(text: str, path: str):
+def load_json_document(text: str, path: str, warn=None):
     """Read a gr1kit JSON document: a specification or a task.
 
     Parameters
@@ -72,6 +72,9 @@ def load_json_document(text: str, path: str):
         The content of the file.
     path : str
         The file's name, for messages, sources and the task reader.
+    warn : callable, optional
+        Called with each warning of the structured-English compiler (task
+        files only).
 
     Returns
     -------
@@ -93,7 +96,7 @@ def load_json_document(text: str, path: str):
     fmt = doc.get("format") if isinstance(doc, dict) else None
     if fmt == "gr1kit-task":
         from .task import load_task_spec
-        return load_task_spec(path)
+        return load_task_spec(path, warn=warn)
     if fmt == SPEC_FORMAT:
         return _read_spec(doc, path, _Locator(text))
     _refuse_format(doc, path, _Locator(text))

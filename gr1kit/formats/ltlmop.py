@@ -44,7 +44,7 @@ from ..logic.parser import parse_formula
 from ..logic.spec import Conjunct, GR1Spec, Source, validate_spec
 from ..maps.regions import Map, Region, adjacency_graph
 from . import read_text
-from .task import map_topology
+from .task import map_topology, with_warnings
 
 __all__ = ["LtlmopProject", "read_ltlmop_project", "parse_spec_file",
            "parse_regions_file", "load_ltlmop_project", "compile_ltlmop_project",
@@ -329,8 +329,9 @@ def _classify(f):
     return "init", f
 
 
-def load_ltlmop_project(path: str, encoding: str | None = None) -> GR1Spec:
-    """The GR(1) specification of the LTLMoP project ``path`` (a ``.spec`` file).
+def load_ltlmop_project(path: str, encoding: str | None = None, warn=None) -> GR1Spec:
+    """The GR(1) specification of the LTLMoP project ``path`` (a ``.spec`` file);
+    ``warn``, if given, is called with each of the compiler's warnings.
 
     Raises
     ------
@@ -338,7 +339,7 @@ def load_ltlmop_project(path: str, encoding: str | None = None) -> GR1Spec:
         Unreadable files, an unknown name in the text (file:line:col), a
         map LTLMoP could not decompose either.
     """
-    return read_ltlmop_project(path, encoding).spec
+    return with_warnings(read_ltlmop_project(path, encoding), warn)
 
 
 compile_ltlmop_project = read_ltlmop_project

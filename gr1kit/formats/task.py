@@ -32,7 +32,7 @@ from shapely.ops import unary_union
 from . import read_text
 
 __all__ = ["TASK_FORMAT", "TASK_SCHEMA", "LoadedTask", "load_task", "load_task_spec",
-           "read_task", "task_from_document", "map_topology", "locative_region"]
+           "read_task", "task_from_document", "map_topology", "locative_region", "with_warnings"]
 
 TASK_FORMAT = "gr1kit-task"
 
@@ -238,6 +238,14 @@ def load_task(path: str) -> CompiledTask:
     return read_task(path).compiled
 
 
-def load_task_spec(path: str) -> GR1Spec:
-    """The GR(1) specification of the task file ``path``."""
-    return read_task(path).compiled.spec
+def load_task_spec(path: str, warn=None) -> GR1Spec:
+    """The GR(1) specification of the task file ``path``; ``warn``, if
+    given, is called with each of the compiler's warnings."""
+    return with_warnings(read_task(path).compiled, warn)
+
+
+def with_warnings(task: CompiledTask, warn=None) -> GR1Spec:
+    """``task``'s specification, after ``warn(w)`` for each of its warnings."""
+    for w in task.warnings if warn is not None else ():
+        warn(w)
+    return task.spec

@@ -15,12 +15,12 @@ __all__ = ["BDDManager", "make_manager", "available_backends", "export_dag",
            "import_dag", "SideStore", "let"]
 
 
-
 def let(bdd, mapping: dict, u):
     """``bdd.let(mapping, u)``; ``u`` itself when ``mapping`` is empty (a
     specification without env or sys variables), where dd would log a
     warning to stderr."""
     return bdd.let(mapping, u) if mapping else u
+
 
 class BDDManager(Protocol):
     """What gr1kit needs of a BDD package (a subset of ``dd``'s BDD)."""
