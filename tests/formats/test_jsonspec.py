@@ -85,10 +85,11 @@ def test_name_defaults_to_the_path():
 def test_task_documents_are_delegated(monkeypatch):
     calls = []
     fake = types.ModuleType("gr1kit.formats.task")
-    fake.load_task_spec = lambda path: calls.append(path) or "the spec"
+    fake.load_task_spec = lambda path, warn=None: calls.append((path, warn)) or "the spec"
     monkeypatch.setitem(sys.modules, "gr1kit.formats.task", fake)
     assert load_json_document('{"format": "gr1kit-task"}', "t.json") == "the spec"
-    assert calls == ["t.json"]
+    assert load_json_document('{"format": "gr1kit-task"}', "t.json", warn=print) == "the spec"
+    assert calls == [("t.json", None), ("t.json", print)]
 
 
 # ------------------------------------------------------------ round trip
