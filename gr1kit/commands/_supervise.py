@@ -8,7 +8,8 @@ child and waits.  If the child has not ended :func:`grace` seconds after the
 budget, this process freezes and kills the child and every process it
 started, removes the temporary files they made, prints what the child last
 published (the JSON report it would have printed) and exits 3.  ``SIGTERM``
-or ``SIGHUP`` sent to this process does the same with exit ``128 + signal``.
+or ``SIGHUP`` sent to this process does the same with exit ``128 + signal``,
+the report then saying ``"over_budget": false`` and ``"stopped_by"``.
 
 Only the command-line entry point supervises (:func:`gr1kit.cli.entry`);
 ``main()`` called from Python runs the command in the calling process.
@@ -143,9 +144,8 @@ def _wait(pid, hard_at, seconds, board, base) -> int:
                 # helpers too; they stop themselves and the child's exit
                 # code says so.
                 continue
-            _kill_tree()
-            _reap(pid)
             name = signal.Signals(info.si_signo).name
+            _stop(pid, board, over_budget=False, stopped_by=name)
             sys.stderr.write(f"gr1kit: stopped by {name}\n")
             return 128 + info.si_signo
     finally:
@@ -158,19 +158,25 @@ def _wait(pid, hard_at, seconds, board, base) -> int:
         shutil.rmtree(base, ignore_errors=True)
 
 
-def _hard_stop(pid, seconds, board) -> int:
+def _stop(pid, board, **note) -> str:
+    """Kill the child and its helpers; print the report it last published
+    (if any) with ``hard_stop`` and ``note`` added; return its phase."""
     _kill_tree()
     _reap(pid)
     said = board.read() or {}
-    phase = said.get("phase") or "load"
     doc = said.get("document")
     if doc is not None:
-        doc = dict(doc, hard_stop=True)
+        doc = dict(doc, hard_stop=True, **note)
         try:
             sys.stdout.write(json.dumps(doc, indent=1) + "\n")
             sys.stdout.flush()
         except (OSError, ValueError):
             pass
+    return said.get("phase") or "load"
+
+
+def _hard_stop(pid, seconds, board) -> int:
+    phase = _stop(pid, board)
     sys.stderr.write(f"gr1kit: over the time budget of {seconds:g} s (stopped"
                      f" {grace(seconds):g} s later in phase {phase}: one operation did"
                      " not return)\n")

@@ -96,7 +96,11 @@ def test_sigterm_stops_the_command_and_its_helpers(tmp_path):
     proc.send_signal(signal.SIGTERM)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 128 + signal.SIGTERM
-    assert "stopped by SIGTERM" in err and out == ""
+    assert "stopped by SIGTERM" in err
+    # The report last published, saying why it stopped (a batch runner's
+    # SIGTERM loses nothing the run had to say).
+    assert json.loads(out) == {"over_budget": False, "phase": "solve", "hard_stop": True,
+                               "stopped_by": "SIGTERM"}
     child, helper, d = record.read_text().split()
     assert _gone(int(child)) and _gone(int(helper)) and not os.path.exists(d)
     assert os.listdir(tmp_path) == ["pids"]
