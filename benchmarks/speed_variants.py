@@ -65,10 +65,13 @@ Variants (``--variants a,b,...``):
 ``no_x_stop``
     each ``nu X`` takes the step that shows an iterate equal to ``Y``
     unchanged (before the seventh pass; ``base`` stops there).
+``no_prequantify``
+    ``Cpre`` quantifies all primed sys bits in the relational product
+    (before issue 6, fourteenth pass; ``base`` first quantifies from its
+    target the primed sys bits ``sys_trans`` does not read,
+    ``fixpoint._PREQUANTIFY``).
 ``prequantify``
-    ``Cpre`` first quantifies from its target the primed sys bits
-    ``sys_trans`` does not read, then the others in the relational product
-    (``fixpoint._PREQUANTIFY``; ``base`` quantifies all in the product).
+    the same as ``base`` now (kept so that older commands still run).
 ``rename_primes``
     every ``X'`` and ``Y'`` of the fixpoint renamed from ``X`` and ``Y``
     (before issue 6, eighth pass; ``base`` reuses primes it already has:
@@ -155,7 +158,7 @@ VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "mem8g", "mem1g", "mem64m", "reorder_explicit", "eval_v1", "nolayers",
             "sift_strategy", "skolem_compose", "skolem_chain", "serial_strategy", "nobudget",
             "cache256k", "priority_strategy", "priority_serial", "winning_invariant",
-            "fast_functions", "small_functions", "no_y_stop", "no_x_stop", "prequantify",
+            "fast_functions", "small_functions", "no_y_stop", "no_x_stop", "prequantify", "no_prequantify",
             "rename_primes", "offload", "serial_fixpoint", "serial_offload", "gather_sift", "gather_none",
             "eval_nodes", "plain_layers", "narrow_layers")
 
@@ -316,9 +319,9 @@ def child(path, variant, skolem, explicit=None, certify=False, realizability=Fal
     elif variant == "no_y_stop":
         from gr1kit.symbolic import fixpoint
         fixpoint._STOP_AT_Z = False
-    elif variant == "prequantify":
+    elif variant in ("prequantify", "no_prequantify"):
         from gr1kit.symbolic import fixpoint
-        fixpoint._PREQUANTIFY = True
+        fixpoint._PREQUANTIFY = variant == "prequantify"
     elif variant == "no_x_stop":
         from gr1kit.symbolic import fixpoint
         fixpoint._STOP_AT_Y = False

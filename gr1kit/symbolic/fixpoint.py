@@ -92,9 +92,9 @@ def cpre(game: Game, target):
     mgr = game.mgr
     if _PREQUANTIFY and game.yp_free:
         # exists y'. rho_s & T = exists y'_bound. rho_s & (exists y'_free. T)
-        # for the bits rho_s does not read (jcss12_4: 2 of 20 bits).  Off
-        # by default: measured mixed (docs/performance.md, "Issue 6,
-        # seventh pass").
+        # for the bits rho_s does not read (jcss12_4: 2 of 20 bits).  AMBA's
+        # fixpoints 11-38% faster, the rest level (docs/performance.md,
+        # "Issue 6, fourteenth pass").
         target = mgr.exist(game.yp_free, target)
         moves = mgr.and_exists(game.sys_trans, target, game.yp_bound)
     else:
@@ -929,7 +929,7 @@ def _mu_y(game, z, goal, iters, layers=None, hint=None, final_xs=None):
 # benchmarks/speed_variants.py variants ``no_y_stop`` and ``no_x_stop`` clear these
 _STOP_AT_Z = True
 _STOP_AT_Y = True
-_PREQUANTIFY = False  # variant ``prequantify`` sets it
+_PREQUANTIFY = True  # variant ``no_prequantify`` clears it
 _REUSE_PRIMES = True  # variant ``rename_primes`` clears it
 _GATHER = "sift"  # variant ``gather_none``: "none"
 _WAIT_FOR_RIVAL = False  # tests set it: the parent waits for a racing rival's answer

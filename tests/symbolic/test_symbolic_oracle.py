@@ -333,17 +333,19 @@ def test_one_helpful_wait_stops_an_x_at_y():
 @settings(max_examples=40)
 @given(gr1_specs(max_bits=5))
 @example(zoo_spec("free_output"))
-def test_prequantified_cpre_matches_oracle(spec):
-    # fixpoint._PREQUANTIFY (off by default; speed_variants.py variant
-    # prequantify): the bits sys_trans does not read quantified first.
+def test_cpre_with_and_without_prequantifying_matches_oracle(spec):
+    # fixpoint._PREQUANTIFY (on by default; speed_variants.py variant
+    # no_prequantify clears it): the bits sys_trans does not read
+    # quantified first, or all in the relational product.
     from gr1kit.symbolic import fixpoint
+    want = ExplicitGame(spec).winning()
     was = fixpoint._PREQUANTIFY
     try:
-        fixpoint._PREQUANTIFY = True
-        sol = solve_gr1(spec)
+        for pre in (True, False):
+            fixpoint._PREQUANTIFY = pre
+            assert symbolic_winning_states(solve_gr1(spec)) == want, pre
     finally:
         fixpoint._PREQUANTIFY = was
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
 
 
 @settings(max_examples=40)
