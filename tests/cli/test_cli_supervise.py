@@ -150,8 +150,14 @@ def test_a_supervised_run_passes_on_its_output_and_exit_code(tmp_path):
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "no such file" in bad.stderr
 
 
+def _as_in_a_terminal():
+    # A shell's background job ignores SIGINT, and the ignoring is
+    # inherited; a terminal's foreground command has it at its default.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_reaches_the_command_once(tmp_path):
-    proc = _start_long_check(tmp_path, start_new_session=True)
+    proc = _start_long_check(tmp_path, start_new_session=True, preexec_fn=_as_in_a_terminal)
     end = time.monotonic() + 120
     while not os.listdir(tmp_path):  # the supervisor's directory: the child has started
         assert time.monotonic() < end and proc.poll() is None
