@@ -211,8 +211,9 @@ _MANY_LAYERS = 8
 
 _NARROW_FIRST = None
 """Whether :func:`_goal_relation` conjoins the layers with ``allowed``
-before the primed sets: None decides per goal (the default), True or False
-forces one way (the tests check both)."""
+before the primed sets: None lets :func:`_narrow_first` decide, once per
+specification (the default); True or False forces one way (the tests check
+both)."""
 
 
 class _Disjunction:
