@@ -44,6 +44,7 @@ from ..logic.ast import top_conjuncts
 from ..logic.printer import to_text
 from .encode import BitEncoding, int_width
 from .explicit import resolve_semantics
+from .journal import Journal, check_key
 from .result import CheckResult, ConjunctRef, Failure, StateView, conjunct_ref
 from .strategy_io import _json_type, _need, check_variables, load_json_document
 
@@ -189,7 +190,7 @@ def _is_ref(v) -> bool:
 
 def verify_certificate(spec, certificate, semantics: str | None = None, *,
                        max_failures: int = 10, extra=None, jobs: int | None = None,
-                       progress=None) -> CheckResult:
+                       progress=None, journal=None) -> CheckResult:
     """Prove with z3 that a certificate's strategy wins ``spec``.
 
     Parameters
@@ -210,6 +211,11 @@ def verify_certificate(spec, certificate, semantics: str | None = None, *,
         goal, else 1.  Needs the ``fork`` start method; without it, 1.
     progress : callable, optional
         Called as ``progress(message)`` after each goal.
+    journal : str or path, optional
+        A journal file (``gr1kit.check.journal``): each goal verified is
+        written to it when done, and the goals it already records for this
+        check (same specification, certificate and checker) are not
+        checked again.  Created if missing.
 
     Returns
     -------
@@ -220,6 +226,8 @@ def verify_certificate(spec, certificate, semantics: str | None = None, *,
     ------
     SchemaError
         A malformed certificate (exit 2).
+    InputError
+        ``journal`` is not a journal of this check, or cannot be written.
     """
     cert = certificate if isinstance(certificate, Certificate) \
         else read_certificate(certificate, spec)
@@ -230,7 +238,11 @@ def verify_certificate(spec, certificate, semantics: str | None = None, *,
             or multiprocessing.current_process().daemon:  # a pool worker has no children
         jobs = 1
     jobs = max(1, min(int(jobs), len(cert.goals)))
-    return _CertChecker(spec, cert, sem, max_failures, extra, jobs, progress).run()
+    chk = _CertChecker(spec, cert, sem, max_failures, extra, jobs, progress)
+    if journal is not None:
+        chk.journal = chk.timed("journal", lambda: Journal(
+            journal, check_key(spec, cert), len(cert.goals), spec.name))
+    return chk.run()
 
 
 PARALLEL_NODES = 4_000
@@ -243,12 +255,26 @@ _FORKED = None  # the checker a forked worker inherits (see _CertChecker.run_goa
 
 
 def _goal_in_worker(j):
-    chk = _FORKED
+    return _goal_in_worker_state(_FORKED, j)
+
+
+def _goal_in_worker_state(chk, j):
+    """Check goal ``j`` on ``chk`` with fresh counters; return what it found.
+
+    Run in a forked worker (``_FORKED``) or, with one process, in place:
+    the caller merges the returned failures and counts back.
+    """
+    keep = chk.failures, chk.omitted, chk.queries, chk.z3_seconds
     chk.failures = {o: [] for o in chk.failures}
     chk.omitted = chk.queries = 0
     chk.z3_seconds = {}
-    chk.check_goal(j)
-    return j, chk.failures, chk.omitted, chk.queries, chk.z3_seconds
+    t = time.perf_counter()
+    try:
+        chk.check_goal(j)
+        return (j, chk.failures, chk.omitted, chk.queries, chk.z3_seconds,
+                time.perf_counter() - t)
+    finally:
+        chk.failures, chk.omitted, chk.queries, chk.z3_seconds = keep
 
 
 class _CertChecker:
@@ -267,6 +293,8 @@ class _CertChecker:
         self.omitted = 0
         self.queries = 0
         self.timings = []
+        self.journal = None
+        self.reused = ()      # goals an earlier run verified (journal)
 
     # ------------------------------------------------------------ the DAG
     def build_nodes(self):
@@ -347,7 +375,12 @@ class _CertChecker:
         layers = sum(len(g["layers"]) for g in self.cert.goals)
         stats = (("nodes", len(self.cert.nodes)), ("goals", len(self.cert.goals)),
                  ("layers", layers), ("z3 queries", self.queries), ("jobs", self.jobs))
+        journal = None
+        if self.journal is not None:
+            journal = {"path": self.journal.path, "goals_from_journal": list(self.reused),
+                       "goals_recorded": sorted(set(self.journal.done) - set(self.reused))}
         return CheckResult(ok=not failures and not self.omitted, kind="certificate",
+                           journal=journal,
                            semantics=self.semantics, failures=failures,
                            omitted=self.omitted,
                            checked=("initial", "safety", "completeness", "liveness",
@@ -356,28 +389,47 @@ class _CertChecker:
                            z3_seconds=tuple(sorted(self.z3_seconds.items())))
 
     def run_goals(self) -> None:
-        """Obligations 2-4 of every goal, in ``self.jobs`` processes."""
+        """Obligations 2-4 of every goal, in ``self.jobs`` processes.
+
+        With a journal, the goals it records are skipped and every goal
+        verified here is recorded as soon as its result is in.
+        """
         n = len(self.cert.goals)
         say = self.progress or (lambda msg: None)
-        if self.jobs <= 1:
-            for j in range(n):
-                self.check_goal(j)
-                say(f"certificate: goal {j + 1}/{n} checked")
-            return
-        global _FORKED
-        # Workers are forked with this checker (its z3 DAG included) as
-        # their state; nothing is pickled but goal numbers and failures.
-        _FORKED = self
-        try:
-            ctx = multiprocessing.get_context("fork")
-            with ctx.Pool(self.jobs) as pool:
-                got = []
-                for k, res in enumerate(pool.imap_unordered(_goal_in_worker, range(n))):
-                    got.append(res)
-                    say(f"certificate: goal {k + 1}/{n} checked ({self.jobs} processes)")
-        finally:
-            _FORKED = None
-        for j, failures, omitted, queries, z3s in sorted(got, key=lambda t: t[0]):
+        self.reused = tuple(sorted(self.journal.done)) if self.journal is not None else ()
+        todo = [j for j in range(n) if j not in self.reused]
+        first = len(self.reused)
+        from_journal = f", {first} from the journal" if first else ""
+
+        results = []
+
+        def finished(got):
+            results.append(got)
+            j, failures, omitted, queries, z3s, seconds = got
+            if self.journal is not None and not omitted and not any(failures.values()):
+                self.journal.record(j, queries, z3s, seconds)
+
+        if self.jobs <= 1 or len(todo) <= 1:
+            for k, j in enumerate(todo):
+                finished(_goal_in_worker_state(self, j))
+                say(f"certificate: goal {first + k + 1}/{n} checked{from_journal}")
+        else:
+            global _FORKED
+            # Workers are forked with this checker (its z3 DAG included) as
+            # their state; nothing is pickled but goal numbers and failures.
+            _FORKED = self
+            try:
+                ctx = multiprocessing.get_context("fork")
+                with ctx.Pool(min(self.jobs, len(todo))) as pool:
+                    for k, got in enumerate(pool.imap_unordered(_goal_in_worker, todo)):
+                        finished(got)
+                        say(f"certificate: goal {first + k + 1}/{n} checked"
+                            f" ({self.jobs} processes{from_journal})")
+            finally:
+                _FORKED = None
+        # Merged in goal order, whatever order the workers answered in, so
+        # that the failures listed are the same with any number of processes.
+        for j, failures, omitted, queries, z3s, _ in sorted(results, key=lambda t: t[0]):
             self.omitted += omitted
             self.queries += queries
             for name, secs in z3s.items():

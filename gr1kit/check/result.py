@@ -158,6 +158,11 @@ class CheckResult:
     z3_seconds : tuple of (str, float)
         Seconds z3 spent per obligation, summed over queries (and over
         processes when goals were checked in parallel).
+    journal : dict or None
+        Certificates checked with a journal: its ``path``, the goals an
+        earlier run verified (``goals_from_journal``, not checked again;
+        the counts and seconds above are this run's) and the goals this run
+        verified and recorded (``goals_recorded``).
     """
 
     ok: bool
@@ -169,6 +174,7 @@ class CheckResult:
     stats: tuple = ()
     timings: tuple = ()
     z3_seconds: tuple = ()
+    journal: dict | None = None
 
     @property
     def seconds(self) -> float:
@@ -180,8 +186,12 @@ class CheckResult:
         st = dict(self.stats)
         size = ", ".join(f"{v} {k}" for k, v in st.items())
         if self.ok:
+            reused = ""
+            if self.journal and self.journal["goals_from_journal"]:
+                reused = (f"; {len(self.journal['goals_from_journal'])} of the goals were"
+                          f" verified by an earlier run (journal {self.journal['path']})")
             return (f"verified ({self.kind}, {self.semantics}): "
-                    f"{' '.join(self.checked)}; {size}; {self.seconds:.2f} s")
+                    f"{' '.join(self.checked)}; {size}; {self.seconds:.2f} s{reused}")
         by = {}
         for f in self.failures:
             by[f.obligation] = by.get(f.obligation, 0) + 1
@@ -211,7 +221,8 @@ class CheckResult:
                 "checked": list(self.checked), "stats": dict(self.stats),
                 "timings": dict(self.timings), "z3_seconds": dict(self.z3_seconds),
                 "omitted": self.omitted,
-                "failures": [f.to_json() for f in self.failures]}
+                "failures": [f.to_json() for f in self.failures]} \
+            | ({"journal": self.journal} if self.journal is not None else {})
 
 
 @dataclass(frozen=True)

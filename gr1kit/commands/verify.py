@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import sys
 
+from ..errors import BudgetExceeded
 from ..formats import load_spec
 from ._common import add_timeout_argument, positive_int, progress_printer, warn, within_budget
 
@@ -34,6 +35,10 @@ def add_parser(subparsers) -> None:
     p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
                    help="certificates: goals checked in N processes (default: one per CPU"
                         " for large certificates)")
+    p.add_argument("--journal", metavar="FILE", default=None,
+                   help="certificates: record each goal verified in FILE as soon as it is"
+                        " done, and skip the goals FILE records for this check, so that a"
+                        " stopped run can be resumed (created if missing)")
     add_timeout_argument(p)
     p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
     p.set_defaults(run=run)
@@ -41,9 +46,21 @@ def add_parser(subparsers) -> None:
 
 def run(args) -> int:
     """Verify; print the verdict; return 0 (verified) or 4 (failed)."""
+    try:
+        return _budgeted(args)
+    except BudgetExceeded as exc:
+        if args.journal is None:
+            raise
+        raise BudgetExceeded(f"{exc}; the goals verified so far are in the journal"
+                             f" {args.journal}, and the same command goes on from"
+                             " there") from None
+
+
+def _budgeted(args) -> int:
     return within_budget(args, lambda: _run(args), "verify",
                          lambda: {"spec": args.spec, "strategy": args.strategy,
-                                  "over_budget": True, "phase": "verify"})
+                                  "over_budget": True, "phase": "verify"}
+                         | ({"journal": args.journal} if args.journal else {}))
 
 
 def _run(args) -> int:
@@ -53,6 +70,8 @@ def _run(args) -> int:
     say = progress_printer(args.quiet or args.json)
     if say is not None:
         options["progress"] = say
+    if args.journal is not None:
+        options["journal"] = args.journal
     result = verify_document(spec, args.strategy, args.semantics, jobs=args.jobs, **options)
     if say is not None:
         sys.stderr.write("\r\x1b[K")
