@@ -38,13 +38,23 @@ def load_spec(path: str, warn=None):
 
     ``warn``, if given, is called with each warning of the structured-English
     compiler (task files and LTLMoP projects), so that a command can show
-    them as ``gr1kit compile`` does.
+    them as ``gr1kit compile`` does, and then with each warning of
+    :func:`gr1kit.formats.lint.spec_warnings` (constant comparisons).
 
     Raises
     ------
     InputError
         Unknown format, or any error of the reader (with file, line, column).
     """
+    spec = _load_spec(path, warn)
+    if warn is not None:
+        from .lint import spec_warnings
+        for w in spec_warnings(spec):
+            warn(w)
+    return spec
+
+
+def _load_spec(path: str, warn):
     ext = os.path.splitext(path)[1].lower()
     text = read_text(path)
     if ext == ".slugsin":
