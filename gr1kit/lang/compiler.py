@@ -754,16 +754,23 @@ class _Compiler:
                     " has 'robot starts in ...'; keep one", self.file)
             pre_init.append(Conjunct("location:start", disj(*[enc.at(x) for x in self.covering[r]]),
                                      Source(self.file, text=f"the robot starts in {r}")))
-            lost = _unreachable(self.topo, self.covering[r], nb)
-            if lost:
-                self.warnings.append(
-                    (f"{self.file}: " if self.file else "")
-                    + f"the robot cannot reach {_listed(lost)} from its"
-                    f" initial region {r!r}: no chain of adjacent regions leads there")
+            start = (self.covering[r], f"initial region {r!r}")
+        else:
+            start = None
         env_init = self.parts["env_init"]
         sys_init = pre_init + self.parts["sys_init"]
         if self.initial_state is not None:
             env_init, sys_init = self.state_init(pre_init[:1])
+            loc = self.initial_state.location
+            # The run goes on from the state at re-synthesis: reach is from there.
+            start = ([loc], f"location {loc!r} at re-synthesis") if loc is not None else None
+        if start is not None:
+            lost = _unreachable(self.topo, start[0], nb)
+            if lost:
+                self.warnings.append(
+                    (f"{self.file}: " if self.file else "")
+                    + f"the robot cannot reach {_listed(lost)} from its {start[1]}:"
+                    " no chain of adjacent regions leads there")
         spec = GR1Spec(
             variables=tuple(variables),
             env_init=tuple(env_init),

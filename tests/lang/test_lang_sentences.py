@@ -227,6 +227,20 @@ def test_locations_out_of_reach_of_the_initial_region_are_warned_about():
                            CompileOptions(initial_region="r2")).warnings == ()
     # Without an initial region nothing is known to be out of reach.
     assert compile_english("visit r3", VOCAB, topo).warnings == ()
+    # At re-synthesis the run goes on from the robot's location.
+    t2 = recompile(t, initial_state=InitialState.of("far"))
+    assert t2.warnings == ("t.txt: the robot cannot reach 'r1', 'r2', 'r3' from its location"
+                           " 'far' at re-synthesis: no chain of adjacent regions leads there",)
+    assert recompile(t, initial_state=InitialState.of(None, s=True)).warnings == ()
+
+
+def test_the_list_of_locations_out_of_reach_is_cut_after_five():
+    names = tuple(f"room{k}" for k in range(8))
+    topo = Topology(("r1", "r2", "r3") + names, (("r1", "r2"), ("r2", "r3")))
+    t = compile_english("visit r3", VOCAB, topo, CompileOptions(initial_region="r2"))
+    assert t.warnings == ("the robot cannot reach 'room0', 'room1', 'room2', 'room3',"
+                          " 'room4' and 3 more from its initial region 'r2': no chain of"
+                          " adjacent regions leads there",)
 
 
 def test_present_tense_robot_proposition_in_an_assumption_is_warned_about():
