@@ -10,7 +10,7 @@ import os
 import sys
 import time
 
-from ..errors import InputError, VerificationFailed
+from ..errors import BudgetExceeded, InputError, VerificationFailed
 from ._common import (add_spec_arguments, add_timeout_argument, dumps_document,
                       positive_int, progress_printer, warn, within_budget, write_output)
 from ._supervise import publish
@@ -38,6 +38,10 @@ def add_parser(sub):
                         " whole strategy relation; smaller, slower to build), fast (from the"
                         " relation simplified against the invariant first) or auto (per goal,"
                         " small for small relations, else fast; the default)")
+    p.add_argument("--journal", metavar="FILE", default=None,
+                   help="with --certificate, when the certificate is verified: record each"
+                        " goal verified in FILE, so that a check stopped in its verification"
+                        " goes on with `gr1kit verify FILE OUT.json --journal FILE`")
     p.add_argument("--no-verify", action="store_true",
                    help="skip the independent z3 verification")
     p.add_argument("--realizability-only", action="store_true",
@@ -73,8 +77,16 @@ def run(args) -> int:
     say = _progress(args)
     # The report of a run stopped by its budget says how far it got: the
     # phase it was in and the phases done.
-    return within_budget(args, lambda: _run(args, report, seconds, say), "load",
-                         lambda: _over_budget(args, report, seconds))
+    try:
+        return within_budget(args, lambda: _run(args, report, seconds, say), "load",
+                             lambda: _over_budget(args, report, seconds))
+    except BudgetExceeded as exc:
+        if args.journal is None or report.get("phase") != "verify":
+            raise
+        raise BudgetExceeded(f"{exc}; the certificate is in {args.certificate} and the goals"
+                             f" verified so far in the journal {args.journal}: `gr1kit verify"
+                             f" {args.file} {args.certificate} --journal {args.journal}` goes"
+                             " on from there") from None
 
 
 def _over_budget(args, report, seconds) -> dict:
@@ -100,6 +112,11 @@ def _run(args, report, seconds, say) -> int:
         if given:
             raise InputError(f"--realizability-only extracts no strategy, so {given[0]}"
                              " has nothing to write")
+    if args.journal is not None and (args.certificate is None or args.no_verify):
+        raise InputError("--journal records the verification of the certificate written by"
+                         " --certificate OUT.json, so that `gr1kit verify FILE OUT.json"
+                         " --journal` can go on from it; give --certificate (and not"
+                         " --no-verify)" + (" or --realizability-only" if only else ""))
     # The phase is "load" from the start (run), before these imports,
     # which take a budget's first tenths of a second on a busy machine.
     from ..formats import load_spec, spec_semantics
@@ -162,7 +179,7 @@ def _run(args, report, seconds, say) -> int:
             _enter(args, report, seconds, "verify")
             t = time.perf_counter()
             verified, vreport = _verify(spec, semantics, explicit, cert,
-                                        jobs=args.jobs, progress=say)
+                                        jobs=args.jobs, progress=say, journal=args.journal)
             seconds["verify"] = time.perf_counter() - t
             report["verification"] = vreport
     if say:
@@ -182,24 +199,29 @@ def _run(args, report, seconds, say) -> int:
     return 0 if sol.realizable else 1
 
 
-def _verify(spec, semantics, explicit, cert, jobs=None, progress=None):
-    """Run the z3 checker; returns (verified or None, report dict)."""
+def _verify(spec, semantics, explicit, cert, jobs=None, progress=None, journal=None):
+    """Run the z3 checker on what was produced; returns (verified or None, report dict).
+
+    The explicit strategy when it is complete, and the certificate whenever
+    one was built (it is built without a complete explicit strategy, or to
+    be written by ``--certificate``): every document the check writes is
+    verified.
+    """
     try:
         from ..check import verify_strategy, verify_certificate
     except ImportError:
         return None, {"summary": "checker not available"}
+    results = []
     if explicit is not None and explicit.complete:
-        res = verify_strategy(spec, explicit.doc, semantics, progress=progress)
-        kind = "explicit"
-    else:
-        res = verify_certificate(spec, cert, semantics, jobs=jobs, progress=progress)
-        kind = "certificate"
-    d = {"kind": kind, "ok": bool(res.ok)}
-    summary = getattr(res, "summary", None)
-    if callable(summary):
-        summary = summary()
-    d["summary"] = summary if isinstance(summary, str) else ("verified" if res.ok else "failed")
-    return bool(res.ok), d
+        results.append(("explicit", verify_strategy(spec, explicit.doc, semantics,
+                                                    progress=progress)))
+    if cert is not None:
+        results.append(("certificate", verify_certificate(
+            spec, cert, semantics, jobs=jobs, progress=progress, journal=journal)))
+    ok = all(res.ok for _, res in results)
+    d = {"kind": " and ".join(k for k, _ in results), "ok": ok,
+         "summary": "; ".join(res.summary() for _, res in results)}
+    return ok, d
 
 
 def _summary(r, spec):

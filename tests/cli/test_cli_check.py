@@ -322,3 +322,31 @@ def test_compiler_warnings_reach_every_command(tmp_path, capsys, command):
     assert err.count(want) == 1 and f"gr1kit: warning: {tmp_path / 't.task.json'}: {want}" in err
     if command == "check":
         assert json.loads(out)["verified"] is True
+
+
+def test_a_certificate_written_beside_a_complete_strategy_is_verified_too(capsys, tmp_path):
+    cert = str(tmp_path / "c.json")
+    code, out, err = run(capsys, "check", EXAMPLE, "--json", "--certificate", cert)
+    r = json.loads(out)
+    assert code == 0 and r["explicit_complete"] is True and r["verified"] is True
+    assert r["verification"]["kind"] == "explicit and certificate"
+    assert r["verification"]["summary"].count("verified (") == 2
+
+
+def test_the_check_journal_is_the_one_verify_goes_on_from(capsys, tmp_path):
+    cert, journal = str(tmp_path / "c.json"), str(tmp_path / "j.jsonl")
+    code, out, err = run(capsys, "check", EXAMPLE, "--json", "--max-states", "3",
+                         "--certificate", cert, "--journal", journal)
+    assert code == 0 and json.loads(out)["verification"]["kind"] == "certificate"
+    n_goals = len(json.load(open(cert))["goals"])
+    code, out, err = run(capsys, "verify", EXAMPLE, cert, "--journal", journal, "--json")
+    assert code == 0
+    assert json.loads(out)["journal"]["goals_from_journal"] == list(range(n_goals))
+
+
+@pytest.mark.parametrize("extra", [[], ["--certificate", "C", "--no-verify"]])
+def test_a_check_journal_needs_a_verified_certificate(capsys, tmp_path, extra):
+    extra = [str(tmp_path / "c.json") if a == "C" else a for a in extra]
+    code, out, err = run(capsys, "check", EXAMPLE, "--journal", str(tmp_path / "j"), *extra)
+    assert code == 2 and err.count("\n") == 1 and "--journal records" in err
+    assert not (tmp_path / "j").exists()
