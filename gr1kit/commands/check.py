@@ -38,10 +38,10 @@ def add_parser(sub):
                         " whole strategy relation; smaller, slower to build), fast (from the"
                         " relation simplified against the invariant first) or auto (per goal,"
                         " small for small relations, else fast; the default)")
-    p.add_argument("--journal", metavar="FILE", default=None,
+    p.add_argument("--journal", metavar="J", default=None,
                    help="with --certificate, when the certificate is verified: record each"
-                        " goal verified in FILE, so that a check stopped in its verification"
-                        " goes on with `gr1kit verify FILE OUT.json --journal FILE`")
+                        " goal verified in J, so that a check stopped in its verification"
+                        " goes on with `gr1kit verify FILE OUT.json --journal J`")
     p.add_argument("--no-verify", action="store_true",
                    help="skip the independent z3 verification")
     p.add_argument("--realizability-only", action="store_true",
