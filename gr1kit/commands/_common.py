@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import os
 import signal
 import sys
 import threading
@@ -13,7 +14,7 @@ from ._supervise import publish
 
 __all__ = ["write_output", "deadline", "run_releasing_games", "add_spec_arguments",
            "positive_int", "positive_float", "dumps_document", "add_timeout_argument",
-           "within_budget"]
+           "within_budget", "check_output_paths"]
 
 
 def warn(message: str) -> None:
@@ -64,6 +65,27 @@ def write_output(path: str, text: str) -> None:
             fh.write(text)
     except OSError as exc:
         raise InputError(f"cannot write: {exc.strerror}", path) from None
+
+
+def check_output_paths(*flags) -> None:
+    """Fail now, not after the solve, if an output file cannot be written.
+
+    ``flags`` are ``(option, path)`` pairs (path None: not asked for).  A
+    path must not be a directory and its directory must exist and be
+    writable.  Nothing is created or truncated here: an existing file is
+    replaced only when its content is ready.
+    """
+    for option, path in flags:
+        if path is None:
+            continue
+        where = os.path.dirname(os.path.abspath(path))
+        if os.path.isdir(path):
+            raise InputError(f"{option}: is a directory, not a file", path)
+        if not os.path.isdir(where):
+            raise InputError(f"{option}: cannot write: no such directory {where}", path)
+        if not os.access(where, os.W_OK) or (os.path.exists(path)
+                                             and not os.access(path, os.W_OK)):
+            raise InputError(f"{option}: cannot write: permission denied", path)
 
 
 @contextmanager

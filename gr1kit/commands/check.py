@@ -11,8 +11,9 @@ import sys
 import time
 
 from ..errors import BudgetExceeded, InputError, VerificationFailed
-from ._common import (add_spec_arguments, add_timeout_argument, dumps_document,
-                      positive_int, progress_printer, warn, within_budget, write_output)
+from ._common import (add_spec_arguments, add_timeout_argument, check_output_paths,
+                      dumps_document, positive_int, progress_printer, warn, within_budget,
+                      write_output)
 from ._supervise import publish
 
 __all__ = ["add_parser", "run"]
@@ -117,6 +118,10 @@ def _run(args, report, seconds, say) -> int:
                          " --certificate OUT.json, so that `gr1kit verify FILE OUT.json"
                          " --journal` can go on from it; give --certificate (and not"
                          " --no-verify)" + (" or --realizability-only" if only else ""))
+    check_output_paths(("--strategy", args.strategy),
+                       ("--symbolic-strategy", args.symbolic_strategy),
+                       ("--certificate", args.certificate), ("--dot", args.dot),
+                       ("--journal", args.journal))
     # The phase is "load" from the start (run), before these imports,
     # which take a budget's first tenths of a second on a busy machine.
     from ..formats import load_spec, spec_semantics

@@ -17,8 +17,9 @@ import time
 from dataclasses import dataclass, field
 
 from ..errors import InputError
-from ._common import (add_spec_arguments, add_timeout_argument, dumps_document,
-                      run_releasing_games, warn, within_budget, write_output)
+from ._common import (add_spec_arguments, add_timeout_argument, check_output_paths,
+                      dumps_document, run_releasing_games, warn, within_budget,
+                      write_output)
 from ..logic.printer import to_text
 
 __all__ = ["add_parser", "run", "Explanation", "explain_spec", "render",
@@ -348,6 +349,7 @@ def _run(args, keep: list) -> int:
     from ..formats import load_spec, spec_semantics
     if args.max_states < 1 or args.max_steps < 1:
         raise InputError("--max-states and --max-steps must be positive")
+    check_output_paths(("--counterstrategy", args.counterstrategy), ("--dot", args.dot))
     spec = load_spec(args.file, warn=warn)
     semantics = args.semantics or spec_semantics(args.file) or "standard"
     ex = explain_spec(spec, semantics, backend=args.backend, max_steps=args.max_steps)

@@ -350,3 +350,30 @@ def test_a_check_journal_needs_a_verified_certificate(capsys, tmp_path, extra):
     code, out, err = run(capsys, "check", EXAMPLE, "--journal", str(tmp_path / "j"), *extra)
     assert code == 2 and err.count("\n") == 1 and "--journal records" in err
     assert not (tmp_path / "j").exists()
+
+
+@pytest.mark.parametrize("command,flag", [("check", "--strategy"), ("check", "--certificate"),
+                                          ("check", "--symbolic-strategy"), ("check", "--dot"),
+                                          ("explain", "--counterstrategy"), ("explain", "--dot")])
+def test_an_output_that_cannot_be_written_fails_before_the_solve(capsys, tmp_path,
+                                                                  monkeypatch, command, flag):
+    import gr1kit.symbolic
+
+    def no_solve(*a, **k):
+        raise AssertionError("solved before the output paths were checked")
+    monkeypatch.setattr(gr1kit.symbolic, "solve_gr1", no_solve)
+    monkeypatch.setattr("gr1kit.commands.explain.explain_spec", no_solve)
+    missing = str(tmp_path / "no" / "out.json")
+    code, out, err = run(capsys, command, EXAMPLE, flag, missing)
+    assert code == 2 and err.count("\n") == 1, err
+    assert f"{flag}: cannot write: no such directory" in err and missing in err
+    code, out, err = run(capsys, command, EXAMPLE, flag, str(tmp_path))
+    assert code == 2 and f"{flag}: is a directory, not a file" in err
+
+
+def test_a_journal_that_cannot_be_written_fails_before_the_solve(capsys, tmp_path):
+    missing = str(tmp_path / "no" / "j")
+    code, out, err = run(capsys, "check", EXAMPLE, "--certificate", str(tmp_path / "c.json"),
+                         "--journal", missing)
+    assert code == 2 and "--journal: cannot write: no such directory" in err
+    assert not (tmp_path / "c.json").exists()
