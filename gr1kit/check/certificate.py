@@ -184,6 +184,20 @@ def _clip(text: str, width: int = 80) -> str:
     return text if len(text) <= width else text[:width - 3] + "..."
 
 
+def _duration(seconds: float) -> str:
+    """``seconds`` for a person: "40 s", "12 min", "2 h 5 min".
+
+    >>> _duration(39.6), _duration(725), _duration(7500)
+    ('40 s', '12 min', '2 h 5 min')
+    """
+    if seconds < 60:
+        return f"{seconds:.0f} s"
+    minutes = round(seconds / 60)
+    if minutes < 60:
+        return f"{minutes} min"
+    return f"{minutes // 60} h {minutes % 60} min"
+
+
 def _is_ref(v) -> bool:
     return isinstance(v, int) and not isinstance(v, bool) and v >= 0
 
@@ -402,17 +416,24 @@ class _CertChecker:
         from_journal = f", {first} from the journal" if first else ""
 
         results = []
+        start = time.perf_counter()
 
         def finished(got):
             results.append(got)
             j, failures, omitted, queries, z3s, seconds = got
             if self.journal is not None and not omitted and not any(failures.values()):
                 self.journal.record(j, queries, z3s, seconds)
+            left = len(todo) - len(results)
+            eta = ""
+            if left:
+                rate = len(results) / max(time.perf_counter() - start, 1e-9)
+                eta = f"; about {_duration(left / rate)} left"
+            return eta
 
         if self.jobs <= 1 or len(todo) <= 1:
             for k, j in enumerate(todo):
-                finished(_goal_in_worker_state(self, j))
-                say(f"certificate: goal {first + k + 1}/{n} checked{from_journal}")
+                eta = finished(_goal_in_worker_state(self, j))
+                say(f"certificate: goal {first + k + 1}/{n} checked{from_journal}{eta}")
         else:
             global _FORKED
             # Workers are forked with this checker (its z3 DAG included) as
@@ -422,9 +443,9 @@ class _CertChecker:
                 ctx = multiprocessing.get_context("fork")
                 with ctx.Pool(min(self.jobs, len(todo))) as pool:
                     for k, got in enumerate(pool.imap_unordered(_goal_in_worker, todo)):
-                        finished(got)
+                        eta = finished(got)
                         say(f"certificate: goal {first + k + 1}/{n} checked"
-                            f" ({self.jobs} processes{from_journal})")
+                            f" ({self.jobs} processes{from_journal}){eta}")
             finally:
                 _FORKED = None
         # Merged in goal order, whatever order the workers answered in, so

@@ -9,8 +9,8 @@ is done, and the next run with the same journal checks only the others.
 
 A journal is bound to one check by its ``key``: a SHA-256 digest of the
 specification as the checker reads it (variables, domains and every
-conjunct), of the certificate's bits, nodes, invariant and goals, and of
-the checker itself (the source of ``gr1kit.check`` and ``gr1kit.logic``,
+conjunct, as a DAG), of the certificate's bits, nodes, invariant and
+goals, and of the checker itself (the source of ``gr1kit.check`` and ``gr1kit.logic``,
 and z3's version).  The goals' obligations read nothing else: the
 certificate's ``initial`` map and the semantics enter only the initial
 check, which every run does again.  A journal whose key differs is not
@@ -26,6 +26,7 @@ killed while writing it) is ignored; any other malformed line is an error.
 """
 from __future__ import annotations
 
+import dataclasses
 import datetime
 import hashlib
 import json
@@ -35,7 +36,8 @@ from pathlib import Path
 import z3
 
 from ..errors import InputError
-from ..logic.printer import to_text
+from ..logic.ast import Node, fold
+from ..logic.spec import PARTS
 
 __all__ = ["Journal", "check_key", "checker_digest"]
 
@@ -72,9 +74,20 @@ def check_key(spec, cert) -> str:
 
     put(["checker", checker_digest()])
     put(["variables", [[v.name, v.owner, v.describe()] for v in spec.variables]])
-    for part in ("env_init", "sys_init", "env_safety", "sys_safety", "env_liveness",
-                 "sys_liveness"):
-        put([part, [to_text(c.formula) for c in spec.part(part)]])
+    # The formulas as DAGs, one row per distinct node (a shared subterm once;
+    # printing them as text would expand slugs' shared buffers: grid_onehot_32
+    # is 8 MB of text, 9 s).
+    rows, memo = [], {}
+
+    def row(node, kids):
+        rows.append([type(node).__name__, kids] + [
+            getattr(node, f.name) for f in dataclasses.fields(node)
+            if not isinstance(getattr(node, f.name), (Node, tuple))])
+        return len(rows) - 1
+
+    for part in PARTS:
+        put([part, [[c.id, fold(c.formula, row, memo)] for c in spec.part(part)]])
+    put(["formula nodes", rows])
     put(["bits", cert.bits])
     put(["invariant", cert.invariant])
     put(["goals", [[[[y, list(xs)] for y, xs in g["layers"]], g["outputs"]]

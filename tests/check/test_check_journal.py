@@ -183,3 +183,16 @@ def test_cli_journal(tmp_path, capsys, monkeypatch):
     assert main(args) == 3
     err = capsys.readouterr().err
     assert f"the goals verified so far are in the journal {path}" in err
+
+
+def test_progress_says_how_long_the_rest_will_take():
+    from gr1kit.check.certificate import _duration
+    assert (_duration(39.6), _duration(725), _duration(7500)) == ("40 s", "12 min",
+                                                                   "2 h 5 min")
+    spec = _spec()
+    seen = []
+    assert verify_certificate(spec, Game(spec).certificate("standard"), "standard", jobs=1,
+                              progress=seen.append).ok
+    assert seen[0].startswith("certificate: goal 1/2 checked; about ") and seen[0].endswith(
+        " left")
+    assert seen[1] == "certificate: goal 2/2 checked"
