@@ -219,3 +219,30 @@ def test_order_probe_applies_a_saved_order(tmp_path):
     r = _run(probe, spec, "--order-from", other)
     assert r.returncode == 1
     assert "variables of another game" in r.stderr
+
+
+def test_verify_scale_goes_on_from_its_journal(tmp_path):
+    script = REPO / "benchmarks" / "verify_scale.py"
+    bench, out = _bench(tmp_path), tmp_path / "scale"
+    args = ["toy/copy_1", "--benchmarks", bench, "--out", out, "--budget", 100]
+    first = _run(script, *args)
+    assert first.returncode == 0, first.stderr
+    assert "toy/copy_1: verified; 1/1 goals recorded" in first.stdout
+    cert, journal = out / "toy__copy_1.certificate.json", out / "toy__copy_1.journal"
+    made = cert.stat().st_mtime_ns
+    again = _run(script, *args)
+    assert again.returncode == 0 and "synthesis" not in again.stdout
+    assert cert.stat().st_mtime_ns == made             # the certificate is kept
+    with open(out / "log.csv", newline="") as fh:
+        steps = [(r["step"], r["exit"], r["goals_recorded"]) for r in csv.DictReader(fh)]
+    assert steps == [("certificate", "0", ""), ("verify", "0", "1"), ("verify", "0", "1")]
+    # A journal of another checker is moved aside, not overwritten.
+    lines = journal.read_text().splitlines()
+    head = json.loads(lines[0])
+    head["key"] = "0" * 64
+    journal.write_text("\n".join([json.dumps(head)] + lines[1:]) + "\n")
+    moved = _run(script, *args)
+    assert moved.returncode == 1 and "moved to" in moved.stdout
+    assert (out / "toy__copy_1.journal.000000000000").exists() and not journal.exists()
+    status = _run(script, "--status", *args)
+    assert "toy/copy_1: no journal yet" in status.stdout

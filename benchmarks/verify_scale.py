@@ -1,0 +1,168 @@
+#!/usr/bin/env python3
+"""Verify the certificates of the largest benchmark instances, over several runs.
+
+The z3 check of a large certificate (genbuf_70: 78 minutes on two cores;
+genbuf_80 and up: longer) does not fit in one sitting.  This runner keeps,
+per instance, the certificate and the journal of its verification
+(`gr1kit verify --journal`, docs/formats/journal.md) under
+`benchmarks/results/scale/`, so that each invocation goes on where the last
+one stopped:
+
+1. no certificate yet: `gr1kit check FILE --no-verify --certificate CERT`
+   (synthesis and the certificate's export; written to a temporary name
+   and renamed when complete, so an interrupted export leaves none);
+2. then `gr1kit verify FILE CERT --journal JOURNAL --timeout BUDGET`: the
+   goals verified are recorded as they finish; over the budget the run
+   stops (exit 3) and the next invocation goes on.
+
+Each step appends a row to `results/scale/log.csv` (UTC time, instance,
+step, exit code, wall seconds, peak RSS of gr1kit's main process, goals
+recorded / goals), and the
+last line printed per instance says where it stands: `verified` (exit 0 of a
+verify whose goals are all in the journal), `FAILED` (exit 4), or `N/M
+goals` so far.  The summed wall seconds of the goals in the journal are the
+verification's cost, whatever the number of sittings.
+
+    .venv/bin/python benchmarks/verify_scale.py genbuf/genbuf_80 --budget 7200
+    .venv/bin/python benchmarks/verify_scale.py --status genbuf/genbuf_80 genbuf/genbuf_90
+
+A certificate made by another version of gr1kit stays valid (the checker
+reads it as a file); a journal is bound to the checker's source, so after
+a change to `gr1kit/check` or `gr1kit/logic` the journal is refused and
+this runner moves it aside (`JOURNAL.<checker digest>`) and starts a new
+one.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime
+import json
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+
+from _proc import run_child  # noqa: E402
+
+DEFAULT_BENCH = os.path.join(os.path.dirname(ROOT), "shared", "benchmarks")
+
+
+def _paths(out, name):
+    stem = name.replace("/", "__")
+    return (os.path.join(out, stem + ".certificate.json"),
+            os.path.join(out, stem + ".journal"))
+
+
+def _journal_state(journal):
+    """(key, goals, {goal: record}) of a journal file, or None."""
+    if not os.path.exists(journal):
+        return None
+    with open(journal, encoding="utf-8") as fh:
+        lines = fh.read().split("\n")[:-1]
+    if not lines:
+        return None
+    head = json.loads(lines[0])
+    done = {}
+    for line in lines[1:]:
+        rec = json.loads(line)
+        done[rec["goal"]] = rec
+    return head.get("key"), head.get("goals"), done
+
+
+def _log(out, row):
+    path = os.path.join(out, "log.csv")
+    new = not os.path.exists(path)
+    with open(path, "a", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        if new:
+            w.writerow(["utc", "instance", "step", "exit", "wall_s", "peak_rss_mib",
+                        "goals_recorded", "goals"])
+        w.writerow(row)
+
+
+def _now():
+    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+
+
+def _status(name, journal):
+    st = _journal_state(journal)
+    if st is None:
+        return f"{name}: no journal yet"
+    _, goals, done = st
+    secs = sum(r.get("seconds", 0.0) for r in done.values())
+    return (f"{name}: {len(done)}/{goals} goals recorded, {secs / 60:.1f} min of goal"
+            f" checks (summed over processes) so far")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("instances", nargs="+", help="family/stem, e.g. genbuf/genbuf_80")
+    ap.add_argument("--benchmarks", default=DEFAULT_BENCH)
+    ap.add_argument("--out", default=os.path.join(HERE, "results", "scale"))
+    ap.add_argument("--budget", type=float, default=3600,
+                    help="seconds for this invocation's verify step (default 3600)")
+    ap.add_argument("--check-timeout", type=float, default=3600,
+                    help="seconds for the synthesis and export step (default 3600)")
+    ap.add_argument("--jobs", type=int, default=None, help="passed to gr1kit")
+    ap.add_argument("--status", action="store_true", help="print where each stands; run nothing")
+    args = ap.parse_args(argv)
+    os.makedirs(args.out, exist_ok=True)
+    gr1kit = [sys.executable, "-m", "gr1kit"]
+    jobs = ["--jobs", str(args.jobs)] if args.jobs else []
+    worst = 0
+    for name in args.instances:
+        spec = os.path.join(args.benchmarks, name + ".slugsin")
+        cert, journal = _paths(args.out, name)
+        if args.status:
+            print(_status(name, journal) + ("" if os.path.exists(cert) else
+                                            " (no certificate yet)"))
+            continue
+        if not os.path.exists(spec):
+            print(f"{name}: no such benchmark {spec}", file=sys.stderr)
+            return 2
+        if not os.path.exists(cert):
+            part = cert + ".part"
+            cmd = gr1kit + ["check", spec, "--no-verify", "--certificate", part,
+                            "--max-states", "1", "--json", "-q",
+                            "--timeout", str(args.check_timeout)] + jobs
+            print(f"{name}: synthesis and certificate ({' '.join(cmd[2:])})", flush=True)
+            res = run_child(cmd, args.check_timeout + 60, cwd=ROOT)
+            _log(args.out, [_now(), name, "certificate", res.returncode, round(res.wall, 1),
+                            round(res.peak_rss_mb, 1), "", ""])
+            if res.returncode != 0 or not os.path.exists(part):
+                print(f"{name}: certificate step exit {res.returncode}"
+                      f" ({(res.stderr or '').strip()[-300:]})")
+                worst = max(worst, 1)
+                continue
+            os.replace(part, cert)
+        cmd = gr1kit + ["verify", spec, cert, "--journal", journal, "--json", "-q",
+                        "--timeout", str(args.budget)] + jobs
+        print(f"{name}: verify ({' '.join(cmd[2:])})", flush=True)
+        res = run_child(cmd, args.budget + 60, cwd=ROOT)
+        if res.returncode == 2 and "belongs to another check" in (res.stderr or ""):
+            st = _journal_state(journal)
+            aside = f"{journal}.{(st[0] or 'old')[:12]}" if st else journal + ".old"
+            os.replace(journal, aside)
+            print(f"{name}: the journal is another checker's; moved to {aside}; run again")
+            worst = max(worst, 1)
+            continue
+        st = _journal_state(journal)
+        recorded, goals = (len(st[2]), st[1]) if st else (0, "")
+        _log(args.out, [_now(), name, "verify", res.returncode, round(res.wall, 1),
+                        round(res.peak_rss_mb, 1), recorded, goals])
+        if res.returncode == 0:
+            print(f"{name}: verified; " + _status(name, journal).split(": ", 1)[1])
+        elif res.returncode == 4:
+            print(f"{name}: FAILED verification: {(res.stdout or '')[:500]}")
+            worst = 4
+        else:
+            print(f"exit {res.returncode}; " + _status(name, journal))
+            worst = max(worst, 1 if res.returncode != 3 else 0)
+    return worst
+
+
+if __name__ == "__main__":
+    sys.exit(main())
