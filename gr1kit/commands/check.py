@@ -118,6 +118,13 @@ def _run(args, report, seconds, say) -> int:
                          " --certificate OUT.json, so that `gr1kit verify FILE OUT.json"
                          " --journal` can go on from it; give --certificate (and not"
                          " --no-verify)" + (" or --realizability-only" if only else ""))
+    if args.journal is not None and os.path.exists(args.journal) \
+            and os.path.getsize(args.journal) > 0:
+        # A new check makes a new certificate, which the journal's records
+        # are not about; and --certificate would overwrite the one they are.
+        raise InputError(f"--journal: {args.journal} already records a verification; to go"
+                         f" on with it run `gr1kit verify {args.file} CERTIFICATE --journal"
+                         f" {args.journal}`, or remove it to start a new check")
     check_output_paths(("--strategy", args.strategy),
                        ("--symbolic-strategy", args.symbolic_strategy),
                        ("--certificate", args.certificate), ("--dot", args.dot),

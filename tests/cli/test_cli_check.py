@@ -342,6 +342,12 @@ def test_the_check_journal_is_the_one_verify_goes_on_from(capsys, tmp_path):
     code, out, err = run(capsys, "verify", EXAMPLE, cert, "--journal", journal, "--json")
     assert code == 0
     assert json.loads(out)["journal"]["goals_from_journal"] == list(range(n_goals))
+    # A second check would make a new certificate over the one the journal is about.
+    before = open(cert).read()
+    code, out, err = run(capsys, "check", EXAMPLE, "--max-states", "3", "--certificate", cert,
+                         "--journal", journal)
+    assert code == 2 and "already records a verification" in err and "gr1kit verify" in err
+    assert open(cert).read() == before
 
 
 @pytest.mark.parametrize("extra", [[], ["--certificate", "C", "--no-verify"]])
