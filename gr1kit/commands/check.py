@@ -123,7 +123,8 @@ def _run(args, report, seconds, say) -> int:
         # A new check makes a new certificate, which the journal's records
         # are not about; and --certificate would overwrite the one they are.
         raise InputError(f"--journal: {args.journal} already records a verification; to go"
-                         f" on with it run `gr1kit verify {args.file} CERTIFICATE --journal"
+                         f" on with it run `gr1kit verify {args.file}"
+                         f" {args.certificate or 'CERTIFICATE'} --journal"
                          f" {args.journal}`, or remove it to start a new check")
     check_output_paths(("--strategy", args.strategy),
                        ("--symbolic-strategy", args.symbolic_strategy),
