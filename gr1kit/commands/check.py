@@ -113,11 +113,13 @@ def _run(args, report, seconds, say) -> int:
         if given:
             raise InputError(f"--realizability-only extracts no strategy, so {given[0]}"
                              " has nothing to write")
-    if args.journal is not None and (args.certificate is None or args.no_verify):
+    if args.journal is not None and (args.certificate is None or args.no_verify or only):
+        drop = " and ".join(f for f, on in (("--no-verify", args.no_verify),
+                                            ("--realizability-only", only)) if on)
         raise InputError("--journal records the verification of the certificate written by"
                          " --certificate OUT.json, so that `gr1kit verify FILE OUT.json"
-                         " --journal` can go on from it; give --certificate (and not"
-                         " --no-verify)" + (" or --realizability-only" if only else ""))
+                         " --journal` can go on from it; give --certificate"
+                         + (f" without {drop}" if drop else ""))
     if args.journal is not None and os.path.exists(args.journal) \
             and os.path.getsize(args.journal) > 0:
         # A new check makes a new certificate, which the journal's records

@@ -350,7 +350,8 @@ def test_the_check_journal_is_the_one_verify_goes_on_from(capsys, tmp_path):
     assert open(cert).read() == before
 
 
-@pytest.mark.parametrize("extra", [[], ["--certificate", "C", "--no-verify"]])
+@pytest.mark.parametrize("extra", [[], ["--certificate", "C", "--no-verify"],
+                                   ["--realizability-only"]])
 def test_a_check_journal_needs_a_verified_certificate(capsys, tmp_path, extra):
     extra = [str(tmp_path / "c.json") if a == "C" else a for a in extra]
     code, out, err = run(capsys, "check", EXAMPLE, "--journal", str(tmp_path / "j"), *extra)
