@@ -24,6 +24,7 @@ goals` so far.  The summed wall seconds of the goals in the journal are the
 verification's cost, whatever the number of sittings.
 
     .venv/bin/python benchmarks/verify_scale.py genbuf/genbuf_80 --budget 7200
+    .venv/bin/python benchmarks/verify_scale.py --certificate-only genbuf/genbuf_90
     .venv/bin/python benchmarks/verify_scale.py --status genbuf/genbuf_80 genbuf/genbuf_90
 
 A certificate made by another version of gr1kit stays valid (the checker
@@ -108,6 +109,8 @@ def main(argv=None) -> int:
                     help="seconds for the synthesis and export step (default 3600)")
     ap.add_argument("--jobs", type=int, default=None, help="passed to gr1kit")
     ap.add_argument("--status", action="store_true", help="print where each stands; run nothing")
+    ap.add_argument("--certificate-only", action="store_true",
+                    help="make the missing certificates; verify nothing")
     args = ap.parse_args(argv)
     os.makedirs(args.out, exist_ok=True)
     gr1kit = [sys.executable, "-m", "gr1kit"]
@@ -138,6 +141,9 @@ def main(argv=None) -> int:
                 worst = max(worst, 1)
                 continue
             os.replace(part, cert)
+        if args.certificate_only:
+            print(f"{name}: certificate {cert}")
+            continue
         cmd = gr1kit + ["verify", spec, cert, "--journal", journal, "--json", "-q",
                         "--timeout", str(args.budget)] + jobs
         print(f"{name}: verify ({' '.join(cmd[2:])})", flush=True)

@@ -246,3 +246,7 @@ def test_verify_scale_goes_on_from_its_journal(tmp_path):
     assert (out / "toy__copy_1.journal.000000000000").exists() and not journal.exists()
     status = _run(script, "--status", *args)
     assert "toy/copy_1: no journal yet" in status.stdout
+    only = _run(script, "toy/copy_2", "--certificate-only", *args[1:])
+    assert only.returncode == 0 and "toy/copy_2: certificate" in only.stdout
+    assert (out / "toy__copy_2.certificate.json").exists()
+    assert not (out / "toy__copy_2.journal").exists()
