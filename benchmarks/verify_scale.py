@@ -36,11 +36,13 @@ one.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import datetime
 import json
 import os
 import sys
+import threading
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -98,6 +100,32 @@ def _status(name, journal):
             f" checks (summed over processes) so far")
 
 
+@contextlib.contextmanager
+def _watching(name, journal, every=10.0):
+    """While the body runs, print a line each time the journal records more
+    goals (the verify step itself runs quiet, its output captured)."""
+    stop = threading.Event()
+
+    def watch():
+        seen = None
+        while not stop.wait(every):
+            try:
+                st = _journal_state(journal)
+            except (OSError, ValueError):      # a line being written
+                continue
+            if st is not None and len(st[2]) != seen:
+                seen = len(st[2])
+                print(f"{name}: {seen}/{st[1]} goals recorded", flush=True)
+
+    th = threading.Thread(target=watch, daemon=True)
+    th.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        th.join()
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("instances", nargs="+", help="family/stem, e.g. genbuf/genbuf_80")
@@ -147,7 +175,8 @@ def main(argv=None) -> int:
         cmd = gr1kit + ["verify", spec, cert, "--journal", journal, "--json", "-q",
                         "--timeout", str(args.budget)] + jobs
         print(f"{name}: verify ({' '.join(cmd[2:])})", flush=True)
-        res = run_child(cmd, args.budget + 60, cwd=ROOT)
+        with _watching(name, journal):
+            res = run_child(cmd, args.budget + 60, cwd=ROOT)
         if res.returncode == 2 and "belongs to another check" in (res.stderr or ""):
             st = _journal_state(journal)
             aside = f"{journal}.{(st[0] or 'old')[:12]}" if st else journal + ".old"
