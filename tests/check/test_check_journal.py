@@ -8,6 +8,7 @@ import json
 import pytest
 
 from explicit_game import Game
+from test_check_cli import SPEC
 from gr1kit.check import journal as journal_module
 from gr1kit.check import verify_certificate, verify_document
 from gr1kit.check.certificate import read_certificate
@@ -139,19 +140,6 @@ def test_no_journal_for_an_explicit_strategy(tmp_path):
         verify_document(spec, Game(spec).strategy("standard"), "standard",
                         journal=tmp_path / "j.jsonl")
     assert not (tmp_path / "j.jsonl").exists()
-
-
-SPEC = """[INPUT]
-a
-[OUTPUT]
-b
-[SYS_TRANS]
-b' <-> a'
-[ENV_LIVENESS]
-a
-[SYS_LIVENESS]
-b
-"""
 
 
 def test_cli_journal(tmp_path, capsys, monkeypatch):
