@@ -13,7 +13,7 @@ changed: a warning only says what the formula means.
 from __future__ import annotations
 
 from ..errors import SpecSemanticError
-from ..logic.ast import Compare, Num, Var, children
+from ..logic.ast import Compare, Num, Var, postorder
 from ..logic.printer import to_text
 from ..logic.spec import _err
 
@@ -38,29 +38,24 @@ def spec_warnings(spec) -> list:
     ints = {v.name: v for v in spec.variables if not v.is_bool}
     out = []
     for _, conj in spec.conjuncts():
-        seen, stack, found = set(), [conj.formula], []
-        while stack:
-            node = stack.pop()
-            if id(node) in seen:
+        found = []
+        for node in postorder(conj.formula):
+            if not isinstance(node, Compare):
                 continue
-            seen.add(id(node))
-            if isinstance(node, Compare):
-                var, op, num = node.left, node.op, node.right
-                if isinstance(var, Num) and isinstance(num, Var):
-                    var, op, num = num, _FLIP[op], var
-                if isinstance(var, Var) and isinstance(num, Num) and var.name in ints:
-                    v = ints[var.name]
-                    got = _outcome(op, v.lo, v.hi, num.value)
-                    if op in ("=", "!=") and got is not None:
-                        found.append(
-                            f"'{to_text(node)}' compares {var.name} ({v.lo}...{v.hi}) with"
-                            f" {num.value}, outside its range: it is always"
-                            f" {'true' if got else 'false'}")
-                    elif got is False:
-                        found.append(f"'{to_text(node)}' never holds: {var.name} is in"
-                                     f" {v.lo}...{v.hi}")
-                continue
-            stack.extend(children(node))
+            var, op, num = node.left, node.op, node.right
+            if isinstance(var, Num) and isinstance(num, Var):
+                var, op, num = num, _FLIP[op], var
+            if isinstance(var, Var) and isinstance(num, Num) and var.name in ints:
+                v = ints[var.name]
+                got = _outcome(op, v.lo, v.hi, num.value)
+                if op in ("=", "!=") and got is not None:
+                    found.append(
+                        f"'{to_text(node)}' compares {var.name} ({v.lo}...{v.hi}) with"
+                        f" {num.value}, outside its range: it is always"
+                        f" {'true' if got else 'false'}")
+                elif got is False:
+                    found.append(f"'{to_text(node)}' never holds: {var.name} is in"
+                                 f" {v.lo}...{v.hi}")
         for message in sorted(set(found)):
             out.append(str(_err(SpecSemanticError, message, conj, spec.name)))
     return out
