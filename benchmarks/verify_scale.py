@@ -2,20 +2,24 @@
 """Verify the certificates of the largest benchmark instances, over several runs.
 
 The z3 check of a large certificate (genbuf_70: 78 minutes on two cores;
-genbuf_80 and up: longer) does not fit in one sitting.  This runner keeps,
-per instance, the certificate and the journal of its verification
-(`gr1kit verify --journal`, docs/formats/journal.md) under
-`benchmarks/results/scale/`, so that each invocation goes on where the last
-one stopped:
+genbuf_80 and up: hours) does not fit in one sitting, nor always on one
+machine.  This runner keeps, per instance, the certificate (xz-compressed,
+about a tenth of its size) and the journal of its verification
+(`gr1kit verify --journal`, docs/formats/journal.md) in the store
+`benchmarks/scale/`, which is committed, so that each invocation goes on
+where the last one stopped, on this machine or on a fresh clone:
 
 1. no certificate yet: `gr1kit check FILE --no-verify --certificate CERT`
    (synthesis and the certificate's export; written to a temporary name
-   and renamed when complete, so an interrupted export leaves none);
-2. then `gr1kit verify FILE CERT --journal JOURNAL --timeout BUDGET`: the
-   goals verified are recorded as they finish; over the budget the run
-   stops (exit 3) and the next invocation goes on.
+   and renamed when complete, so an interrupted export leaves none), then
+   compressed into the store;
+2. then `gr1kit verify FILE CERT --journal JOURNAL --timeout BUDGET`, on
+   the certificate decompressed into the scratch folder
+   `benchmarks/results/scale/` (git-ignored): the goals verified are
+   recorded in the store's journal as they finish; over the budget the
+   run stops (exit 3) and the next invocation goes on.
 
-Each step appends a row to `results/scale/log.csv` (UTC time, instance,
+Each step appends a row to the store's `log.csv` (UTC time, instance,
 step, exit code, wall seconds, peak RSS of gr1kit's main process, goals
 recorded / goals), and the
 last line printed per instance says where it stands: `verified` (exit 0 of a
@@ -27,11 +31,14 @@ verification's cost, whatever the number of sittings.
     .venv/bin/python benchmarks/verify_scale.py --certificate-only genbuf/genbuf_90
     .venv/bin/python benchmarks/verify_scale.py --status genbuf/genbuf_80 genbuf/genbuf_90
 
-A certificate made by another version of gr1kit stays valid (the checker
-reads it as a file); a journal is bound to the checker's source, so after
-a change to `gr1kit/check` or `gr1kit/logic` the journal is refused and
-this runner moves it aside (`JOURNAL.<checker digest>`) and starts a new
-one.
+The certificate is kept, not made again: making it again need not give
+the same file (the solver races two variable orders, and CUDD's
+reordering has a time budget), and the journal is bound to the file's
+content.  A certificate made by another version of gr1kit stays valid
+(the checker reads it as a file); a journal is bound to the checker's
+source, so after a change to `gr1kit/check` or `gr1kit/logic` the journal
+is refused and this runner moves it out of the store, into the scratch
+folder (`JOURNAL.<key>`), and starts a new one.
 """
 from __future__ import annotations
 
@@ -40,6 +47,7 @@ import contextlib
 import csv
 import datetime
 import json
+import lzma
 import os
 import sys
 import threading
@@ -53,10 +61,37 @@ from _proc import run_child  # noqa: E402
 DEFAULT_BENCH = os.path.join(os.path.dirname(ROOT), "shared", "benchmarks")
 
 
-def _paths(out, name):
+DEFAULT_STORE = os.path.join(HERE, "scale")
+DEFAULT_SCRATCH = os.path.join(HERE, "results", "scale")
+
+
+def _paths(store, scratch, name):
+    """(compressed certificate in the store, working copy, journal)."""
     stem = name.replace("/", "__")
-    return (os.path.join(out, stem + ".certificate.json"),
-            os.path.join(out, stem + ".journal"))
+    return (os.path.join(store, stem + ".certificate.json.xz"),
+            os.path.join(scratch, stem + ".certificate.json"),
+            os.path.join(store, stem + ".journal"))
+
+
+def _copy(src, dst, opener_in, opener_out):
+    """Copy ``src`` to ``dst`` through a temporary name, renamed when whole."""
+    part = dst + ".part"
+    with opener_in(src) as fin, opener_out(part) as fout:
+        while True:
+            block = fin.read(1 << 20)
+            if not block:
+                break
+            fout.write(block)
+    os.replace(part, dst)
+
+
+def _compress(cert, packed):
+    _copy(cert, packed, lambda p: open(p, "rb"),
+          lambda p: lzma.open(p, "wb", preset=6))
+
+
+def _unpack(packed, cert):
+    _copy(packed, cert, lambda p: lzma.open(p, "rb"), lambda p: open(p, "wb"))
 
 
 def _journal_state(journal):
@@ -130,7 +165,12 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("instances", nargs="+", help="family/stem, e.g. genbuf/genbuf_80")
     ap.add_argument("--benchmarks", default=DEFAULT_BENCH)
-    ap.add_argument("--out", default=os.path.join(HERE, "results", "scale"))
+    ap.add_argument("--store", default=DEFAULT_STORE,
+                    help="committed folder of compressed certificates, journals and log.csv"
+                         " (default benchmarks/scale)")
+    ap.add_argument("--scratch", default=DEFAULT_SCRATCH,
+                    help="folder for the decompressed certificates and refused journals"
+                         " (default benchmarks/results/scale, git-ignored)")
     ap.add_argument("--budget", type=float, default=3600,
                     help="seconds for this invocation's verify step (default 3600)")
     ap.add_argument("--check-timeout", type=float, default=3600,
@@ -140,20 +180,23 @@ def main(argv=None) -> int:
     ap.add_argument("--certificate-only", action="store_true",
                     help="make the missing certificates; verify nothing")
     args = ap.parse_args(argv)
-    os.makedirs(args.out, exist_ok=True)
+    os.makedirs(args.store, exist_ok=True)
+    os.makedirs(args.scratch, exist_ok=True)
     gr1kit = [sys.executable, "-m", "gr1kit"]
     jobs = ["--jobs", str(args.jobs)] if args.jobs else []
     worst = 0
     for name in args.instances:
         spec = os.path.join(args.benchmarks, name + ".slugsin")
-        cert, journal = _paths(args.out, name)
+        packed, cert, journal = _paths(args.store, args.scratch, name)
         if args.status:
-            print(_status(name, journal) + ("" if os.path.exists(cert) else
+            print(_status(name, journal) + ("" if os.path.exists(packed) else
                                             " (no certificate yet)"))
             continue
         if not os.path.exists(spec):
             print(f"{name}: no such benchmark {spec}", file=sys.stderr)
             return 2
+        if os.path.exists(packed) and not os.path.exists(cert):
+            _unpack(packed, cert)
         if not os.path.exists(cert):
             part = cert + ".part"
             cmd = gr1kit + ["check", spec, "--no-verify", "--certificate", part,
@@ -161,7 +204,7 @@ def main(argv=None) -> int:
                             "--timeout", str(args.check_timeout)] + jobs
             print(f"{name}: synthesis and certificate ({' '.join(cmd[2:])})", flush=True)
             res = run_child(cmd, args.check_timeout + 60, cwd=ROOT)
-            _log(args.out, [_now(), name, "certificate", res.returncode, round(res.wall, 1),
+            _log(args.store, [_now(), name, "certificate", res.returncode, round(res.wall, 1),
                             round(res.peak_rss_mb, 1), "", ""])
             if res.returncode != 0 or not os.path.exists(part):
                 print(f"{name}: certificate step exit {res.returncode}"
@@ -169,8 +212,11 @@ def main(argv=None) -> int:
                 worst = max(worst, 1)
                 continue
             os.replace(part, cert)
+        if not os.path.exists(packed):
+            _compress(cert, packed)
         if args.certificate_only:
-            print(f"{name}: certificate {cert}")
+            print(f"{name}: certificate {packed} ({os.path.getsize(packed) / 2**20:.1f} MiB;"
+                  f" {os.path.getsize(cert) / 2**20:.1f} MiB decompressed in {cert})")
             continue
         cmd = gr1kit + ["verify", spec, cert, "--journal", journal, "--json", "-q",
                         "--timeout", str(args.budget)] + jobs
@@ -179,14 +225,15 @@ def main(argv=None) -> int:
             res = run_child(cmd, args.budget + 60, cwd=ROOT)
         if res.returncode == 2 and "belongs to another check" in (res.stderr or ""):
             st = _journal_state(journal)
-            aside = f"{journal}.{(st[0] or 'old')[:12]}" if st else journal + ".old"
+            aside = os.path.join(args.scratch, os.path.basename(journal))
+            aside = f"{aside}.{(st[0] or 'old')[:12]}" if st else aside + ".old"
             os.replace(journal, aside)
             print(f"{name}: the journal is another checker's; moved to {aside}; run again")
             worst = max(worst, 1)
             continue
         st = _journal_state(journal)
         recorded, goals = (len(st[2]), st[1]) if st else (0, "")
-        _log(args.out, [_now(), name, "verify", res.returncode, round(res.wall, 1),
+        _log(args.store, [_now(), name, "verify", res.returncode, round(res.wall, 1),
                         round(res.peak_rss_mb, 1), recorded, goals])
         if res.returncode == 0:
             print(f"{name}: verified; " + _status(name, journal).split(": ", 1)[1])

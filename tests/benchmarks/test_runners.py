@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import csv
 import json
+import lzma
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -223,30 +225,40 @@ def test_order_probe_applies_a_saved_order(tmp_path):
 
 def test_verify_scale_goes_on_from_its_journal(tmp_path):
     script = REPO / "benchmarks" / "verify_scale.py"
-    bench, out = _bench(tmp_path), tmp_path / "scale"
-    args = ["toy/copy_1", "--benchmarks", bench, "--out", out, "--budget", 100]
+    bench, store, scratch = _bench(tmp_path), tmp_path / "scale", tmp_path / "scratch"
+    args = ["toy/copy_1", "--benchmarks", bench, "--store", store, "--scratch", scratch,
+            "--budget", 100]
     first = _run(script, *args)
     assert first.returncode == 0, first.stderr
     assert "toy/copy_1: verified; 1/1 goals recorded" in first.stdout
-    cert, journal = out / "toy__copy_1.certificate.json", out / "toy__copy_1.journal"
+    packed = store / "toy__copy_1.certificate.json.xz"
+    cert, journal = scratch / "toy__copy_1.certificate.json", store / "toy__copy_1.journal"
+    assert lzma.decompress(packed.read_bytes()) == cert.read_bytes()
     made = cert.stat().st_mtime_ns
     again = _run(script, *args)
     assert again.returncode == 0 and "synthesis" not in again.stdout
     assert cert.stat().st_mtime_ns == made             # the certificate is kept
-    with open(out / "log.csv", newline="") as fh:
+    # On a fresh clone only the store is there: the certificate is unpacked
+    # from it, not made again, and the journal goes on.
+    shutil.rmtree(scratch)
+    fresh = _run(script, *args)
+    assert fresh.returncode == 0 and "synthesis" not in fresh.stdout, fresh.stdout
+    assert lzma.decompress(packed.read_bytes()) == cert.read_bytes()
+    with open(store / "log.csv", newline="") as fh:
         steps = [(r["step"], r["exit"], r["goals_recorded"]) for r in csv.DictReader(fh)]
-    assert steps == [("certificate", "0", ""), ("verify", "0", "1"), ("verify", "0", "1")]
-    # A journal of another checker is moved aside, not overwritten.
+    assert steps == [("certificate", "0", ""), ("verify", "0", "1"), ("verify", "0", "1"),
+                     ("verify", "0", "1")]
+    # A journal of another checker is moved out of the store, not overwritten.
     lines = journal.read_text().splitlines()
     head = json.loads(lines[0])
     head["key"] = "0" * 64
     journal.write_text("\n".join([json.dumps(head)] + lines[1:]) + "\n")
     moved = _run(script, *args)
     assert moved.returncode == 1 and "moved to" in moved.stdout
-    assert (out / "toy__copy_1.journal.000000000000").exists() and not journal.exists()
+    assert (scratch / "toy__copy_1.journal.000000000000").exists() and not journal.exists()
     status = _run(script, "--status", *args)
     assert "toy/copy_1: no journal yet" in status.stdout
     only = _run(script, "toy/copy_2", "--certificate-only", *args[1:])
     assert only.returncode == 0 and "toy/copy_2: certificate" in only.stdout
-    assert (out / "toy__copy_2.certificate.json").exists()
-    assert not (out / "toy__copy_2.journal").exists()
+    assert (store / "toy__copy_2.certificate.json.xz").exists()
+    assert not (store / "toy__copy_2.journal").exists()
