@@ -77,6 +77,11 @@ Variants (``--variants a,b,...``):
     (before issue 6, eighth pass; ``base`` reuses primes it already has:
     ``Z'`` where an ``X`` iteration starts at ``Z``, the last iterate's
     prime, and ``Y'`` as the union of the primes of its parts).
+``no_direct``
+    dd's own calls for every relational product and renaming (before
+    issue 6, fifteenth pass; ``base`` calls CUDD's ``Cudd_bddAndAbstract``
+    with kept cubes and renames by ``Cudd_bddVarMap``,
+    ``gr1kit/symbolic/_cudd_direct.py``).
 ``offload``
     the fixpoint's kept iterates move to a side store (a second CUDD
     manager that does not reorder) once they have 50000 nodes
@@ -160,7 +165,7 @@ VARIANTS = ("base", "nogroup", "reorder_strategy", "static_order", "norecycle",
             "cache256k", "priority_strategy", "priority_serial", "winning_invariant",
             "fast_functions", "small_functions", "no_y_stop", "no_x_stop", "prequantify", "no_prequantify",
             "rename_primes", "offload", "serial_fixpoint", "serial_offload", "gather_sift", "gather_none",
-            "eval_nodes", "plain_layers", "narrow_layers")
+            "eval_nodes", "plain_layers", "narrow_layers", "no_direct")
 
 
 _MERGE_LAYERS_V1 = 8
@@ -328,6 +333,9 @@ def child(path, variant, skolem, explicit=None, certify=False, realizability=Fal
     elif variant == "rename_primes":
         from gr1kit.symbolic import fixpoint
         fixpoint._REUSE_PRIMES = False
+    elif variant == "no_direct":
+        from gr1kit.symbolic import _cudd_direct
+        _cudd_direct.ENABLED = False
     elif variant in ("offload", "serial_offload"):
         from gr1kit.symbolic import fixpoint
         fixpoint.OFFLOAD_NODES = 50_000

@@ -11,6 +11,8 @@ import time
 import warnings
 from typing import Iterable, Protocol
 
+from . import _cudd_direct
+
 __all__ = ["BDDManager", "make_manager", "available_backends", "export_dag",
            "import_dag", "SideStore", "let"]
 
@@ -71,6 +73,9 @@ class Manager:
             self.bdd.configure(reordering=reordering)
         self.true = self.bdd.true
         self.false = self.bdd.false
+        # CUDD's relational product and renaming called without dd's
+        # per-call conversions, where the layout probe succeeds (else None).
+        self._direct = _cudd_direct.probe(self._mod, self.bdd) if self.name == "cudd" else None
         self._started = time.perf_counter()
         self._next_budget_check = self._started + _BUDGET_CHECK_SECONDS
         self.reordering_stopped = None   # seconds into the solve, once stopped
@@ -100,12 +105,16 @@ class Manager:
     # relational products -------------------------------------------------
     def and_exists(self, u, v, qvars):
         """``exists qvars. u & v`` in one pass where the backend can."""
+        if self._direct is not None:
+            return self._direct.and_exists(u, v, qvars)
         if self.name == "cudd":
             return self._mod.and_exists(u, v, set(qvars))
         return self.bdd.exist(qvars, u & v)
 
     def or_forall(self, u, v, qvars):
         """``forall qvars. u | v`` in one pass where the backend can."""
+        if self._direct is not None:
+            return self._direct.or_forall(u, v, qvars)
         if self.name == "cudd":
             return self._mod.or_forall(u, v, set(qvars))
         return self.bdd.forall(qvars, u | v)
@@ -118,7 +127,11 @@ class Manager:
         return u
 
     def exist(self, qvars, u):
-        return self.bdd.exist(qvars, u) if qvars else u
+        if not qvars:
+            return u
+        if self._direct is not None:
+            return self._direct.exist(qvars, u)
+        return self.bdd.exist(qvars, u)
 
     @contextlib.contextmanager
     def reordering_paused(self):
@@ -138,9 +151,26 @@ class Manager:
             self.bdd.configure(reordering=was)
 
     def forall(self, qvars, u):
-        return self.bdd.forall(qvars, u) if qvars else u
+        if not qvars:
+            return u
+        if self._direct is not None:
+            return self._direct.forall(qvars, u)
+        return self.bdd.forall(qvars, u)
 
     def rename(self, u, mapping: dict):
+        return let(self.bdd, mapping, u)
+
+    def swap(self, u, mapping: dict, inverse: dict):
+        """``rename(u, mapping)`` for ``u`` over the keys' side only.
+
+        ``mapping`` is a bijection between two disjoint sets of variables
+        and ``inverse`` its inverse, each always the same dict object (a
+        game's priming and unpriming maps).  On CUDD this is one cached
+        ``Cudd_bddVarMap`` (see :mod:`._cudd_direct`); ``u`` must not
+        mention the values' side, where the swap and the renaming differ.
+        """
+        if self._direct is not None:
+            return self._direct.swap(u, mapping, inverse)
         return let(self.bdd, mapping, u)
 
     def node_count(self) -> int:

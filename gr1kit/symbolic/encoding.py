@@ -101,11 +101,12 @@ class Game:
         return d
 
     def prime(self, u):
-        """``u`` over current bits, moved to the primed bits."""
-        return self.mgr.rename(u, self._to_primed)
+        """``u`` over current bits (only), moved to the primed bits."""
+        return self.mgr.swap(u, self._to_primed, self._to_current)
 
     def unprime(self, u):
-        return self.mgr.rename(u, self._to_current)
+        """``u`` over primed bits (only), moved to the current bits."""
+        return self.mgr.swap(u, self._to_current, self._to_primed)
 
     @property
     def _to_primed(self) -> dict:

@@ -34,6 +34,16 @@ class BackendConformance:
         w = mgr.rename(u, {"a": "a'", "b": "b'"})
         assert w == b.var("a'") & ~b.var("b'")
 
+    def test_swap_is_rename_for_one_side(self, mgr):
+        b = mgr.bdd
+        to_p = {"a": "a'", "b": "b'", "c": "c'"}
+        to_c = {v: k for k, v in to_p.items()}
+        u = (b.var("a") & ~b.var("b")) | b.var("c")
+        w = mgr.swap(u, to_p, to_c)
+        assert w == mgr.rename(u, to_p) == (b.var("a'") & ~b.var("b'")) | b.var("c'")
+        assert mgr.swap(w, to_c, to_p) == u
+        assert mgr.swap(b.true, to_p, to_c) == b.true
+
     def test_dag_round_trip(self, mgr):
         b = mgr.bdd
         u = b.apply("xor", b.var("a"), b.var("b")) | (b.var("c") & ~b.var("a'"))

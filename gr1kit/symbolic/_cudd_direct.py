@@ -1,0 +1,234 @@
+"""CUDD's quantifiers and renaming called without dd's per-call conversions.
+
+``dd.cudd`` builds the quantified cube from variable names on every
+``and_exists`` and ``or_forall``, and renames with
+``Cudd_bddVectorCompose``, a general substitution whose results do not stay
+in CUDD's computed table.  The fixpoints make tens of thousands of such
+calls on small BDDs (grid_int_1024: 24552 relational products and 16372
+renames), where those costs are a large part of the whole
+(docs/performance.md, "Issue 6, fifteenth pass").  This module calls the
+same CUDD library that ``dd.cudd`` links (its extension module exports
+CUDD's symbols) through :mod:`ctypes`:
+
+- ``Cudd_bddAndAbstract``, ``Cudd_bddExistAbstract`` and
+  ``Cudd_bddUnivAbstract`` with a cube kept per set of variables;
+- ``Cudd_bddVarMap``, CUDD's cached renaming by the manager's one
+  registered map (``Cudd_SetVarMap``), for priming and unpriming: the map
+  swaps each bit with its primed copy, which equals the renaming for a BDD
+  over one side only (:meth:`Direct.swap`).
+
+dd does not expose the ``DdManager *`` of a BDD manager, so :func:`probe`
+finds it in the objects' memory and accepts it only if the layout checks
+out without following any pointer (the node pointer of ``bdd.true``, which
+``int()`` gives, must sit next to the manager and the BDD object, and the
+same manager pointer must be in the BDD object).  If anything is not as
+expected (another dd, another platform), :func:`probe` returns None and
+the backend keeps dd's own calls.  ``CHECK`` (the test suite sets it)
+recomputes every result with dd's calls and raises on a difference.
+"""
+from __future__ import annotations
+
+import ctypes
+
+__all__ = ["Direct", "probe", "CHECK", "ENABLED"]
+
+ENABLED = True
+"""Off: the backend uses dd's calls only (``benchmarks/speed_variants.py``
+variant ``no_direct``)."""
+
+CHECK = False
+"""On: every direct result is compared with dd's (the tests' conftest)."""
+
+_P = ctypes.c_void_p
+_LIB = None
+
+
+def _lib(mod):
+    global _LIB
+    if _LIB is None:
+        # PyDLL: the GIL stays held during each call, as in dd's own calls,
+        # so no other thread can enter CUDD meanwhile.
+        lib = ctypes.PyDLL(mod.__file__)
+        sigs = {
+            "Cudd_bddAndAbstract": ([_P, _P, _P, _P], _P),
+            "Cudd_bddExistAbstract": ([_P, _P, _P], _P),
+            "Cudd_bddUnivAbstract": ([_P, _P, _P], _P),
+            "Cudd_bddVarMap": ([_P, _P], _P),
+            "Cudd_SetVarMap": ([_P, ctypes.POINTER(_P), ctypes.POINTER(_P), ctypes.c_int],
+                               ctypes.c_int),
+            "Cudd_ReadSize": ([_P], ctypes.c_int),
+        }
+        for name, (args, res) in sigs.items():
+            f = getattr(lib, name)
+            f.argtypes, f.restype = args, res
+        _LIB = lib
+    return _LIB
+
+
+def _manager_pointer(bdd):
+    """The ``DdManager *`` of a ``dd.cudd.BDD``, or None if not found safely.
+
+    A ``dd.cudd.Function`` holds ``bdd`` (the BDD object), ``manager`` and
+    ``node`` in that order; ``int(f)`` is ``node`` + 2.  Only words inside
+    the two Python objects are read.
+    """
+    one = bdd.true
+    node = int(one) - 2
+    word = ctypes.sizeof(ctypes.c_size_t)
+    if word != ctypes.sizeof(_P):
+        return None
+    n_fun = type(one).__basicsize__ // word
+    n_bdd = type(bdd).__basicsize__ // word
+    words = (ctypes.c_size_t * n_fun).from_address(id(one))
+    hits = [k for k in range(2, n_fun) if words[k] == node]
+    if len(hits) != 1 or hits[0] < 4 or words[hits[0] - 2] != id(bdd):
+        return None
+    mgr = words[hits[0] - 1]
+    if not mgr or mgr not in list((ctypes.c_size_t * n_bdd).from_address(id(bdd))):
+        return None
+    # A second Function (another node) must carry the same manager.
+    zero = bdd.false
+    words0 = (ctypes.c_size_t * n_fun).from_address(id(zero))
+    if words0[hits[0]] != int(zero) - 2 or words0[hits[0] - 1] != mgr:
+        return None
+    return mgr
+
+
+def probe(mod, bdd):
+    """A :class:`Direct` for ``bdd`` (a ``dd.cudd.BDD``), or None."""
+    if not ENABLED:
+        return None
+    try:
+        mgr = _manager_pointer(bdd)
+        if mgr is None:
+            return None
+        lib = _lib(mod)
+        if lib.Cudd_ReadSize(mgr) != len(bdd.vars):
+            return None
+        return Direct(mod, bdd, lib, mgr)
+    except (OSError, AttributeError, TypeError, ValueError):
+        return None
+
+
+class Direct:
+    """Direct CUDD calls for one manager (see the module's docstring)."""
+
+    def __init__(self, mod, bdd, lib, mgr):
+        self._mod, self.bdd, self._lib, self._mgr = mod, bdd, lib, mgr
+        self._cubes = {}
+        self._sides = None      # the registered swap map's pairs, each direction
+        self._forward = None    # the mapping it was registered from
+        self._known = {}        # id -> mapping dicts that are one of its sides
+        self._map_size = -1     # Cudd_ReadSize when it was registered
+
+    def _cube(self, qvars):
+        key = qvars if isinstance(qvars, (tuple, frozenset)) else frozenset(qvars)
+        c = self._cubes.get(key)
+        if c is None:
+            if len(self._cubes) > 256:
+                self._cubes.clear()
+            c = self._cubes[key] = self.bdd.cube(set(key))
+        return c, key
+
+    def _wrap(self, r):
+        if not r:
+            raise MemoryError("CUDD returned no result (out of memory)")
+        return self.bdd._add_int(r + 2)
+
+    def _mine(self, *us):
+        # dd refuses operands of another manager; so does this (a node of
+        # another manager would be read as one of this one).
+        for u in us:
+            if u.bdd is not self.bdd:
+                raise ValueError("`u.manager != v.manager`")
+
+    def and_exists(self, u, v, qvars):
+        """``exists qvars. u & v``."""
+        self._mine(u, v)
+        cube, qvars = self._cube(qvars)
+        r = self._wrap(self._lib.Cudd_bddAndAbstract(
+            self._mgr, int(u) - 2, int(v) - 2, int(cube) - 2))
+        if CHECK:
+            _same(r, self._mod.and_exists(u, v, set(qvars)), "and_exists")
+        return r
+
+    def or_forall(self, u, v, qvars):
+        """``forall qvars. u | v`` = ``~ exists qvars. ~u & ~v``."""
+        self._mine(u, v)
+        cube, qvars = self._cube(qvars)
+        r = self._lib.Cudd_bddAndAbstract(
+            self._mgr, (int(u) - 2) ^ 1, (int(v) - 2) ^ 1, int(cube) - 2)
+        r = self._wrap((r ^ 1) if r else r)
+        if CHECK:
+            _same(r, self._mod.or_forall(u, v, set(qvars)), "or_forall")
+        return r
+
+    def exist(self, qvars, u):
+        """``exists qvars. u``."""
+        self._mine(u)
+        cube, qvars = self._cube(qvars)
+        r = self._wrap(self._lib.Cudd_bddExistAbstract(
+            self._mgr, int(u) - 2, int(cube) - 2))
+        if CHECK:
+            _same(r, self.bdd.exist(set(qvars), u), "exist")
+        return r
+
+    def forall(self, qvars, u):
+        """``forall qvars. u``."""
+        self._mine(u)
+        cube, qvars = self._cube(qvars)
+        r = self._wrap(self._lib.Cudd_bddUnivAbstract(
+            self._mgr, int(u) - 2, int(cube) - 2))
+        if CHECK:
+            _same(r, self.bdd.forall(set(qvars), u), "forall")
+        return r
+
+    def swap(self, u, mapping: dict, inverse: dict):
+        """``u`` with each key of ``mapping`` and its value swapped.
+
+        ``mapping`` and ``inverse`` are one bijection and its inverse
+        (priming and unpriming share one registered map).  For ``u`` over
+        the keys' side only, this is ``let(mapping, u)``.  The first
+        mapping registers the map; a mapping that is not exactly one of its
+        two directions (another game's bits on the same manager, a part of
+        the map) falls back to dd's
+        renaming rather than register another map, which would clear
+        CUDD's computed table.
+        """
+        self._mine(u)
+        size = self._lib.Cudd_ReadSize(self._mgr)
+        if id(mapping) not in self._known:
+            pairs = frozenset(mapping.items())
+            if self._sides is None:
+                self._sides = (pairs, frozenset(inverse.items()))
+                self._forward = dict(mapping)
+                self._register()
+            elif pairs not in self._sides:
+                # Not exactly one direction of the registered map (a subset
+                # would be wrong: the map swaps every pair).
+                return _let(self.bdd, mapping, u)
+            self._known[id(mapping)] = mapping      # held, so that its id stays its own
+        if size != self._map_size:                   # variables were added since
+            self._register()
+        r = self._wrap(self._lib.Cudd_bddVarMap(self._mgr, int(u) - 2))
+        if CHECK:
+            _same(r, _let(self.bdd, mapping, u), "swap (is the BDD over one side only?)")
+        return r
+
+    def _register(self):
+        pairs = list(self._forward.items())
+        xs = (_P * len(pairs))(*[int(self.bdd.var(a)) - 2 for a, _ in pairs])
+        ys = (_P * len(pairs))(*[int(self.bdd.var(b)) - 2 for _, b in pairs])
+        if not self._lib.Cudd_SetVarMap(self._mgr, xs, ys, len(pairs)):
+            raise MemoryError("CUDD could not register the variable map")
+        self._map_size = self._lib.Cudd_ReadSize(self._mgr)
+
+
+def _let(bdd, mapping, u):
+    # dd logs a warning for an empty substitution (a game without variables)
+    return bdd.let(mapping, u) if mapping else u
+
+
+def _same(fast, slow, what):
+    if fast != slow:
+        raise AssertionError(f"direct CUDD call {what} differs from dd's result")

@@ -1,0 +1,139 @@
+"""The direct CUDD calls (gr1kit/symbolic/_cudd_direct.py) against dd's own,
+on random BDDs, with the suite-wide cross-check (``CHECK``) off so that each
+comparison is the test's own."""
+import contextlib
+
+import pytest
+from hypothesis import given, strategies as st
+
+from gr1kit.symbolic import _cudd_direct, available_backends, make_manager
+
+pytestmark = pytest.mark.skipif("cudd" not in available_backends(), reason="dd.cudd not installed")
+
+BITS = ("a", "b", "c", "d")
+TO_P = {b: b + "'" for b in BITS}
+TO_C = {v: k for k, v in TO_P.items()}
+
+
+@contextlib.contextmanager
+def _unchecked():
+    was, _cudd_direct.CHECK = _cudd_direct.CHECK, False
+    try:
+        yield
+    finally:
+        _cudd_direct.CHECK = was
+
+
+@pytest.fixture
+def unchecked():
+    with _unchecked():
+        yield
+
+
+def _manager():
+    m = make_manager("cudd")
+    for b in BITS:
+        m.bdd.declare(b, b + "'")
+    return m
+
+
+def _formula(names):
+    leaf = st.sampled_from(names).map(lambda n: ("var", n)) | st.sampled_from([("true",), ("false",)])
+    return st.recursive(leaf, lambda kids: st.tuples(st.sampled_from(["and", "or", "xor"]), kids, kids)
+                        | st.tuples(st.just("not"), kids), max_leaves=10)
+
+
+def _build(bdd, f):
+    op = f[0]
+    if op == "var":
+        return bdd.var(f[1])
+    if op in ("true", "false"):
+        return bdd.true if op == "true" else bdd.false
+    if op == "not":
+        return ~_build(bdd, f[1])
+    return bdd.apply(op, _build(bdd, f[1]), _build(bdd, f[2]))
+
+
+ALL = BITS + tuple(TO_P.values())
+
+
+def test_the_probe_finds_the_manager():
+    # If dd's objects change shape the probe says no and the backend keeps
+    # dd's calls; this test says so loudly instead of letting it pass unseen.
+    assert _manager()._direct is not None
+
+
+@given(_formula(ALL), _formula(ALL), st.sets(st.sampled_from(ALL)))
+def test_products_agree_with_dd(f, g, qvars):
+    with _unchecked():
+        _products_agree(f, g, qvars)
+
+
+def _products_agree(f, g, qvars):
+    m = _manager()
+    u, v = _build(m.bdd, f), _build(m.bdd, g)
+    q = tuple(sorted(qvars))
+    assert m._direct.and_exists(u, v, q) == m._mod.and_exists(u, v, set(q))
+    assert m._direct.or_forall(u, v, q) == m._mod.or_forall(u, v, set(q))
+    assert m._direct.and_exists(u, v, set(q)) == m.bdd.exist(q, u & v)   # a set, not a tuple
+    assert m._direct.exist(q, u) == m.bdd.exist(set(q), u)
+    assert m._direct.forall(list(q), u) == m.bdd.forall(set(q), u)      # a list
+    assert m._direct.exist(iter(q), u) == m.bdd.exist(set(q), u)       # an iterator
+
+
+@given(_formula(BITS), _formula(tuple(TO_P.values())))
+def test_swap_agrees_with_renaming_on_one_side(f, g):
+    with _unchecked():
+        m = _manager()
+        u, w = _build(m.bdd, f), _build(m.bdd, g)
+        assert m._direct.swap(u, TO_P, TO_C) == m.bdd.let(TO_P, u)
+        assert m._direct.swap(w, TO_C, TO_P) == m.bdd.let(TO_C, w)
+
+
+def test_swap_registers_one_map_and_extends_it_for_new_variables(unchecked):
+    m = _manager()
+    b = m.bdd
+    assert m._direct.swap(b.var("a"), TO_P, TO_C) == b.var("a'")
+    b.declare("e", "e'")                       # the manager grows: the map is set again
+    assert m._direct.swap(b.var("a") & b.var("e"), TO_P, TO_C) == b.var("a'") & b.var("e")
+    other = {"e": "e'"}                        # another map falls back to dd's renaming
+    assert m._direct.swap(b.var("e") & b.var("a"), other, {"e'": "e"}) == b.var("e'") & b.var("a")
+    assert m._direct.swap(b.var("b"), TO_P, TO_C) == b.var("b'")
+    part = {"a": "a'"}                         # a part of the map: the swap would move b too
+    assert m._direct.swap(b.var("a") & b.var("b"), part, {"a'": "a"}) == b.var("a'") & b.var("b")
+    same = dict(TO_P)                          # an equal dict, another object: the map
+    assert m._direct.swap(b.var("c"), same, dict(TO_C)) == b.var("c'")
+    assert m._direct.swap(b.var("c'"), dict(TO_C), same) == b.var("c")
+
+
+def test_the_check_catches_a_swap_outside_its_contract(monkeypatch):
+    monkeypatch.setattr(_cudd_direct, "CHECK", True)
+    m = _manager()
+    b = m.bdd
+    both = b.var("a") & ~b.var("a'")           # the swap gives a' & ~a, the renaming false
+    with pytest.raises(AssertionError, match="one side only"):
+        m._direct.swap(both, TO_P, TO_C)
+
+
+def test_operands_of_another_manager_are_refused():
+    m, other = _manager(), _manager()
+    with pytest.raises(ValueError):
+        m._direct.and_exists(m.bdd.var("a"), other.bdd.var("a"), ("a",))
+    with pytest.raises(ValueError):
+        m._direct.swap(other.bdd.var("a"), TO_P, TO_C)
+
+
+def test_disabled_means_dd_calls(monkeypatch):
+    monkeypatch.setattr(_cudd_direct, "ENABLED", False)
+    m = _manager()
+    assert m._direct is None
+    b = m.bdd
+    assert m.and_exists(b.var("a"), b.var("a'"), ("a'",)) == b.var("a")
+    assert m.swap(b.var("a"), TO_P, TO_C) == b.var("a'")
+
+
+def test_a_foreign_object_is_refused():
+    class Fake:
+        vars = {}
+        true = false = 0
+    assert _cudd_direct.probe(None, Fake()) is None
