@@ -164,8 +164,8 @@ class Manager:
         """``rename(u, mapping)`` for ``u`` over the keys' side only.
 
         ``mapping`` is a bijection between two disjoint sets of variables
-        and ``inverse`` its inverse, each always the same dict object (a
-        game's priming and unpriming maps).  On CUDD this is one cached
+        and ``inverse`` its inverse (a game's priming and unpriming maps;
+        neither is changed afterwards).  On CUDD this is one cached
         ``Cudd_bddVarMap`` (see :mod:`._cudd_direct`); ``u`` must not
         mention the values' side, where the swap and the renaming differ.
         """
