@@ -228,7 +228,11 @@ def main(argv=None) -> int:
             aside = os.path.join(args.scratch, os.path.basename(journal))
             aside = f"{aside}.{(st[0] or 'old')[:12]}" if st else aside + ".old"
             os.replace(journal, aside)
-            print(f"{name}: the journal is another checker's; moved to {aside}; run again")
+            import z3
+            print(f"{name}: the journal is another checker's (gr1kit/check, gr1kit/logic or"
+                  f" z3's version, here {z3.get_full_version()}, differ from those it was"
+                  f" made with; benchmarks/scale/README.md names its z3); moved to {aside};"
+                  " run again")
             worst = max(worst, 1)
             continue
         st = _journal_state(journal)
