@@ -165,22 +165,18 @@ class Direct:
 
     def exist(self, qvars, u):
         """``exists qvars. u``."""
-        self._mine(u)
-        cube, qvars = self._cube(qvars)
-        r = self._wrap(self._lib.Cudd_bddExistAbstract(
-            self._mgr, int(u) - 2, int(cube) - 2))
-        if CHECK:
-            _same(r, self.bdd.exist(set(qvars), u), "exist")
-        return r
+        return self._abstract(self._lib.Cudd_bddExistAbstract, self.bdd.exist, qvars, u)
 
     def forall(self, qvars, u):
         """``forall qvars. u``."""
+        return self._abstract(self._lib.Cudd_bddUnivAbstract, self.bdd.forall, qvars, u)
+
+    def _abstract(self, fn, dd_fn, qvars, u):
         self._mine(u)
         cube, qvars = self._cube(qvars)
-        r = self._wrap(self._lib.Cudd_bddUnivAbstract(
-            self._mgr, int(u) - 2, int(cube) - 2))
+        r = self._wrap(fn(self._mgr, int(u) - 2, int(cube) - 2))
         if CHECK:
-            _same(r, self.bdd.forall(set(qvars), u), "forall")
+            _same(r, dd_fn(set(qvars), u), fn.__name__)
         return r
 
     def swap(self, u, mapping: dict, inverse: dict):
@@ -191,9 +187,8 @@ class Direct:
         the keys' side only, this is ``let(mapping, u)``.  The first
         mapping registers the map; a mapping that is not exactly one of its
         two directions (another game's bits on the same manager, a part of
-        the map) falls back to dd's
-        renaming rather than register another map, which would clear
-        CUDD's computed table.
+        the map) falls back to dd's renaming rather than register another
+        map, which would clear CUDD's computed table.
         """
         self._mine(u)
         size = self._lib.Cudd_ReadSize(self._mgr)
