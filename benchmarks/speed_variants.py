@@ -78,10 +78,11 @@ Variants (``--variants a,b,...``):
     ``Z'`` where an ``X`` iteration starts at ``Z``, the last iterate's
     prime, and ``Y'`` as the union of the primes of its parts).
 ``no_direct``
-    dd's own calls for every relational product and renaming (before
-    issue 6, fifteenth pass; ``base`` calls CUDD's ``Cudd_bddAndAbstract``
-    with kept cubes and renames by ``Cudd_bddVarMap``,
-    ``gr1kit/symbolic/_cudd_direct.py``).
+    dd's own calls for every quantification, relational product and
+    priming (before issue 6, fifteenth pass; ``base`` calls CUDD's
+    ``Cudd_bddAndAbstract``, ``Cudd_bddExistAbstract`` and
+    ``Cudd_bddUnivAbstract`` with kept cubes and primes by
+    ``Cudd_bddVarMap``, ``gr1kit/symbolic/_cudd_direct.py``).
 ``offload``
     the fixpoint's kept iterates move to a side store (a second CUDD
     manager that does not reorder) once they have 50000 nodes

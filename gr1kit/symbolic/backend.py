@@ -171,7 +171,7 @@ class Manager:
         """
         if self._direct is not None:
             return self._direct.swap(u, mapping, inverse)
-        return let(self.bdd, mapping, u)
+        return self.rename(u, mapping)
 
     def node_count(self) -> int:
         return len(self.bdd)
