@@ -34,7 +34,9 @@ verification's cost, whatever the number of sittings.
 The certificate is kept, not made again: making it again need not give
 the same file (the solver races two variable orders, and CUDD's
 reordering has a time budget), and the journal is bound to the file's
-content.  A certificate made by another version of gr1kit stays valid
+content.  The store keeps the decompressed certificate's sha256 beside it
+(`.sha256`); a working copy in the scratch folder that differs from it
+is set aside and the store's unpacked.  A certificate made by another version of gr1kit stays valid
 (the checker reads it as a file); a journal is bound to the checker's
 source, so after a change to `gr1kit/check` or `gr1kit/logic` the journal
 is refused and this runner moves it out of the store, into the scratch
@@ -46,6 +48,7 @@ import argparse
 import contextlib
 import csv
 import datetime
+import hashlib
 import json
 import lzma
 import os
@@ -71,6 +74,61 @@ def _paths(store, scratch, name):
     return (os.path.join(store, stem + ".certificate.json.xz"),
             os.path.join(scratch, stem + ".certificate.json"),
             os.path.join(store, stem + ".journal"))
+
+
+def _digest(opener, path):
+    """sha256 (hex) of what ``opener(path)`` reads."""
+    h = hashlib.sha256()
+    with opener(path) as fh:
+        while True:
+            block = fh.read(1 << 20)
+            if not block:
+                return h.hexdigest()
+            h.update(block)
+
+
+def _sums_path(packed):
+    """The store's record of the decompressed certificate's sha256, in
+    ``sha256sum``'s format (``xz -dc X.xz | sha256sum`` gives the same)."""
+    return packed[:-len(".xz")] + ".sha256"
+
+
+def _write_sum(packed, digest):
+    name = os.path.basename(packed)[:-len(".xz")]
+    with open(_sums_path(packed), "w", encoding="utf-8") as fh:
+        fh.write(f"{digest}  {name}\n")
+
+
+def _stored_sum(packed):
+    """sha256 of the store's certificate, decompressed: from its ``.sha256``
+    file, which is written (by decompressing once) where it is missing."""
+    path = _sums_path(packed)
+    if os.path.exists(path):
+        with open(path, encoding="utf-8") as fh:
+            return fh.read().split()[0]
+    digest = _digest(lzma.open, packed)
+    _write_sum(packed, digest)
+    return digest
+
+
+def _working_copy(name, packed, cert):
+    """Make ``cert`` the store's certificate, decompressed.
+
+    A working copy that differs from the store's (another machine's
+    certificate pulled into the store, say) is kept aside under
+    ``CERT.stale-<sha256 prefix>``, not overwritten, and the store's is
+    unpacked: the store's journal is bound to the store's certificate.
+    """
+    want = _stored_sum(packed)
+    if os.path.exists(cert):
+        have = _digest(lambda p: open(p, "rb"), cert)
+        if have == want:
+            return
+        aside = f"{cert}.stale-{have[:12]}"
+        os.replace(cert, aside)
+        print(f"{name}: the working copy of the certificate differs from the store's;"
+              f" kept as {aside}, the store's unpacked", flush=True)
+    _unpack(packed, cert)
 
 
 def _copy(src, dst, opener_in, opener_out):
@@ -195,8 +253,8 @@ def main(argv=None) -> int:
         if not os.path.exists(spec):
             print(f"{name}: no such benchmark {spec}", file=sys.stderr)
             return 2
-        if os.path.exists(packed) and not os.path.exists(cert):
-            _unpack(packed, cert)
+        if os.path.exists(packed):
+            _working_copy(name, packed, cert)
         if not os.path.exists(cert):
             part = cert + ".part"
             cmd = gr1kit + ["check", spec, "--no-verify", "--certificate", part,
@@ -214,6 +272,7 @@ def main(argv=None) -> int:
             os.replace(part, cert)
         if not os.path.exists(packed):
             _compress(cert, packed)
+            _write_sum(packed, _digest(lambda p: open(p, "rb"), cert))
         if args.certificate_only:
             print(f"{name}: certificate {packed} ({os.path.getsize(packed) / 2**20:.1f} MiB;"
                   f" {os.path.getsize(cert) / 2**20:.1f} MiB decompressed in {cert})")

@@ -7,6 +7,7 @@ neither ``shared/benchmarks`` nor a peer tool.
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 import lzma
 import os
@@ -244,10 +245,22 @@ def test_verify_scale_goes_on_from_its_journal(tmp_path):
     fresh = _run(script, *args)
     assert fresh.returncode == 0 and "synthesis" not in fresh.stdout, fresh.stdout
     assert lzma.decompress(packed.read_bytes()) == cert.read_bytes()
+    sums = store / "toy__copy_1.certificate.json.sha256"
+    assert sums.read_text() == (f"{hashlib.sha256(cert.read_bytes()).hexdigest()}"
+                                "  toy__copy_1.certificate.json\n")
+    # A working copy that is not the store's certificate (another one pulled
+    # into the store, say) is set aside, not used: the journal goes on.
+    theirs = cert.read_bytes()
+    cert.write_bytes(theirs.replace(b'"version"', b' "version"', 1))
+    stale = _run(script, *args)
+    assert stale.returncode == 0 and "differs from the store's" in stale.stdout, stale.stdout
+    assert cert.read_bytes() == theirs
+    [aside] = scratch.glob("toy__copy_1.certificate.json.stale-*")
+    assert aside.read_bytes() != theirs
     with open(store / "log.csv", newline="") as fh:
         steps = [(r["step"], r["exit"], r["goals_recorded"]) for r in csv.DictReader(fh)]
     assert steps == [("certificate", "0", ""), ("verify", "0", "1"), ("verify", "0", "1"),
-                     ("verify", "0", "1")]
+                     ("verify", "0", "1"), ("verify", "0", "1")]
     # A journal of another checker is moved out of the store, not overwritten.
     lines = journal.read_text().splitlines()
     head = json.loads(lines[0])
