@@ -30,6 +30,7 @@ verification's cost, whatever the number of sittings.
     .venv/bin/python benchmarks/verify_scale.py genbuf/genbuf_80 --budget 7200
     .venv/bin/python benchmarks/verify_scale.py --certificate-only genbuf/genbuf_90
     .venv/bin/python benchmarks/verify_scale.py --status genbuf/genbuf_80 genbuf/genbuf_90
+    .venv/bin/python benchmarks/verify_scale.py --remake --certificate-only genbuf/genbuf_90
 
 The certificate is kept, not made again: making it again need not give
 the same file (the solver races two variable orders, and CUDD's
@@ -41,6 +42,13 @@ is set aside and the store's unpacked.  A certificate made by another version of
 source, so after a change to `gr1kit/check` or `gr1kit/logic` the journal
 is refused and this runner moves it out of the store, into the scratch
 folder (`JOURNAL.<key>`), and starts a new one.
+
+`--remake` makes the certificate again, after moving the store's copy and
+its journal into the scratch folder (`….replaced-<sha256 prefix>`; the
+store's copy also stays in git's history).  The z3 check's cost depends
+on the output functions a synthesis happens to choose: genbuf_90's second
+certificate had 1.63 M nodes against 2.18 M and its goals took 270-420 s
+against 848 s (docs/verification.md, "genbuf_90's certificate made again").
 """
 from __future__ import annotations
 
@@ -193,6 +201,24 @@ def _status(name, journal):
             f" checks (summed over processes) so far")
 
 
+def _set_aside(name, packed, cert, journal, scratch):
+    """Move an instance's certificate (store and working copy) and journal
+    into the scratch folder, each named with the certificate's sha256
+    prefix, so that the next step makes the certificate again."""
+    if not os.path.exists(packed) and not os.path.exists(cert):
+        return
+    tag = (_stored_sum(packed) if os.path.exists(packed)
+           else _digest(lambda p: open(p, "rb"), cert))[:12]
+    moved = []
+    for src in (packed, _sums_path(packed), cert, journal):
+        if os.path.exists(src):
+            dst = os.path.join(scratch, f"{os.path.basename(src)}.replaced-{tag}")
+            os.replace(src, dst)
+            moved.append(dst)
+    print(f"{name}: the certificate {tag} and its journal set aside ({', '.join(moved)})",
+          flush=True)
+
+
 @contextlib.contextmanager
 def _watching(name, journal, every=10.0):
     """While the body runs, print a line each time the journal records more
@@ -237,6 +263,10 @@ def main(argv=None) -> int:
     ap.add_argument("--status", action="store_true", help="print where each stands; run nothing")
     ap.add_argument("--certificate-only", action="store_true",
                     help="make the missing certificates; verify nothing")
+    ap.add_argument("--remake", action="store_true",
+                    help="make the certificate again: the store's certificate and journal"
+                         " are moved into the scratch folder first (a second synthesis"
+                         " need not give the same file, and may give a smaller one)")
     args = ap.parse_args(argv)
     os.makedirs(args.store, exist_ok=True)
     os.makedirs(args.scratch, exist_ok=True)
@@ -253,6 +283,8 @@ def main(argv=None) -> int:
         if not os.path.exists(spec):
             print(f"{name}: no such benchmark {spec}", file=sys.stderr)
             return 2
+        if args.remake:
+            _set_aside(name, packed, cert, journal, args.scratch)
         if os.path.exists(packed):
             _working_copy(name, packed, cert)
         if not os.path.exists(cert):

@@ -275,3 +275,16 @@ def test_verify_scale_goes_on_from_its_journal(tmp_path):
     assert only.returncode == 0 and "toy/copy_2: certificate" in only.stdout
     assert (store / "toy__copy_2.certificate.json.xz").exists()
     assert not (store / "toy__copy_2.journal").exists()
+    # --remake: the store's certificate and journal go to the scratch folder,
+    # and a new certificate is made and verified.
+    _run(script, *args)
+    old = hashlib.sha256(cert.read_bytes()).hexdigest()[:12]
+    remade = _run(script, "--remake", *args)
+    assert remade.returncode == 0, remade.stdout + remade.stderr
+    assert "set aside" in remade.stdout and "synthesis" in remade.stdout
+    assert "toy/copy_1: verified; 1/1 goals recorded" in remade.stdout
+    for name in ("toy__copy_1.certificate.json.xz", "toy__copy_1.certificate.json.sha256",
+                 "toy__copy_1.certificate.json", "toy__copy_1.journal"):
+        assert (scratch / f"{name}.replaced-{old}").exists(), name
+    assert packed.exists() and journal.exists()
+    assert lzma.decompress(packed.read_bytes()) == cert.read_bytes()
