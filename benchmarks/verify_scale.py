@@ -84,8 +84,8 @@ def _paths(store, scratch, name):
             os.path.join(store, stem + ".journal"))
 
 
-def _digest(opener, path):
-    """sha256 (hex) of what ``opener(path)`` reads."""
+def _digest(path, opener=lambda p: open(p, "rb")):
+    """sha256 (hex) of what ``opener(path)`` reads (the file's bytes)."""
     h = hashlib.sha256()
     with opener(path) as fh:
         while True:
@@ -114,7 +114,7 @@ def _stored_sum(packed):
     if os.path.exists(path):
         with open(path, encoding="utf-8") as fh:
             return fh.read().split()[0]
-    digest = _digest(lzma.open, packed)
+    digest = _digest(packed, lzma.open)
     _write_sum(packed, digest)
     return digest
 
@@ -129,7 +129,7 @@ def _working_copy(name, packed, cert):
     """
     want = _stored_sum(packed)
     if os.path.exists(cert):
-        have = _digest(lambda p: open(p, "rb"), cert)
+        have = _digest(cert)
         if have == want:
             return
         aside = f"{cert}.stale-{have[:12]}"
@@ -208,7 +208,7 @@ def _set_aside(name, packed, cert, journal, scratch):
     if not os.path.exists(packed) and not os.path.exists(cert):
         return
     tag = (_stored_sum(packed) if os.path.exists(packed)
-           else _digest(lambda p: open(p, "rb"), cert))[:12]
+           else _digest(cert))[:12]
     moved = []
     for src in (packed, _sums_path(packed), cert, journal):
         if os.path.exists(src):
@@ -304,7 +304,7 @@ def main(argv=None) -> int:
             os.replace(part, cert)
         if not os.path.exists(packed):
             _compress(cert, packed)
-            _write_sum(packed, _digest(lambda p: open(p, "rb"), cert))
+            _write_sum(packed, _digest(cert))
         if args.certificate_only:
             print(f"{name}: certificate {packed} ({os.path.getsize(packed) / 2**20:.1f} MiB;"
                   f" {os.path.getsize(cert) / 2**20:.1f} MiB decompressed in {cert})")
