@@ -197,8 +197,15 @@ def _status(name, journal):
         return f"{name}: no journal yet"
     _, goals, done = st
     secs = sum(r.get("seconds", 0.0) for r in done.values())
-    return (f"{name}: {len(done)}/{goals} goals recorded, {secs / 60:.1f} min of goal"
+    text = (f"{name}: {len(done)}/{goals} goals recorded, {secs / 60:.1f} min of goal"
             f" checks (summed over processes) so far")
+    left = (goals or 0) - len(done)
+    if done and left > 0:
+        times = sorted(r.get("seconds", 0.0) for r in done.values())
+        median = times[len(times) // 2]
+        text += (f"; median goal {median:.0f} s, so about {left * median / 3600:.1f} h of"
+                 f" one process for the other {left}")
+    return text
 
 
 def _set_aside(name, packed, cert, journal, scratch):

@@ -288,3 +288,22 @@ def test_verify_scale_goes_on_from_its_journal(tmp_path):
         assert (scratch / f"{name}.replaced-{old}").exists(), name
     assert packed.exists() and journal.exists()
     assert lzma.decompress(packed.read_bytes()) == cert.read_bytes()
+
+
+def test_verify_scale_status_estimates_what_is_left(tmp_path):
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    try:
+        import verify_scale
+    finally:
+        sys.path.pop(0)
+    journal = tmp_path / "j"
+    rows = [{"format": "gr1kit-verify-journal", "version": 1, "key": "k", "goals": 5},
+            {"goal": 0, "seconds": 100.0}, {"goal": 3, "seconds": 300.0},
+            {"goal": 1, "seconds": 200.0}]
+    journal.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    assert verify_scale._status("g/g_5", str(journal)) == (
+        "g/g_5: 3/5 goals recorded, 10.0 min of goal checks (summed over processes)"
+        " so far; median goal 200 s, so about 0.1 h of one process for the other 2")
+    rows += [{"goal": 2, "seconds": 1.0}, {"goal": 4, "seconds": 1.0}]
+    journal.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    assert verify_scale._status("g/g_5", str(journal)).endswith("so far")
