@@ -37,18 +37,19 @@ the same file (the solver races two variable orders, and CUDD's
 reordering has a time budget), and the journal is bound to the file's
 content.  The store keeps the decompressed certificate's sha256 beside it
 (`.sha256`); a working copy in the scratch folder that differs from it
-is set aside and the store's unpacked.  A certificate made by another version of gr1kit stays valid
-(the checker reads it as a file); a journal is bound to the checker's
-source, so after a change to `gr1kit/check` or `gr1kit/logic` the journal
-is refused and this runner moves it out of the store, into the scratch
-folder (`JOURNAL.<key>`), and starts a new one.
+is set aside and the store's unpacked.  A certificate made by another
+version of gr1kit stays valid (the checker reads it as a file); a
+journal is bound to the checker's source, so after a change to
+`gr1kit/check` or `gr1kit/logic` the journal is refused and this runner
+moves it out of the store, into the scratch folder (`JOURNAL.<key>`),
+and starts a new one.
 
 `--remake` makes the certificate again, after moving the store's copy and
 its journal into the scratch folder (`….replaced-<sha256 prefix>`; the
 store's copy also stays in git's history).  The z3 check's cost depends
-on the output functions a synthesis happens to choose: genbuf_90's second
-certificate had 1.63 M nodes against 2.18 M and its goals took 270-420 s
-against 848 s (docs/verification.md, "genbuf_90's certificate made again").
+on the output functions a synthesis happens to choose: genbuf_90's
+second certificate had 1.63 M nodes against 2.18 M and its first goals
+took 268-423 s against 848 s (docs/verification.md, "genbuf_90's certificate made again").
 """
 from __future__ import annotations
 
