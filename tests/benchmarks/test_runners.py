@@ -307,3 +307,88 @@ def test_verify_scale_status_estimates_what_is_left(tmp_path):
     rows += [{"goal": 2, "seconds": 1.0}, {"goal": 4, "seconds": 1.0}]
     journal.write_text("".join(json.dumps(r) + "\n" for r in rows))
     assert verify_scale._status("g/g_5", str(journal)).endswith("so far")
+
+
+# b follows the input (two implications, one top-level conjunction) and c
+# only with b: three sys safety claims a goal.
+FOLLOW = """[INPUT]
+a
+[OUTPUT]
+b
+c
+[SYS_TRANS]
+& | ! a' b' | a' ! b'
+| ! c' b'
+[ENV_LIVENESS]
+a
+[SYS_LIVENESS]
+b
+"""
+
+
+def _follow_certificate(tmp_path):
+    """FOLLOW and the certificate `gr1kit check` makes and verifies for it."""
+    spec, cert = tmp_path / "follow.slugsin", tmp_path / "cert.json"
+    spec.write_text(FOLLOW)
+    made = subprocess.run([sys.executable, "-m", "gr1kit", "check", str(spec), "--certificate",
+                           str(cert), "--max-states", "1", "-q"],
+                          capture_output=True, text=True, timeout=120)
+    assert made.returncode == 0, made.stdout + made.stderr
+    assert "verification (certificate): passed" in made.stdout, made.stdout
+    return spec, cert
+
+
+def test_profile_goal_labels_the_checkers_queries(tmp_path):
+    script = REPO / "benchmarks" / "profile_goal.py"
+    spec, cert = _follow_certificate(tmp_path)
+    table = tmp_path / "q.csv"
+    r = _run(script, spec, cert, 0, "--top", 3, "--csv", table)
+    assert r.returncode == 0, r.stderr
+    # 1 well-formed + 3 safety claims (parts of SYS_TRANS:1, then SYS_TRANS:2)
+    # + completeness + liveness
+    assert "6 z3 queries" in r.stdout and "of 3 claims take" in r.stdout, r.stdout
+    assert len(r.stdout.splitlines()) == 3 + 3
+    with open(table, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [(x["obligation"], x["conjunct"]) for x in rows] == [
+        ("well-formed", ""), ("safety", "SYS_TRANS:1"), ("safety", "SYS_TRANS:1"),
+        ("safety", "SYS_TRANS:2"), ("completeness", ""), ("liveness", "")]
+    assert [x["part"] for x in rows[1:4]] == ["!a' | b'", "a' | !b'", ""]
+    assert rows[1]["source"].endswith("follow.slugsin:7")
+    # A certificate whose strategy breaks sys safety (b's output function
+    # made constant true, against a' = 0) fails its goal: exit 4.
+    doc = json.loads(cert.read_text())
+    doc["goals"][0]["outputs"]["b"] = 1
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(doc))
+    broken = _run(script, spec, bad, 0)
+    assert broken.returncode == 4 and "FAILED [safety]" in broken.stdout, broken.stdout
+    out_of_range = _run(script, spec, cert, 7)
+    assert out_of_range.returncode == 2
+    assert out_of_range.stderr.strip().endswith("goal 7 out of range (the certificate has goals 0-0)")
+    assert "Traceback" not in out_of_range.stderr
+
+
+def test_profile_goal_refuses_a_query_sequence_it_does_not_know(tmp_path, monkeypatch):
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    try:
+        import profile_goal
+    finally:
+        sys.path.pop(0)
+    import z3
+    from gr1kit.check.certificate import _CertChecker, read_certificate
+    from gr1kit.formats import load_spec
+    spec_file, cert = _follow_certificate(tmp_path)
+    spec = load_spec(str(spec_file))
+    _, rows = profile_goal.profile_goal(spec, read_certificate(str(cert), spec), 0)
+    assert len(rows) == 6
+    # A checker that asks one query more than the script knows of.
+    check_goal = _CertChecker.check_goal
+
+    def one_more(self, j):
+        check_goal(self, j)
+        z3.Solver().check()
+
+    monkeypatch.setattr(_CertChecker, "check_goal", one_more)
+    with pytest.raises(RuntimeError, match="asked 7 queries for goal 0, not the 6"):
+        profile_goal.profile_goal(spec, read_certificate(str(cert), spec), 0)
