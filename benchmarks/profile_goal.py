@@ -72,15 +72,23 @@ def profile_goal(spec, cert, j: int):
     return chk, rows
 
 
-def _describe(c, p) -> str:
-    from gr1kit.check.certificate import _clip
+def _conjunct(c, p) -> tuple:
+    """``(id, file:line, text, part text)`` of a safety claim's conjunct
+    ``c`` and part ``p`` (``""`` for what is missing)."""
     from gr1kit.check.result import conjunct_ref
     from gr1kit.logic.printer import to_text
     if c is None:
-        return ""
+        return "", "", "", ""
     ref = conjunct_ref(c)
-    text = _clip(to_text(p)) if p is not None else _clip(ref.text)
-    return f"{ref.id} ({ref.where}){' part' if p is not None else ''}: {text}"
+    return ref.id, ref.where, ref.text, to_text(p) if p is not None else ""
+
+
+def _describe(c, p) -> str:
+    from gr1kit.check.certificate import _clip
+    if c is None:
+        return ""
+    cid, where, text, part = _conjunct(c, p)
+    return f"{cid} ({where}){' part' if part else ''}: {_clip(part or text)}"
 
 
 def report(rows, top: int, share: float = 0.9) -> list:
@@ -136,15 +144,12 @@ def main(argv=None) -> int:
     for line in report(rows, a.top):
         print(line)
     if a.csv:
-        from gr1kit.check.result import conjunct_ref
-        from gr1kit.logic.printer import to_text
         with open(a.csv, "w", newline="", encoding="utf-8") as fh:
             w = csv.writer(fh)
             w.writerow(["query", "obligation", "seconds", "conjunct", "source", "part"])
-            for q, ob, secs, c, part in rows:
-                ref = conjunct_ref(c) if c is not None else None
-                w.writerow([q, ob, f"{secs:.6f}", ref.id if ref else "",
-                            ref.where if ref else "", to_text(part) if part is not None else ""])
+            for q, ob, secs, c, p in rows:
+                cid, where, _, part = _conjunct(c, p)
+                w.writerow([q, ob, f"{secs:.6f}", cid, where, part])
     failures = [f for fs in chk.failures.values() for f in fs]
     for f in failures:
         print(f"FAILED [{f.obligation}] {f.message}")
