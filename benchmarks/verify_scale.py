@@ -25,7 +25,10 @@ recorded / goals), and the
 last line printed per instance says where it stands: `verified` (exit 0 of a
 verify whose goals are all in the journal), `FAILED` (exit 4), or `N/M
 goals` so far.  The summed wall seconds of the goals in the journal are the
-verification's cost, whatever the number of sittings.
+verification's cost, whatever the number of sittings.  `--status` says
+`verified` only where log.csv has a verify step that exited 0 after the
+journal's last goal (the initial obligation and the certificate's shape
+are checked by each sitting, not kept in the journal).
 
     .venv/bin/python benchmarks/verify_scale.py genbuf/genbuf_80 --budget 7200
     .venv/bin/python benchmarks/verify_scale.py --certificate-only genbuf/genbuf_90
@@ -192,15 +195,47 @@ def _now():
     return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
 
 
-def _status(name, journal):
+def _last_verified(log, name, goals, since):
+    """The UTC time of the last row of `log` (the store's log.csv) in which
+    a verify step of `name` exited 0 with all `goals` recorded, no earlier
+    than `since` (the journal's last goal), or None."""
+    if not os.path.exists(log):
+        return None
+    found = None
+    with open(log, newline="", encoding="utf-8") as fh:
+        for row in csv.DictReader(fh):
+            try:
+                ok = (row["instance"] == name and row["step"] == "verify"
+                      and row["exit"] == "0" and int(row["goals_recorded"]) == goals
+                      and int(row["goals"]) == goals
+                      and datetime.datetime.fromisoformat(row["utc"]) >= since)
+            except (KeyError, TypeError, ValueError):
+                continue
+            if ok:
+                found = row["utc"]
+    return found
+
+
+def _status(name, journal, log=None):
+    """Where an instance stands.  With `log` (the store's log.csv), a
+    journal holding every goal is said verified only if a verify step
+    ended with exit 0 after its last goal: the initial obligation and the
+    certificate's shape are checked by that step, not kept in the journal."""
     st = _journal_state(journal)
     if st is None:
         return f"{name}: no journal yet"
     _, goals, done = st
     secs = sum(r.get("seconds", 0.0) for r in done.values())
-    text = (f"{name}: {len(done)}/{goals} goals recorded, {secs / 60:.1f} min of goal"
-            f" checks (summed over processes) so far")
     left = (goals or 0) - len(done)
+    text = (f"{name}: {len(done)}/{goals} goals recorded, {secs / 60:.1f} min of goal"
+            f" checks (summed over processes)")
+    if log is not None and done and left == 0:
+        last = max(datetime.datetime.fromisoformat(r["at"]) for r in done.values()
+                   if "at" in r) if any("at" in r for r in done.values()) else None
+        when = _last_verified(log, name, goals, last) if last else None
+        return text + (f"; verified (the verify step logged at {when} exited 0)" if when
+                       else "; the initial obligation is left to the next sitting")
+    text += " so far"
     if done and left > 0:
         times = sorted(r.get("seconds", 0.0) for r in done.values())
         median = times[len(times) // 2]
@@ -285,7 +320,8 @@ def main(argv=None) -> int:
         spec = os.path.join(args.benchmarks, name + ".slugsin")
         packed, cert, journal = _paths(args.store, args.scratch, name)
         if args.status:
-            print(_status(name, journal) + ("" if os.path.exists(packed) else
+            print(_status(name, journal, os.path.join(args.store, "log.csv"))
+                  + ("" if os.path.exists(packed) else
                                             " (no certificate yet)"))
             continue
         if not os.path.exists(spec):

@@ -304,9 +304,26 @@ def test_verify_scale_status_estimates_what_is_left(tmp_path):
     assert verify_scale._status("g/g_5", str(journal)) == (
         "g/g_5: 3/5 goals recorded, 10.0 min of goal checks (summed over processes)"
         " so far; median goal 200 s, so about 0.1 h of one process for the other 2")
-    rows += [{"goal": 2, "seconds": 1.0}, {"goal": 4, "seconds": 1.0}]
+    rows += [{"goal": 2, "seconds": 1.0, "at": "2026-01-02T03:00:00+00:00"},
+             {"goal": 4, "seconds": 1.0, "at": "2026-01-02T03:04:05+00:00"}]
     journal.write_text("".join(json.dumps(r) + "\n" for r in rows))
     assert verify_scale._status("g/g_5", str(journal)).endswith("so far")
+    # With the store's log: all goals recorded is not yet verified; a
+    # verify step that exited 0 after the last goal, with every goal, is.
+    log = tmp_path / "log.csv"
+    head = "utc,instance,step,exit,wall_s,peak_rss_mib,goals_recorded,goals\n"
+    log.write_text(head
+                   + "2026-01-02T03:04:06+00:00,g/g_5,verify,3,9.0,1.0,5,5\n"
+                   + "2026-01-02T03:04:06+00:00,g/other,verify,0,9.0,1.0,5,5\n"
+                   + "2026-01-02T03:04:04+00:00,g/g_5,verify,0,9.0,1.0,5,5\n")
+    left = verify_scale._status("g/g_5", str(journal), str(log))
+    assert left.endswith("(summed over processes); the initial obligation is left to the"
+                         " next sitting"), left
+    assert verify_scale._status("g/g_5", str(journal), str(tmp_path / "none.csv")) == left
+    log.write_text(log.read_text() + "2026-01-02T03:09:00+00:00,g/g_5,verify,0,9.0,1.0,5,5\n"
+                   + "not,a,row\n")
+    assert verify_scale._status("g/g_5", str(journal), str(log)).endswith(
+        "; verified (the verify step logged at 2026-01-02T03:09:00+00:00 exited 0)")
 
 
 # b follows the input (two implications, one top-level conjunction) and c
