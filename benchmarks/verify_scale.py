@@ -375,7 +375,8 @@ def main(argv=None) -> int:
         _log(args.store, [_now(), name, "verify", res.returncode, round(res.wall, 1),
                         round(res.peak_rss_mb, 1), recorded, goals])
         if res.returncode == 0:
-            print(f"{name}: verified; " + _status(name, journal).split(": ", 1)[1])
+            print(f"{name}: verified; "
+                  + _status(name, journal).split(": ", 1)[1].removesuffix(" so far"))
         elif res.returncode == 4:
             print(f"{name}: FAILED verification: {(res.stdout or '')[:500]}")
             worst = 4

@@ -232,6 +232,11 @@ def test_verify_scale_goes_on_from_its_journal(tmp_path):
     first = _run(script, *args)
     assert first.returncode == 0, first.stderr
     assert "toy/copy_1: verified; 1/1 goals recorded" in first.stdout
+    assert first.stdout.rstrip().endswith("(summed over processes)"), first.stdout
+    status = _run(script, "--status", *args)
+    assert status.returncode == 0 and status.stdout.strip().startswith(
+        "toy/copy_1: 1/1 goals recorded"), status.stdout
+    assert "; verified (the verify step logged at " in status.stdout, status.stdout
     packed = store / "toy__copy_1.certificate.json.xz"
     cert, journal = scratch / "toy__copy_1.certificate.json", store / "toy__copy_1.journal"
     assert lzma.decompress(packed.read_bytes()) == cert.read_bytes()
