@@ -230,9 +230,8 @@ def _status(name, journal, log=None):
     text = (f"{name}: {len(done)}/{goals} goals recorded, {secs / 60:.1f} min of goal"
             f" checks (summed over processes)")
     if log is not None and done and left == 0:
-        last = max(datetime.datetime.fromisoformat(r["at"]) for r in done.values()
-                   if "at" in r) if any("at" in r for r in done.values()) else None
-        when = _last_verified(log, name, goals, last) if last else None
+        ats = [datetime.datetime.fromisoformat(r["at"]) for r in done.values() if "at" in r]
+        when = _last_verified(log, name, goals, max(ats)) if ats else None
         return text + (f"; verified (the verify step logged at {when} exited 0)" if when
                        else "; the initial obligation is left to the next sitting")
     text += " so far"
@@ -321,8 +320,7 @@ def main(argv=None) -> int:
         packed, cert, journal = _paths(args.store, args.scratch, name)
         if args.status:
             print(_status(name, journal, os.path.join(args.store, "log.csv"))
-                  + ("" if os.path.exists(packed) else
-                                            " (no certificate yet)"))
+                  + ("" if os.path.exists(packed) else " (no certificate yet)"))
             continue
         if not os.path.exists(spec):
             print(f"{name}: no such benchmark {spec}", file=sys.stderr)
