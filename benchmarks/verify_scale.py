@@ -319,8 +319,14 @@ def main(argv=None) -> int:
         spec = os.path.join(args.benchmarks, name + ".slugsin")
         packed, cert, journal = _paths(args.store, args.scratch, name)
         if args.status:
-            print(_status(name, journal, os.path.join(args.store, "log.csv"))
-                  + ("" if os.path.exists(packed) else " (no certificate yet)"))
+            try:
+                text = _status(name, journal, os.path.join(args.store, "log.csv"))
+            except (ValueError, KeyError, TypeError, AttributeError) as exc:
+                print(f"{journal}: not a journal gr1kit wrote ({type(exc).__name__}: {exc})",
+                      file=sys.stderr)
+                worst = max(worst, 2)
+                continue
+            print(text + ("" if os.path.exists(packed) else " (no certificate yet)"))
             continue
         if not os.path.exists(spec):
             print(f"{name}: no such benchmark {spec}", file=sys.stderr)

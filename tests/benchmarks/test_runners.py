@@ -237,6 +237,17 @@ def test_verify_scale_goes_on_from_its_journal(tmp_path):
     assert status.returncode == 0 and status.stdout.strip().startswith(
         "toy/copy_1: 1/1 goals recorded"), status.stdout
     assert "; verified (the verify step logged at " in status.stdout, status.stdout
+    # A journal edited by hand: one line on stderr naming it, exit 2, no traceback.
+    journal = store / "toy__copy_1.journal"
+    kept = journal.read_text()
+    for bad in (kept.replace('"at":"', '"at":"x', 1), kept + "{not json\n",
+                kept + "[1]\n"):
+        journal.write_text(bad)
+        broken = _run(script, "--status", *args)
+        assert broken.returncode == 2 and broken.stdout == "", broken
+        assert broken.stderr.startswith(f"{journal}: not a journal gr1kit wrote ("), broken
+        assert len(broken.stderr.strip().splitlines()) == 1, broken.stderr
+    journal.write_text(kept)
     packed = store / "toy__copy_1.certificate.json.xz"
     cert, journal = scratch / "toy__copy_1.certificate.json", store / "toy__copy_1.journal"
     assert lzma.decompress(packed.read_bytes()) == cert.read_bytes()
