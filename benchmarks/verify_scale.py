@@ -165,19 +165,29 @@ def _unpack(packed, cert):
 
 
 def _journal_state(journal):
-    """(key, goals, {goal: record}) of a journal file, or None."""
+    """(key, goals, {goal: record}) of a journal file, or None.  A line that
+    is not what gr1kit writes (a JSON object; a goal's with its "goal")
+    raises ValueError naming the line; a last line without its newline is
+    one being written, and is left out."""
     if not os.path.exists(journal):
         return None
-    with open(journal, encoding="utf-8") as fh:
-        lines = fh.read().split("\n")[:-1]
-    if not lines:
+    try:
+        with open(journal, encoding="utf-8") as fh:
+            lines = fh.read().split("\n")[:-1]
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"not UTF-8 text ({exc.reason})") from None
+    recs = []
+    for n, line in enumerate(lines, 1):
+        try:
+            rec = json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"line {n}, column {exc.colno}: {exc.msg}") from None
+        if not isinstance(rec, dict) or (n > 1 and "goal" not in rec):
+            raise ValueError(f"line {n}: not a journal record")
+        recs.append(rec)
+    if not recs:
         return None
-    head = json.loads(lines[0])
-    done = {}
-    for line in lines[1:]:
-        rec = json.loads(line)
-        done[rec["goal"]] = rec
-    return head.get("key"), head.get("goals"), done
+    return recs[0].get("key"), recs[0].get("goals"), {r["goal"]: r for r in recs[1:]}
 
 
 def _log(out, row):
@@ -230,7 +240,12 @@ def _status(name, journal, log=None):
     text = (f"{name}: {len(done)}/{goals} goals recorded, {secs / 60:.1f} min of goal"
             f" checks (summed over processes)")
     if log is not None and done and left == 0:
-        ats = [datetime.datetime.fromisoformat(r["at"]) for r in done.values() if "at" in r]
+        ats = []
+        for g, r in done.items():
+            try:
+                ats += [datetime.datetime.fromisoformat(r["at"])] if "at" in r else []
+            except (TypeError, ValueError):
+                raise ValueError(f"goal {g}: \"at\" {r['at']!r} is not an ISO time") from None
         when = _last_verified(log, name, goals, max(ats)) if ats else None
         return text + (f"; verified (the verify step logged at {when} exited 0)" if when
                        else "; the initial obligation is left to the next sitting")
@@ -321,9 +336,8 @@ def main(argv=None) -> int:
         if args.status:
             try:
                 text = _status(name, journal, os.path.join(args.store, "log.csv"))
-            except (ValueError, KeyError, TypeError, AttributeError) as exc:
-                print(f"{journal}: not a journal gr1kit wrote ({type(exc).__name__}: {exc})",
-                      file=sys.stderr)
+            except (ValueError, TypeError) as exc:   # TypeError: a field's type edited
+                print(f"{journal}: not a journal gr1kit wrote ({exc})", file=sys.stderr)
                 worst = max(worst, 2)
                 continue
             print(text + ("" if os.path.exists(packed) else " (no certificate yet)"))
@@ -373,6 +387,14 @@ def main(argv=None) -> int:
                   f" made with; benchmarks/scale/README.md names its z3); moved to {aside};"
                   " run again")
             worst = max(worst, 1)
+            continue
+        if res.returncode == 2:     # gr1kit's one-line error, e.g. a journal edited by hand
+            _log(args.store, [_now(), name, "verify", 2, round(res.wall, 1),
+                            round(res.peak_rss_mb, 1), "", ""])
+            lines = (res.stderr or "").strip().splitlines()
+            print(f"{name}: verify step exit 2: {lines[-1] if lines else '(no message)'}",
+                  file=sys.stderr)
+            worst = max(worst, 2)
             continue
         st = _journal_state(journal)
         recorded, goals = (len(st[2]), st[1]) if st else (0, "")

@@ -306,6 +306,31 @@ def test_verify_scale_goes_on_from_its_journal(tmp_path):
     assert lzma.decompress(packed.read_bytes()) == cert.read_bytes()
 
 
+def test_verify_scale_passes_on_gr1kit_refusing_a_journal(tmp_path):
+    script = REPO / "benchmarks" / "verify_scale.py"
+    bench, store, scratch = _bench(tmp_path), tmp_path / "scale", tmp_path / "scratch"
+    args = ["toy/copy_1", "--benchmarks", bench, "--store", store, "--scratch", scratch,
+            "--budget", 100]
+    assert _run(script, *args).returncode == 0
+    journal = store / "toy__copy_1.journal"
+    kept = journal.read_text()
+    for bad, where in ((kept + "{not json\n", "line 3, column 2: "),
+                       (kept + "[1]\n", "line 3: ")):
+        journal.write_text(bad)
+        broken = _run(script, "--status", *args)
+        assert f"gr1kit wrote ({where}" in broken.stderr, broken.stderr
+        # A sitting on it: gr1kit verify refuses the journal; the runner
+        # passes its one line on, exit 2, and logs the step.
+        sitting = _run(script, *args)
+        assert sitting.returncode == 2, sitting
+        lines = sitting.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith(
+            f"toy/copy_1: verify step exit 2: gr1kit: {journal}: {where}"), sitting.stderr
+        assert journal.read_text() == bad
+        with open(store / "log.csv", newline="", encoding="utf-8") as fh:
+            assert list(csv.DictReader(fh))[-1]["exit"] == "2"
+
+
 def test_verify_scale_status_estimates_what_is_left(tmp_path):
     sys.path.insert(0, str(REPO / "benchmarks"))
     try:
