@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import ctypes
 
-__all__ = ["Direct", "probe", "CHECK", "ENABLED"]
+__all__ = ["Direct", "probe", "retire", "is_retired", "CHECK", "ENABLED"]
 
 ENABLED = True
 """Off: the backend uses dd's calls only (``benchmarks/speed_variants.py``
@@ -130,10 +130,26 @@ class Direct:
             c = self._cubes[key] = self.bdd.cube(set(key))
         return c, key
 
-    def _wrap(self, r):
-        if not r:
-            raise MemoryError("CUDD returned no result (out of memory)")
-        return self.bdd._add_int(r + 2)
+    def _call(self, fn, *args, complement=False):
+        """``fn(manager, *args)``'s node as a dd Function (complemented with
+        ``complement``).
+
+        CUDD returns its result unreferenced; ``_add_int`` references it.
+        An exception between the two (Ctrl-C or an alarm handled as the C
+        call returns) loses the result with its children's references
+        counted, which CUDD cannot take back: the manager is then retired
+        (:func:`retire`) instead of freed.
+        """
+        try:
+            r = fn(self._mgr, *args)
+            if not r:
+                raise MemoryError("CUDD returned no result (out of memory)")
+            return self.bdd._add_int((r ^ 1 if complement else r) + 2)
+        except MemoryError:
+            raise
+        except BaseException:
+            retire(self.bdd)
+            raise
 
     def _mine(self, *us):
         # dd refuses operands of another manager; so does this (a node of
@@ -146,8 +162,7 @@ class Direct:
         """``exists qvars. u & v``."""
         self._mine(u, v)
         cube, qvars = self._cube(qvars)
-        r = self._wrap(self._lib.Cudd_bddAndAbstract(
-            self._mgr, int(u) - 2, int(v) - 2, int(cube) - 2))
+        r = self._call(self._lib.Cudd_bddAndAbstract, int(u) - 2, int(v) - 2, int(cube) - 2)
         if CHECK:
             _same(r, self._mod.and_exists(u, v, set(qvars)), "and_exists")
         return r
@@ -156,9 +171,8 @@ class Direct:
         """``forall qvars. u | v`` = ``~ exists qvars. ~u & ~v``."""
         self._mine(u, v)
         cube, qvars = self._cube(qvars)
-        r = self._lib.Cudd_bddAndAbstract(
-            self._mgr, (int(u) - 2) ^ 1, (int(v) - 2) ^ 1, int(cube) - 2)
-        r = self._wrap((r ^ 1) if r else r)
+        r = self._call(self._lib.Cudd_bddAndAbstract, (int(u) - 2) ^ 1, (int(v) - 2) ^ 1,
+                       int(cube) - 2, complement=True)
         if CHECK:
             _same(r, self._mod.or_forall(u, v, set(qvars)), "or_forall")
         return r
@@ -174,7 +188,7 @@ class Direct:
     def _abstract(self, fn, dd_fn, qvars, u):
         self._mine(u)
         cube, qvars = self._cube(qvars)
-        r = self._wrap(fn(self._mgr, int(u) - 2, int(cube) - 2))
+        r = self._call(fn, int(u) - 2, int(cube) - 2)
         if CHECK:
             _same(r, dd_fn(set(qvars), u), fn.__name__)
         return r
@@ -205,7 +219,7 @@ class Direct:
             self._known[id(mapping)] = mapping      # held, so that its id stays its own
         if size != self._map_size:                   # variables were added since
             self._register()
-        r = self._wrap(self._lib.Cudd_bddVarMap(self._mgr, int(u) - 2))
+        r = self._call(self._lib.Cudd_bddVarMap, int(u) - 2)
         if CHECK:
             _same(r, _let(self.bdd, mapping, u), "swap (is the BDD over one side only?)")
         return r
@@ -217,6 +231,29 @@ class Direct:
         if not self._lib.Cudd_SetVarMap(self._mgr, xs, ys, len(pairs)):
             raise MemoryError("CUDD could not register the variable map")
         self._map_size = self._lib.Cudd_ReadSize(self._mgr)
+
+
+_RETIRED = set()   # ids of the managers retire() kept
+
+
+def retire(bdd) -> None:
+    """Keep CUDD manager ``bdd`` (a ``dd.cudd.BDD``) from ever being freed.
+
+    dd frees a manager only when CUDD counts no referenced node, and
+    otherwise prints an AssertionError from ``__dealloc__`` and leaks it
+    anyway.  A manager whose counts a lost result has left wrong is
+    therefore kept, with one reference that nothing releases, until the
+    process ends; its BDDs stay valid meanwhile.
+    """
+    if id(bdd) in _RETIRED:
+        return
+    _RETIRED.add(id(bdd))
+    ctypes.pythonapi.Py_IncRef(ctypes.py_object(bdd))
+
+
+def is_retired(bdd) -> bool:
+    """Whether :func:`retire` kept ``bdd``."""
+    return id(bdd) in _RETIRED
 
 
 def _let(bdd, mapping, u):

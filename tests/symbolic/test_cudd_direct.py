@@ -137,3 +137,71 @@ def test_a_foreign_object_is_refused():
         vars = {}
         true = false = 0
     assert _cudd_direct.probe(None, Fake()) is None
+
+
+# An interrupt handled as a CUDD call returns, before its result is
+# referenced: the result is lost with its children's references counted,
+# and dd's __dealloc__ would print "Still N nodes referenced upon
+# shutdown" (a Ctrl-C during a solve).  Each operation is interrupted
+# there in a fresh interpreter, whose stderr must stay empty.
+INTERRUPTED = """
+import sys
+from gr1kit.symbolic import _cudd_direct, make_manager
+m = make_manager("cudd")
+names = [f"{c}{k}" for k in range(6) for c in "ab"]
+m.bdd.declare(*names, *(n + "'" for n in names))
+v = m.bdd.var
+u = w = m.bdd.false
+for k in range(6):  # results with inner nodes, whose references CUDD counts
+    u = u | (v(f"a{k}") & v(f"b{(k + 1) % 6}'")) | (v(f"b{k}") & ~v(f"a{(k + 2) % 6}"))
+    w = (w & ~(v(f"a{k}") & v(f"b{k}"))) | (~w & v(f"a{k}") & v(f"b{k}"))
+RETURNS_A_NODE = {"Cudd_bddAndAbstract", "Cudd_bddExistAbstract", "Cudd_bddUnivAbstract",
+                  "Cudd_bddVarMap"}
+
+real = m._direct._lib
+
+
+class Lib:  # the real call, then the interrupt, as a signal handler would raise it
+    def __getattr__(self, name):
+        fn = getattr(real, name)
+        if name not in RETURNS_A_NODE:
+            return fn
+        def call(*args):
+            fn(*args)
+            raise KeyboardInterrupt
+        return call
+
+op = sys.argv[1]
+prime = {n: n + "'" for n in names}
+calls = {"and_exists": lambda d: d.and_exists(u, w, ("a0", "b3")),
+         "or_forall": lambda d: d.or_forall(u, w, ("a0", "b3")),
+         "exist": lambda d: d.exist(("a0",), u),
+         "forall": lambda d: d.forall(("b0",), u),
+         "swap": lambda d: d.swap(w, prime, {p: n for n, p in prime.items()})}
+m._direct._lib = Lib()
+try:
+    calls[op](m._direct)
+except KeyboardInterrupt:
+    pass
+m._direct._lib = real
+assert _cudd_direct.is_retired(m.bdd)
+# the manager still works after the interrupt
+assert m.and_exists(v("a0"), v("b0"), ("a0",)) == v("b0")
+del m, u, w, v, calls
+"""
+
+
+@pytest.mark.parametrize("op", ["and_exists", "or_forall", "exist", "forall", "swap"])
+def test_an_interrupted_call_leaves_no_complaint_at_exit(op):
+    import subprocess
+    import sys
+    p = subprocess.run([sys.executable, "-c", INTERRUPTED, op], capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 0 and p.stderr == "", p.stderr
+
+
+def test_an_uninterrupted_manager_is_freed(unchecked):
+    m = _manager()
+    b = m.bdd
+    m._direct.and_exists(b.var("a"), b.var("b"), ("a",))
+    assert not _cudd_direct.is_retired(b)
