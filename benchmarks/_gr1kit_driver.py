@@ -1,7 +1,8 @@
 """Run gr1kit's pipeline on one file up to a chosen phase; print one JSON object.
 
-Used by the benchmark runners where ``gr1kit check`` does not give what they
-need:
+It calls the library pipeline (:func:`gr1kit.synthesis.synthesize`), as
+``gr1kit check`` does, for the benchmark runners where ``check`` does not
+give what they need:
 
 - ``compare_peers.py`` times realizability alone (``--until realizability``)
   and realizability plus the symbolic strategy (``--until strategy``), the
@@ -11,9 +12,9 @@ need:
   phase this driver writes ``PHASE <name>`` on stderr, flushed, so the last
   such line of a killed run names the phase it was in.
 
-The phases and their order are those of ``gr1kit check`` (load, encode,
-fixpoint, initial, strategy, explicit, certificate, verify); the seconds
-reported use the same keys.
+The phases and their order are the pipeline's (load, encode, fixpoint,
+strategy, explicit, certificate, verify); the seconds reported use the same
+keys.
 
 Usage::
 
@@ -34,6 +35,9 @@ import sys
 import time
 
 UNTIL = ("realizability", "strategy", "explicit", "verify")
+# --until's names, as the runners pass them, and the pipeline's.
+_UNTIL = {"realizability": "fixpoint", "strategy": "strategy", "explicit": "explicit",
+          "verify": "verify"}
 
 
 def _phase(name):
@@ -41,70 +45,45 @@ def _phase(name):
     sys.stderr.flush()
 
 
+class _Marks:
+    """Writes ``PHASE <name>`` as each of the pipeline's phases starts."""
+
+    def phase(self, name, seconds):
+        _phase(name)
+
+    def produced(self, kind, value):
+        pass
+
+
 def run(path, until, max_states, jobs=None):
-    from gr1kit.formats import load_spec, spec_semantics
-    from gr1kit.symbolic import (available_backends, certificate, extract_explicit,
-                                 solve_gr1, synthesize_strategy)
+    from gr1kit.symbolic import available_backends
+    from gr1kit.synthesis import SynthesisOptions, synthesize
+    from gr1kit.tasks import load_spec
     # Import the BDD package (dd.cudd, which imports networkx: about 0.1 s)
-    # and the slugs readers (which load_spec imports on first use; 3-4 ms
-    # of compiling where PYTHONDONTWRITEBYTECODE is set, as on the
-    # benchmark machine) before the clocks start, as _omega_driver.py does
-    # for omega and dd; the wall time in the runners' CSV still includes it.
+    # and the slugs readers (which load_spec imports on first use) before
+    # the clocks start, as _omega_driver.py does for omega and dd; the wall
+    # time in the runners' CSV still includes it.
     available_backends()
     import gr1kit.formats.slugsin  # noqa: F401
     import gr1kit.formats.structuredslugs  # noqa: F401
-    seconds = {}
     out = {"file": path}
     _phase("load")
     t = time.perf_counter()
     spec = load_spec(path)
-    seconds["load"] = time.perf_counter() - t
-    semantics = spec_semantics(path) or "standard"
-
-    # solve_gr1 as gr1kit check calls it (the rival forked while encoding,
-    # the choice between racing and sharing the goals); the phase marker
-    # falls between the encoding and the fixpoint.
-    _phase("encode")
-    stop = UNTIL.index(until)
-    # Realizability alone keeps no layers for a strategy (with the fixpoint
-    # in two processes they would be sent back for nothing).
-    sol = solve_gr1(spec, semantics, jobs=jobs, keep_layers=stop >= 1,
-                    encoded=lambda: _phase("fixpoint"))
-    seconds.update(sol.seconds)
-    out["realizable"] = bool(sol.realizable)
-    out["fixpoint_processes"] = sol.iterations.get("processes", 1)
-    out["rival_won"] = sol.iterations.get("rival_won")
-    if sol.realizable and stop >= 1:
-        _phase("strategy")
-        t = time.perf_counter()
-        strat = synthesize_strategy(sol, jobs=jobs)
-        seconds["strategy"] = time.perf_counter() - t
-        if stop >= 2:
-            _phase("explicit")
-            t = time.perf_counter()
-            explicit = extract_explicit(strat, max_states)
-            seconds["explicit"] = time.perf_counter() - t
-            out["explicit_complete"] = bool(explicit.complete)
-            out["strategy_states"] = explicit.states if explicit.complete else None
-            if stop >= 3:
-                from gr1kit.check import verify_certificate, verify_strategy
-                if explicit.complete:
-                    _phase("verify")
-                    t = time.perf_counter()
-                    res = verify_strategy(spec, explicit.doc, semantics)
-                else:
-                    _phase("certificate")
-                    t = time.perf_counter()
-                    cert = certificate(strat, jobs=jobs)
-                    seconds["certificate"] = time.perf_counter() - t
-                    _phase("verify")
-                    t = time.perf_counter()
-                    res = verify_certificate(spec, cert, semantics, jobs=jobs)
-                seconds["verify"] = time.perf_counter() - t
-                out["verified"] = bool(res.ok)
+    loaded = time.perf_counter() - t
+    res = synthesize(spec, SynthesisOptions(until=_UNTIL[until], max_states=max_states,
+                                            jobs=jobs), _Marks())
+    out["realizable"] = bool(res.realizable)
+    out["fixpoint_processes"] = res.iterations.get("processes", 1)
+    out["rival_won"] = res.iterations.get("rival_won")
+    if res.explicit is not None:
+        out["explicit_complete"] = bool(res.explicit.complete)
+        out["strategy_states"] = res.explicit.states if res.explicit.complete else None
+    if res.verification is not None:
+        out["verified"] = bool(res.verified)
     _phase("done")
-    out["seconds"] = {k: round(v, 4) for k, v in seconds.items()}
-    out["bdd"] = sol.game.mgr.statistics()
+    out["seconds"] = {k: round(v, 4) for k, v in {"load": loaded, **res.seconds}.items()}
+    out["bdd"] = res.bdd
     return out
 
 

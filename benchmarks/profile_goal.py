@@ -124,7 +124,7 @@ def main(argv=None) -> int:
     a = p.parse_args(argv)
     from gr1kit.check.certificate import read_certificate
     from gr1kit.errors import InputError
-    from gr1kit.formats import load_spec
+    from gr1kit.tasks import load_spec
     try:
         spec = load_spec(a.spec)
         cert = read_certificate(a.certificate, spec)

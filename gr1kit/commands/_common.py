@@ -10,9 +10,10 @@ import time
 from contextlib import contextmanager
 
 from ..errors import BudgetExceeded, InputError
+from ..logic.semantics import SEMANTICS
 from ._supervise import publish
 
-__all__ = ["write_output", "deadline", "run_releasing_games", "add_spec_arguments",
+__all__ = ["write_output", "deadline", "add_spec_arguments",
            "positive_int", "positive_float", "dumps_document", "add_timeout_argument",
            "within_budget", "check_output_paths"]
 
@@ -137,31 +138,12 @@ def within_budget(args, body, phase: str, document):
         raise
 
 
-def run_releasing_games(body, args) -> int:
-    """Run ``body(args, keep)``; afterwards free what it kept in ``keep``.
-
-    Objects appended to ``keep`` (with a ``game`` attribute) may hold BDDs
-    in reference cycles; they are collected while their BDD manager is
-    still alive, else ``dd.cudd`` complains that nodes are still referenced
-    when the manager goes first.
-    """
-    import gc
-    keep = []
-    try:
-        return body(args, keep)
-    finally:
-        managers = [k.game.mgr for k in keep if getattr(k, "game", None) is not None]
-        keep.clear()
-        gc.collect()
-        del managers
-
-
 def add_spec_arguments(p, json_output: bool = True) -> None:
     """The arguments every command on one specification file takes:
     ``FILE``, ``--semantics`` and (optionally) ``--json``."""
     p.add_argument("file", help=".slugsin, .structuredslugs, gr1kit .json spec or task,"
                    " or LTLMoP .spec")
-    p.add_argument("--semantics", choices=("standard", "robotics"), default=None,
+    p.add_argument("--semantics", choices=SEMANTICS, default=None,
                    help="initial-condition semantics (default: standard; LTLMoP and task"
                    " files default to what they say)")
     if json_output:

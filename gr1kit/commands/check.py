@@ -103,6 +103,37 @@ def _enter(args, report, seconds, phase) -> None:
     publish(phase, _over_budget(args, report, seconds) if args.json else None)
 
 
+class _Writer:
+    """Writes each document ``gr1kit check`` was asked for as soon as the
+    pipeline makes it, and tells a supervising process the phase (with the
+    phases done, the load first, for the report of a stopped run)."""
+
+    def __init__(self, args, report, seconds):
+        self.args, self.report, self.seconds = args, report, seconds
+
+    def phase(self, name, seconds):
+        loaded = self.seconds["load"]
+        self.seconds.clear()
+        self.seconds.update({"load": loaded, **seconds})
+        # The report's phases: the encoding and the fixpoint are "solve".
+        _enter(self.args, self.report, self.seconds,
+               "solve" if name in ("encode", "fixpoint") else name)
+
+    def produced(self, kind, value):
+        args = self.args
+        if kind == "symbolic_strategy" and args.symbolic_strategy:
+            from ..symbolic import dump_symbolic_strategy
+            write_output(args.symbolic_strategy, dump_symbolic_strategy(value))
+        elif kind == "explicit" and value.complete:
+            if args.strategy:
+                write_output(args.strategy, dumps_document(value.doc))
+            if args.dot:
+                from ..formats.dot import strategy_to_dot
+                write_output(args.dot, strategy_to_dot(value.doc))
+        elif kind == "certificate" and args.certificate:
+            write_output(args.certificate, json.dumps(value, separators=(",", ":")))
+
+
 def _run(args, report, seconds, say) -> int:
     only = args.realizability_only
     if only:
@@ -134,109 +165,55 @@ def _run(args, report, seconds, say) -> int:
                        ("--journal", args.journal))
     # The phase is "load" from the start (run), before these imports,
     # which take a budget's first tenths of a second on a busy machine.
-    from ..formats import load_spec, spec_semantics
-    from ..symbolic import (certificate, dump_symbolic_strategy, extract_explicit,
-                            solve_gr1, synthesize_strategy)
-    from ..symbolic.strategy import function_kind
+    from ..synthesis import SynthesisOptions, synthesize
+    from ..tasks import load_spec
     t = time.perf_counter()
     spec = load_spec(args.file, warn=warn)
-    seconds["load"] = time.perf_counter() - t
-    semantics = args.semantics or spec_semantics(args.file) or "standard"
-    _enter(args, report, seconds, "solve")
-    sol = solve_gr1(spec, semantics, backend=args.backend, progress=say, jobs=args.jobs,
-                    keep_layers=not only, parallel=args.parallel)
-    seconds.update(sol.seconds)
-    report.update(realizable=sol.realizable, semantics=semantics,
-                  env_vacuous=sol.env_vacuous,
+    loaded = time.perf_counter() - t
+    options = SynthesisOptions(
+        semantics=args.semantics, backend=args.backend, jobs=args.jobs,
+        parallel=args.parallel, until="fixpoint" if only else "verify",
+        max_states=args.max_states,
+        functions=args.functions, certificate=args.certificate is not None,
+        verify=not args.no_verify, journal=args.journal, progress=say)
+    seconds["load"] = loaded
+    res = synthesize(spec, options, _Writer(args, report, seconds))
+    seconds.clear()
+    seconds.update({"load": loaded, **res.seconds})
+    report.update(realizable=res.realizable, semantics=res.semantics,
+                  env_vacuous=res.env_vacuous,
                   variables={"env": len(spec.env_vars), "sys": len(spec.sys_vars)},
-                  iterations=sol.iterations)
-    strategy_states = None
-    verified = None
-    explicit = None
+                  iterations=res.iterations)
     if only:
         report["realizability_only"] = True
-    if sol.realizable and not only:
-        _enter(args, report, seconds, "strategy")
-        t = time.perf_counter()
-        strat = synthesize_strategy(sol, jobs=args.jobs, progress=say)
-        seconds["strategy"] = time.perf_counter() - t
-        if args.symbolic_strategy:
-            write_output(args.symbolic_strategy, dump_symbolic_strategy(strat))
-        _enter(args, report, seconds, "explicit")
-        t = time.perf_counter()
-        explicit = extract_explicit(strat, args.max_states, progress=say)
-        seconds["explicit"] = time.perf_counter() - t
+    explicit = res.explicit
+    if explicit is not None:
         report["explicit_complete"] = explicit.complete
-        if explicit.complete:
-            strategy_states = explicit.states
-            if args.strategy:
-                write_output(args.strategy, dumps_document(explicit.doc))
-            if args.dot:
-                from ..formats.dot import strategy_to_dot
-                write_output(args.dot, strategy_to_dot(explicit.doc))
-        else:
+        if not explicit.complete:
             report["explicit_stopped"] = explicit.reason
             if args.strategy or args.dot:
                 report["explicit_note"] = ("no explicit file written: " + explicit.reason
                                            + "; use --symbolic-strategy")
-        cert = None
-        if args.certificate or (not args.no_verify and not explicit.complete):
-            _enter(args, report, seconds, "certificate")
-            t = time.perf_counter()
-            cert = certificate(strat, jobs=args.jobs, progress=say, functions=args.functions)
-            seconds["certificate"] = time.perf_counter() - t
-            kinds = [function_kind(strat, j, args.functions)
-                     for j in range(len(strat.relations))]
-            report["certificate_functions"] = {k: kinds.count(k) for k in ("small", "fast")}
-            if args.certificate:
-                write_output(args.certificate, json.dumps(cert, separators=(",", ":")))
-        if not args.no_verify:
-            _enter(args, report, seconds, "verify")
-            t = time.perf_counter()
-            verified, vreport = _verify(spec, semantics, explicit, cert,
-                                        jobs=args.jobs, progress=say, journal=args.journal)
-            seconds["verify"] = time.perf_counter() - t
-            report["verification"] = vreport
+    if res.certificate_functions is not None:
+        report["certificate_functions"] = res.certificate_functions
+    if res.verification is not None:
+        report["verification"] = res.verification.to_json()
     if say:
         sys.stderr.write("\r\x1b[K")
-    report["strategy_states"] = strategy_states
-    report["verified"] = verified
+    report["strategy_states"] = explicit.states if explicit is not None and explicit.complete \
+        else None
+    report["verified"] = res.verified
     report["seconds"] = {k: round(v, 4) for k, v in seconds.items()}
-    report["bdd"] = sol.game.mgr.statistics()
+    report["bdd"] = res.bdd
     report.pop("phase", None)
     if args.json:
         print(json.dumps(report, indent=1))
     else:
         _summary(report, spec)
-    if verified is False:
+    if res.verified is False:
         raise VerificationFailed("the strategy gr1kit produced failed verification: "
-                                 + report["verification"].get("summary", ""))
-    return 0 if sol.realizable else 1
-
-
-def _verify(spec, semantics, explicit, cert, jobs=None, progress=None, journal=None):
-    """Run the z3 checker on what was produced; returns (verified or None, report dict).
-
-    The explicit strategy when it is complete, and the certificate whenever
-    one was built (it is built without a complete explicit strategy, or to
-    be written by ``--certificate``): every document the check writes is
-    verified.
-    """
-    try:
-        from ..check import verify_strategy, verify_certificate
-    except ImportError:
-        return None, {"summary": "checker not available"}
-    results = []
-    if explicit is not None and explicit.complete:
-        results.append(("explicit", verify_strategy(spec, explicit.doc, semantics,
-                                                    progress=progress)))
-    if cert is not None:
-        results.append(("certificate", verify_certificate(
-            spec, cert, semantics, jobs=jobs, progress=progress, journal=journal)))
-    ok = all(res.ok for _, res in results)
-    d = {"kind": " and ".join(k for k, _ in results), "ok": ok,
-         "summary": "; ".join(res.summary() for _, res in results)}
-    return ok, d
+                                 + res.verification.summary)
+    return 0 if res.realizable else 1
 
 
 def _summary(r, spec):

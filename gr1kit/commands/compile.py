@@ -7,9 +7,7 @@ conjunct.  Exit 0 on success, 2 on bad input.
 """
 from __future__ import annotations
 
-import os
 import sys
-from dataclasses import replace
 
 from ..errors import InputError
 from ._common import warn
@@ -18,7 +16,7 @@ from ._common import warn
 #: does not import the language compiler (tests/cli checks they agree).
 ENCODINGS = ("onehot", "int")
 
-__all__ = ["add_parser", "run", "compile_file"]
+__all__ = ["add_parser", "run"]
 
 
 def add_parser(subparsers) -> None:
@@ -39,27 +37,10 @@ def add_parser(subparsers) -> None:
     p.set_defaults(run=run)
 
 
-def compile_file(path: str, encoding: str | None = None):
-    """Compile ``path``; return ``(CompiledTask, Map or None)``."""
-    ext = os.path.splitext(path)[1].lower()
-    if ext == ".spec":
-        from ..formats.ltlmop import read_ltlmop_project
-        return read_ltlmop_project(path, encoding), None
-    if ext == ".json":
-        from ..formats.task import read_task
-        loaded = read_task(path)
-        task = loaded.compiled
-        if encoding is not None and encoding != task.region_encoding:
-            from ..lang import recompile
-            task = recompile(replace(task, options=replace(task.options, encoding=encoding)))
-            task = replace(task, spec=replace(task.spec, name=loaded.compiled.spec.name))
-        return task, loaded.map
-    raise InputError("expected a gr1kit task file (.json) or an LTLMoP project (.spec)", path)
-
-
 def run(args) -> int:
     """Compile and write; print a one-line summary on stderr."""
     from ..formats.jsonspec import dump_spec_json, write_spec_json
+    from ..tasks import compile_file
     task, m = compile_file(args.input, args.encoding)
     spec = task.spec
     if args.output == "-":

@@ -23,7 +23,7 @@ import os
 import sys
 
 from ..errors import InputError
-from ._common import add_spec_arguments, run_releasing_games, warn
+from ._common import add_spec_arguments, warn
 
 __all__ = ["add_parser", "run", "parse_move"]
 
@@ -92,11 +92,6 @@ def parse_move(text: str, n_listed: int, sys_vars: dict):
     return ("values", values)
 
 
-def _order(d: dict) -> tuple:
-    """Moves are listed in this order: by values, variables in declaration order."""
-    return tuple(int(v) for v in d.values())
-
-
 def _fmt(d: dict) -> str:
     return " ".join(f"{k}={int(v) if isinstance(v, bool) else v}" for k, v in d.items()) or "-"
 
@@ -131,37 +126,28 @@ class _Moves:
 
 def run(args) -> int:
     """Run the command; see the module docstring for exit codes."""
-    return run_releasing_games(_run, args)
-
-
-def _run(args, keep: list) -> int:
-    from ..formats import load_spec, spec_semantics
-    from ..symbolic.counter import (decode, env_input, goals_met, legal_moves,
-                                    losing_initial, matching_move, state_key,
-                                    update_memory)
-    from .explain import CLASS_TITLES, explain_spec
+    from ..explanation import CLASS_TITLES, CounterPlay, explain
+    from ..tasks import load_spec
 
     if args.max_steps < 1 or args.show < 1:
         raise InputError("--max-steps and --show must be positive")
     spec = load_spec(args.file, warn=warn)
-    semantics = args.semantics or spec_semantics(args.file) or "standard"
-    ex = explain_spec(spec, semantics, backend=args.backend, max_steps=1)
-    keep.append(ex)
+    ex = explain(spec, args.semantics, backend=args.backend, max_steps=1)
+    semantics = ex.semantics
     name = os.path.basename(args.file)
     if ex.counter_strategy is None:
         print(f"{name}: {CLASS_TITLES[ex.class_]}; there is no counter-strategy to play"
               " against.")
         return 0
-    cs, game = ex.counter_strategy, ex.game
+    play = CounterPlay(ex)
     sys_vars = {v.name: v for v in spec.sys_vars}
     moves_in = _Moves(args)
     print(f"{name}: {CLASS_TITLES[ex.class_]} ({semantics} semantics).")
     print("You play the system; the environment plays its counter-strategy, built from"
           f" the core {', '.join(ex.core)}.")
     print(_HELP)
-    x0, starts = losing_initial(cs, game)
-    starts = sorted(starts, key=lambda s: _order(decode(game, s, owner="sys")))
-    print(f"\nThe environment starts with: {_fmt(decode(game, x0, owner='env'))}")
+    x0, starts = play.start()
+    print(f"\nThe environment starts with: {_fmt(play.values(x0, owner='env'))}")
     if not starts:
         print("No initial value of your variables satisfies the initial conditions:"
               " the environment wins before the first move.")
@@ -201,20 +187,19 @@ def _run(args, keep: list) -> int:
 
     if semantics == "standard" and len(starts) > 1:
         match = lambda vals: next((s for s in starts  # noqa: E731
-                                   if all(decode(game, s, owner="sys")[k] == v
+                                   if all(play.values(s, owner="sys")[k] == v
                                           for k, v in vals.items())), None)
-        a = choose(starts, "initial values", lambda s: _fmt(decode(game, s, owner="sys")))
+        a = choose(starts, "initial values", lambda s: _fmt(play.values(s, owner="sys")))
         if a is None:
             print("(stopped before the first step)")
             return 0
     else:
         a = starts[0]
-        print(f"You start with: {_fmt(decode(game, a, owner='sys'))}")
-    memory = (0, 0)
+        print(f"You start with: {_fmt(play.values(a, owner='sys'))}")
     seen = {}
     history = []   # sys goal ids met per step
     for step in range(args.max_steps):
-        key = state_key(game, a)
+        key = play.key(a)
         if key in seen:
             since = set(g for gs in history[seen[key]:] for g in gs)
             missed = [c.id for c in spec.sys_liveness if c.id not in since]
@@ -222,28 +207,24 @@ def _run(args, keep: list) -> int:
                   f" {', '.join(sorted(since)) or 'none'}"
                   + (f"; never: {', '.join(missed)}" if missed else "") + ")")
         seen[key] = step
-        print(f"\nstep {step}: env {_fmt(decode(game, a, owner='env'))} |"
-              f" sys {_fmt(decode(game, a, owner='sys'))}")
-        xp, memory = env_input(cs, a, memory)
-        print(f"The environment moves: {_fmt(decode(game, xp, primed=True, owner='env'))}")
-        options = sorted(legal_moves(game, a, xp, limit=args.show * 64),
-                         key=lambda o: _order(decode(game, o, primed=True, owner="sys")))
+        print(f"\nstep {step}: env {_fmt(play.values(a, owner='env'))} |"
+              f" sys {_fmt(play.values(a, owner='sys'))}")
+        xp = play.environment_moves(a)
+        print(f"The environment moves: {_fmt(play.values(xp, primed=True, owner='env'))}")
+        options = play.moves(a, xp, limit=args.show * 64)
         if not options:
             print("You have no legal move: every choice violates a safety guarantee."
                   " The environment wins (a forced safety violation).")
             return 0
-        match = lambda vals: matching_move(game, a, xp, vals)  # noqa: E731
-        yp = choose(options, "moves", lambda o: _fmt(decode(game, o, primed=True,
-                                                             owner="sys")))
+        match = lambda vals: play.matching_move(a, xp, vals)  # noqa: E731
+        yp = choose(options, "moves", lambda o: _fmt(play.values(o, primed=True,
+                                                                  owner="sys")))
         if yp is None:
             print(f"(stopped after {step} steps)")
             return 0
-        full = {**a, **xp, **yp}
-        env_g, sys_g = goals_met(game, full)
+        a, env_g, sys_g = play.step(a, xp, yp)
         history.append(sys_g)
         if env_g or sys_g:
             print(f"  goals met by this move: {', '.join(env_g + sys_g)}")
-        memory = update_memory(cs, a, xp, yp, memory)
-        a = {k[:-1]: v for k, v in {**xp, **yp}.items()}
     print(f"(stopped after --max-steps {args.max_steps})")
     return 0

@@ -11,7 +11,7 @@ import json
 import sys
 
 from ..errors import BudgetExceeded
-from ..formats import load_spec
+from ..logic.semantics import SEMANTICS
 from ._common import add_timeout_argument, positive_int, progress_printer, warn, within_budget
 
 __all__ = ["add_parser", "run"]
@@ -27,7 +27,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("spec", metavar="SPEC", help="the specification file")
     p.add_argument("strategy", metavar="STRATEGY.json",
                    help="a gr1kit-strategy or gr1kit-certificate document")
-    p.add_argument("--semantics", choices=("standard", "robotics"), default=None,
+    p.add_argument("--semantics", choices=SEMANTICS, default=None,
                    help="initial-state semantics (default: the document's, else standard)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--max-failures", type=int, default=10, metavar="N",
@@ -65,6 +65,7 @@ def _budgeted(args) -> int:
 
 def _run(args) -> int:
     from ..check import verify_document   # z3 and networkx: only when verifying
+    from ..tasks import load_spec
     spec = load_spec(args.spec, warn=warn)
     options = {"max_failures": args.max_failures}
     say = progress_printer(args.quiet or args.json)

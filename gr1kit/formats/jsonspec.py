@@ -13,7 +13,7 @@ The format is described in ``docs/formats/spec-json.md`` and its schema is
 
 Guarantees
 ----------
-- ``load_json_document(dump_spec_json(spec), path) == spec`` for every
+- ``parse_spec_json(dump_spec_json(spec), path) == spec`` for every
   valid ``spec`` whose formulas are built with the flattening constructors
   (what every reader produces) and whose environment variables come before
   its system variables (the document lists them apart).  Ids, names and
@@ -46,16 +46,13 @@ from ..logic.spec import (PARTS, SECTION_OF_PART, GR1Spec, Source,
 from .schemas import load_schema
 
 __all__ = [
-    "SPEC_FORMAT", "SPEC_VERSION", "DOCUMENT_FORMATS",
-    "load_json_document", "parse_spec_json", "load_spec_json",
+    "SPEC_FORMAT", "SPEC_VERSION", "decode_json", "parse_spec_json", "load_spec_json",
     "spec_from_document", "spec_to_document", "dump_spec_json",
     "write_spec_json",
 ]
 
 SPEC_FORMAT = "gr1kit-spec"
 SPEC_VERSION = 1
-#: The values of ``"format"`` that :func:`load_json_document` reads.
-DOCUMENT_FORMATS = ("gr1kit-spec", "gr1kit-task")
 
 _SHORTHAND = re.compile(r"([A-Za-z_][A-Za-z0-9_@.]*)(?::(-?[0-9]+)\.\.(-?[0-9]+))?\Z")
 _SOURCE_FIELDS = ("file", "line", "column", "text", "sentence")
@@ -63,18 +60,20 @@ _SOURCE_FIELDS = ("file", "line", "column", "text", "sentence")
 
 # ---------------------------------------------------------------- reading
 
-def load_json_document(text: str, path: str, warn=None):
-    """Read a gr1kit JSON document: a specification or a task.
+def parse_spec_json(text: str, path: str = "<string>", *,
+                    accepted: tuple = (SPEC_FORMAT,)) -> GR1Spec:
+    """Read the ``gr1kit-spec`` document ``text``.
 
     Parameters
     ----------
     text : str
         The content of the file.
     path : str
-        The file's name, for messages, sources and the task reader.
-    warn : callable, optional
-        Called with each warning of the structured-English compiler (task
-        files only).
+        The file's name, for messages and sources.
+    accepted : tuple of str
+        The ``"format"`` values a refusal names as valid (a caller that
+        also reads other documents, as :func:`gr1kit.tasks.load_spec` does
+        task files, lists them).
 
     Returns
     -------
@@ -87,26 +86,10 @@ def load_json_document(text: str, path: str, warn=None):
         Malformed JSON (with line and column), or a formula that does not
         parse (pointing into the JSON string).
     SchemaError
-        A document that does not follow its schema, or whose ``"format"``
-        is none of :data:`DOCUMENT_FORMATS`.
+        A document that does not follow the schema, or whose ``"format"``
+        is not ``gr1kit-spec``.
     SpecSemanticError, FragmentError
         From validation.
-    """
-    doc = _decode(text, path)
-    fmt = doc.get("format") if isinstance(doc, dict) else None
-    if fmt == "gr1kit-task":
-        from .task import load_task_spec
-        return load_task_spec(path, warn=warn)
-    if fmt == SPEC_FORMAT:
-        return _read_spec(doc, path, _Locator(text))
-    _refuse_format(doc, path, _Locator(text))
-
-
-def parse_spec_json(text: str, path: str = "<string>") -> GR1Spec:
-    """Read the ``gr1kit-spec`` document ``text`` (no task files).
-
-    Raises the errors of :func:`load_json_document`; a task file is refused
-    with a :class:`~gr1kit.errors.SchemaError`.
 
     Examples
     --------
@@ -115,11 +98,11 @@ def parse_spec_json(text: str, path: str = "<string>") -> GR1Spec:
     >>> spec.sys_liveness[0].id
     'SYS_LIVENESS:1'
     """
-    doc = _decode(text, path)
+    doc = decode_json(text, path)
     locator = _Locator(text)
     if isinstance(doc, dict) and doc.get("format") == SPEC_FORMAT:
         return _read_spec(doc, path, locator)
-    _refuse_format(doc, path, locator, valid=(SPEC_FORMAT,))
+    _refuse_format(doc, path, locator, valid=accepted)
 
 
 def load_spec_json(path: str) -> GR1Spec:
@@ -138,7 +121,10 @@ def spec_from_document(doc, path: str | None = None) -> GR1Spec:
     return _read_spec(doc, path, None)
 
 
-def _decode(text: str, path: str):
+def decode_json(text: str, path: str):
+    """``json.loads(text)``, with JSON's errors as one-line
+    :class:`~gr1kit.errors.SpecSyntaxError` naming ``path``, line and
+    column; ``NaN`` and ``Infinity`` (not JSON) refused."""
     def refuse_constant(name):
         raise ValueError(name)
 
@@ -153,7 +139,7 @@ def _decode(text: str, path: str):
         raise SchemaError("JSON nested too deeply", path) from None
 
 
-def _refuse_format(doc, path, locator, valid=DOCUMENT_FORMATS):
+def _refuse_format(doc, path, locator, valid=(SPEC_FORMAT,)):
     choices = ", ".join(json.dumps(f) for f in valid)
     if not isinstance(doc, dict):
         raise _schema_error(path, locator, (), f"expected an object with \"format\": one of"
@@ -190,7 +176,8 @@ def _read_spec(doc: dict, path: str | None, locator: "_Locator | None") -> GR1Sp
         parts[part] = make_conjuncts(part, formulas, sources, ids)
         located[part] = make_conjuncts(part, formulas, json_sources, ids)
     name = doc.get("name", path if path is not None else "<spec>")
-    spec = GR1Spec(variables=variables, name=name, **parts)
+    semantics = doc.get("semantics")
+    spec = GR1Spec(variables=variables, name=name, semantics=semantics, **parts)
     # Validate a twin whose sources are positions in this file, so that a
     # type or fragment error points at the JSON string the user can edit,
     # even for conjuncts whose recorded source is an English sentence.
@@ -475,8 +462,10 @@ def spec_to_document(spec: GR1Spec, *, sources: bool = True) -> dict:
             raise InputError(f"variable {v.name!r} cannot be written in a gr1kit-spec"
                              " document: not a name of the formula language", spec.name)
         variables[v.owner].append(v.describe())
-    doc = {"format": SPEC_FORMAT, "version": SPEC_VERSION, "name": spec.name,
-           "variables": variables}
+    doc = {"format": SPEC_FORMAT, "version": SPEC_VERSION, "name": spec.name}
+    if spec.semantics is not None:
+        doc["semantics"] = spec.semantics
+    doc["variables"] = variables
     for part in PARTS:
         items = []
         for i, c in enumerate(spec.part(part)):

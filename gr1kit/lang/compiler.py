@@ -780,6 +780,7 @@ class _Compiler:
             env_liveness=tuple(self.parts["env_liveness"]),
             sys_liveness=tuple(self.parts["sys_liveness"]),
             name=self.file or "<english>",
+            semantics=self.options.semantics,
         )
         validate_spec(spec)
         groups = tuple((g, self.groups[g]) for g in self.defined_groups)

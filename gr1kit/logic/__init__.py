@@ -2,10 +2,13 @@
 from .ast import *  # noqa: F401,F403
 from .ast import __all__ as _ast_all
 from .printer import to_text
+from .semantics import DEFAULT_SEMANTICS, SEMANTICS, check_semantics, resolve_semantics
 from .spec import *  # noqa: F401,F403
 from .spec import __all__ as _spec_all
 
-__all__ = list(_ast_all) + ["parse_formula", "RESERVED_WORDS", "is_name", "to_text"] + list(_spec_all)
+__all__ = list(_ast_all) + ["parse_formula", "RESERVED_WORDS", "is_name", "to_text",
+                            "SEMANTICS", "DEFAULT_SEMANTICS", "check_semantics",
+                            "resolve_semantics"] + list(_spec_all)
 
 
 _FROM_PARSER = ("parse_formula", "RESERVED_WORDS", "is_name")

@@ -18,6 +18,7 @@ from typing import Iterator
 
 from ..errors import FragmentError, SpecSemanticError
 from .ast import Arith, Compare, Temporal, Var, children, is_term
+from .semantics import SEMANTICS
 
 __all__ = [
     "Variable", "Source", "Conjunct", "GR1Spec", "PARTS", "SECTION_OF_PART",
@@ -99,6 +100,11 @@ class GR1Spec:
         (transition goals).
     name : str
         For messages (usually the file name).
+    semantics : str or None
+        The initial-condition semantics the specification is written for
+        (:data:`~gr1kit.logic.semantics.SEMANTICS`), when its file says so
+        (a task, an LTLMoP project, a spec JSON with ``"semantics"``);
+        None when it does not (slugs' formats).
     """
 
     variables: tuple = ()
@@ -109,6 +115,7 @@ class GR1Spec:
     env_liveness: tuple = ()
     sys_liveness: tuple = ()
     name: str = "<spec>"
+    semantics: str | None = None
 
     @property
     def env_vars(self) -> tuple:
@@ -182,6 +189,9 @@ def validate_spec(spec: GR1Spec) -> GR1Spec:
         A temporal operator inside a part, a prime in an init part, a
         primed system variable in env safety.
     """
+    if spec.semantics is not None and spec.semantics not in SEMANTICS:
+        raise SpecSemanticError(f"unknown semantics {spec.semantics!r}; choose one of"
+                                f" {', '.join(SEMANTICS)}", spec.name)
     by_name = {}
     for v in spec.variables:
         if v.owner not in ("env", "sys"):

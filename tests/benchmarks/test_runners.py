@@ -435,7 +435,7 @@ def test_profile_goal_refuses_a_query_sequence_it_does_not_know(tmp_path, monkey
         sys.path.pop(0)
     import z3
     from gr1kit.check.certificate import _CertChecker, read_certificate
-    from gr1kit.formats import load_spec
+    from gr1kit.tasks import load_spec
     spec_file, cert = _follow_certificate(tmp_path)
     spec = load_spec(str(spec_file))
     _, rows = profile_goal.profile_goal(spec, read_certificate(str(cert), spec), 0)

@@ -22,7 +22,7 @@ b
 
 
 def _files(tmp_path, broken=False):
-    from gr1kit.formats import load_spec
+    from gr1kit.tasks import load_spec
     spec_path = tmp_path / "follow.structuredslugs"
     spec_path.write_text(SPEC)
     spec = load_spec(str(spec_path))
@@ -67,7 +67,7 @@ def test_verify_certificate(tmp_path, capsys):
 def test_verify_certificate_jobs(tmp_path, capsys):
     spec_path = tmp_path / "two.structuredslugs"
     spec_path.write_text(SPEC + "b | !a\n")        # two sys goals: two goals to share out
-    from gr1kit.formats import load_spec
+    from gr1kit.tasks import load_spec
     cert = tmp_path / "c.json"
     cert.write_text(json.dumps(Game(load_spec(str(spec_path))).certificate("standard")))
     assert main(["verify", "--json", "--jobs", "2", str(spec_path), str(cert)]) == 0

@@ -143,7 +143,7 @@ def test_no_journal_for_an_explicit_strategy(tmp_path):
 
 
 def test_cli_journal(tmp_path, capsys, monkeypatch):
-    from gr1kit.formats import load_spec
+    from gr1kit.tasks import load_spec
     spec_path = tmp_path / "follow.structuredslugs"
     spec_path.write_text(SPEC)
     cert = tmp_path / "c.json"

@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from explicit_game import Game
 from gr1kit.check import verify_certificate, verify_strategy
-from gr1kit.formats import load_spec
+from gr1kit.tasks import load_spec
 from gr1kit.symbolic import certificate, extract_explicit, solve_gr1, synthesize_strategy
 from gr1kit.symbolic.backend import export_dag
 from gr1kit.symbolic.strategy import certificate_functions, reachable_states

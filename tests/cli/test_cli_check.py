@@ -10,7 +10,7 @@ from hypothesis import given, strategies as st
 from gr1kit.check import verify_strategy
 from gr1kit.cli import main
 from gr1kit.commands._common import dumps_document
-from gr1kit.formats import load_spec
+from gr1kit.tasks import load_spec
 
 HERE = os.path.dirname(__file__)
 EXAMPLE = os.path.join(HERE, "..", "..", "docs", "examples", "robot_door.structuredslugs")
@@ -369,7 +369,7 @@ def test_an_output_that_cannot_be_written_fails_before_the_solve(capsys, tmp_pat
     def no_solve(*a, **k):
         raise AssertionError("solved before the output paths were checked")
     monkeypatch.setattr(gr1kit.symbolic, "solve_gr1", no_solve)
-    monkeypatch.setattr("gr1kit.commands.explain.explain_spec", no_solve)
+    monkeypatch.setattr("gr1kit.explanation.explain", no_solve)
     missing = str(tmp_path / "no" / "out.json")
     code, out, err = run(capsys, command, EXAMPLE, flag, missing)
     assert code == 2 and err.count("\n") == 1, err

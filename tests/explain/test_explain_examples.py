@@ -134,13 +134,13 @@ def test_robot_door_kept_closed(tmp_path, capsys):
 
 def test_sentences_are_shown(tmp_path, capsys):
     # Conjuncts compiled from English carry their sentence; explain prints it.
-    import gr1kit.commands.explain as ex_mod
+    import gr1kit.explanation as ex_mod
     from gr1kit.logic.spec import Source
     spec = parse_structuredslugs("[INPUT]\na\n[OUTPUT]\nb\n[SYS_LIVENESS]\na & b\n", "s.x")
     c = spec.sys_liveness[0]
     spec = spec.with_parts(sys_liveness=[type(c)(c.id, c.formula, Source(
         "robot.txt", 3, 1, "a & b", "Always eventually be in the kitchen with the door open"))])
-    e = ex_mod.explain_spec(spec)
+    e = ex_mod.explain(spec)
     text = ex_mod.render(e)
     assert "robot.txt:3: a & b" in text and "kitchen with the door open" in text
 
@@ -170,7 +170,7 @@ def test_explain_writes_counterstrategy_json_and_dot(tmp_path, capsys):
     doc = json.load(open(js))
     assert doc["format"] == "gr1kit-counterstrategy" and doc["core"] == ["SYS_LIVENESS:1"]
     assert open(dot).read().startswith("digraph counterstrategy {")
-    from gr1kit.formats import load_spec
+    from gr1kit.tasks import load_spec
     from explicit_oracle import judge_counterstrategy
     assert judge_counterstrategy(load_spec(_bench("unrealizable1.slugsin")), doc) is None
 

@@ -1,15 +1,13 @@
 """The gr1kit-spec JSON format: round trip, sources, schema errors, positions."""
 import json
 import pathlib
-import sys
-import types
 
 import pytest
 from hypothesis import given, settings
 
 from gr1kit.errors import FragmentError, SchemaError, SpecSemanticError, SpecSyntaxError
-from gr1kit.formats import load_spec
-from gr1kit.formats.jsonspec import (dump_spec_json, load_json_document, parse_spec_json,
+from gr1kit.tasks import load_spec
+from gr1kit.formats.jsonspec import (dump_spec_json, parse_spec_json,
                                      spec_from_document, spec_to_document, write_spec_json)
 from gr1kit.formats.schemas import load_schema
 from gr1kit.logic import Source, Var, Variable, parse_formula
@@ -80,16 +78,6 @@ def test_integer_shorthand_and_object_agree():
 
 def test_name_defaults_to_the_path():
     assert parse_spec_json(doc(), "here.json").name == "here.json"
-
-
-def test_task_documents_are_delegated(monkeypatch):
-    calls = []
-    fake = types.ModuleType("gr1kit.formats.task")
-    fake.load_task_spec = lambda path, warn=None: calls.append((path, warn)) or "the spec"
-    monkeypatch.setitem(sys.modules, "gr1kit.formats.task", fake)
-    assert load_json_document('{"format": "gr1kit-task"}', "t.json") == "the spec"
-    assert load_json_document('{"format": "gr1kit-task"}', "t.json", warn=print) == "the spec"
-    assert calls == [("t.json", None), ("t.json", print)]
 
 
 # ------------------------------------------------------------ round trip
@@ -173,8 +161,8 @@ def test_missing_keys_and_wrong_documents():
     assert "$: missing \"variables\"" in str(error('{"format": "gr1kit-spec", "version": 1}'))
     assert "$: missing \"format\"" in str(error('{"version": 1}'))
     assert "got a list" in str(error("[1, 2]"))
-    with pytest.raises(SchemaError, match='expected one of "gr1kit-spec", "gr1kit-task"'):
-        load_json_document('{"format": "slugs"}', "x.json")
+    with pytest.raises(SchemaError, match='expected one of "gr1kit-spec"$'):
+        parse_spec_json('{"format": "slugs"}', "x.json")
 
 
 def test_duplicate_keys_are_refused():

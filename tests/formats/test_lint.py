@@ -4,7 +4,7 @@ from __future__ import annotations
 import pytest
 
 from gr1kit.cli import main
-from gr1kit.formats import load_spec
+from gr1kit.tasks import load_spec
 from gr1kit.formats.lint import spec_warnings
 from gr1kit.formats.structuredslugs import parse_structuredslugs
 

@@ -4,7 +4,7 @@ import random
 
 import pytest
 
-from gr1kit.formats.task import map_topology, read_task
+from gr1kit.tasks import map_topology, read_task
 from gr1kit.lang import (CompileOptions, InitialState, Topology, Vocabulary,
                          compile_english, order_goals, recompile)
 from gr1kit.logic.parser import parse_formula

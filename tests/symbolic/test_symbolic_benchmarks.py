@@ -4,7 +4,7 @@ import os
 
 import pytest
 
-from gr1kit.formats import load_spec
+from gr1kit.tasks import load_spec
 from gr1kit.symbolic import solve_gr1
 
 ROOT = os.environ.get("GR1KIT_BENCHMARKS",

@@ -508,7 +508,7 @@ def _failing_partner(when):
 
 @pytest.mark.parametrize("when", ["start", "round", "layers"])
 def test_a_failed_partner_leaves_its_goals_here(monkeypatch, when):
-    from gr1kit.formats import load_spec
+    from gr1kit.tasks import load_spec
     from gr1kit.symbolic import encode_spec, fixpoint, goal_layers, solve_game
     here = os.path.dirname(os.path.abspath(__file__))
     spec = load_spec(os.path.join(here, "..", "..", "..", "shared", "benchmarks", "genbuf",

@@ -6,9 +6,8 @@ import pytest
 
 from gr1kit.cli import main
 from gr1kit.errors import InputError, SpecSemanticError
-from gr1kit.formats import load_spec
-from gr1kit.formats.ltlmop import (load_ltlmop_project, parse_regions_file,
-                                   parse_spec_file, read_ltlmop_project)
+from gr1kit.tasks import load_spec
+from gr1kit.tasks.ltlmop import parse_regions_file, parse_spec_file, read_ltlmop_project
 from gr1kit.logic.printer import to_text
 from gr1kit.symbolic import solve_gr1
 
@@ -89,7 +88,7 @@ def test_cli_check_and_compile(tmp_path):
     assert main(["check", p]) == 0
     out = tmp_path / "s.json"
     assert main(["compile", p, "-o", str(out)]) == 0
-    assert load_spec(str(out)).variables == load_ltlmop_project(p).variables
+    assert load_spec(str(out)).variables == read_ltlmop_project(p).spec.variables
 
 
 def write_project(tmp_path, spec_text, regions_json, transitions="", options=""):

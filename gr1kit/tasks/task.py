@@ -14,7 +14,6 @@ step on its own, for re-synthesis after a region is added.
 """
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass
 
@@ -29,12 +28,14 @@ from ..maps.regions import (Map, Region, adjacency_graph, map_from_json,
                             partition, read_map, region_between, region_near,
                             validate_map)
 from shapely.ops import unary_union
-from . import read_text
 
-__all__ = ["TASK_FORMAT", "TASK_SCHEMA", "LoadedTask", "load_task", "load_task_spec",
-           "read_task", "task_from_document", "map_topology", "locative_region", "with_warnings"]
+from ..formats import read_text
+from ..formats.jsonspec import decode_json
+from . import TASK_FORMAT
 
-TASK_FORMAT = "gr1kit-task"
+__all__ = ["TASK_FORMAT", "TASK_SCHEMA", "LoadedTask", "read_task", "task_from_document",
+           "map_topology", "locative_region"]
+
 
 _NAMES = {"type": "array", "items": {"type": "string",
                                      "pattern": "^[A-Za-z_][A-Za-z0-9_]*(-[A-Za-z0-9_]+)*$"},
@@ -177,11 +178,7 @@ def map_topology(m: Map, min_door: float = 0.0, locatives=(), boundary=None,
 
 
 def _load_json(path):
-    text = read_text(path)
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"not JSON: {exc.msg}", path, exc.lineno, exc.colno) from None
+    return decode_json(read_text(path), path)
 
 
 def task_from_document(doc, path: str = "<task>") -> LoadedTask:
@@ -231,21 +228,3 @@ def task_from_document(doc, path: str = "<task>") -> LoadedTask:
 def read_task(path: str) -> LoadedTask:
     """Read and compile the task file ``path`` (see :func:`task_from_document`)."""
     return task_from_document(_load_json(path), path)
-
-
-def load_task(path: str) -> CompiledTask:
-    """The :class:`~gr1kit.lang.CompiledTask` of the task file ``path``."""
-    return read_task(path).compiled
-
-
-def load_task_spec(path: str, warn=None) -> GR1Spec:
-    """The GR(1) specification of the task file ``path``; ``warn``, if
-    given, is called with each of the compiler's warnings."""
-    return with_warnings(read_task(path).compiled, warn)
-
-
-def with_warnings(task: CompiledTask, warn=None) -> GR1Spec:
-    """``task``'s specification, after ``warn(w)`` for each of its warnings."""
-    for w in task.warnings if warn is not None else ():
-        warn(w)
-    return task.spec

@@ -7,8 +7,8 @@ import pytest
 
 from gr1kit.cli import main
 from gr1kit.errors import InputError, SchemaError, SpecSemanticError, SpecSyntaxError
-from gr1kit.formats import load_spec
-from gr1kit.formats.task import TASK_SCHEMA, load_task, load_task_spec, task_from_document
+from gr1kit.tasks import load_spec
+from gr1kit.tasks import TASK_SCHEMA, read_task, task_from_document
 
 ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
 EX1 = os.path.join(ROOT, "docs", "examples", "example1_search_rescue.task.json")
@@ -89,8 +89,8 @@ def test_load_task_and_spec_dispatch(tmp_path):
     for name in ("example1_search_rescue.task.json", "example1_search_rescue.map.json"):
         shutil.copy(os.path.join(ROOT, "docs", "examples", name), tmp_path / name)
     p = str(tmp_path / "example1_search_rescue.task.json")
-    assert load_task(p).spec.variables == load_task_spec(p).variables
-    assert load_spec(p).variables == load_task_spec(p).variables
+    spec = read_task(p).compiled.spec
+    assert load_spec(p) == spec and spec.semantics == "robotics"
 
 
 def test_compile_command_writes_spec_with_sources(tmp_path, capsys):
@@ -111,3 +111,16 @@ def test_compile_command_bad_input_exit_2(tmp_path, capsys):
     assert main(["compile", str(p), "-o", str(tmp_path / "o.json")]) == 2
     err = capsys.readouterr().err
     assert "t.json:1:7" in err and "not a sensor" in err and "Traceback" not in err
+
+
+def test_load_spec_names_both_json_formats_when_refusing_one(tmp_path):
+    p = tmp_path / "x.json"
+    p.write_text('{"format": "slugs"}')
+    with pytest.raises(SchemaError, match='expected one of "gr1kit-spec", "gr1kit-task"'):
+        load_spec(str(p))
+
+
+def test_a_compiled_task_keeps_its_semantics(tmp_path):
+    out = tmp_path / "spec.json"
+    assert main(["compile", EX1, "-o", str(out)]) == 0
+    assert load_spec(str(out)).semantics == load_spec(EX1).semantics == "robotics"

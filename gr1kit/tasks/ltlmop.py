@@ -43,12 +43,11 @@ from ..logic.ast import _rebuild  # shared rebuild of a node from new children
 from ..logic.parser import parse_formula
 from ..logic.spec import Conjunct, GR1Spec, Source, validate_spec
 from ..maps.regions import Map, Region, adjacency_graph
-from . import read_text
-from .task import map_topology, with_warnings
+from ..formats import read_text
+from .task import map_topology
 
 __all__ = ["LtlmopProject", "read_ltlmop_project", "parse_spec_file",
-           "parse_regions_file", "load_ltlmop_project", "compile_ltlmop_project",
-           "LTLMOP_DEFAULT_OPTIONS"]
+           "parse_regions_file", "LTLMOP_DEFAULT_OPTIONS"]
 
 #: LTLMoP's ``project.py`` defaults for CompileOptions.
 LTLMOP_DEFAULT_OPTIONS = {"convexify": True, "fastslow": False, "decompose": True,
@@ -327,19 +326,3 @@ def _classify(f):
             return "liveness", inner.args[0]
         return "safety", inner
     return "init", f
-
-
-def load_ltlmop_project(path: str, encoding: str | None = None, warn=None) -> GR1Spec:
-    """The GR(1) specification of the LTLMoP project ``path`` (a ``.spec`` file);
-    ``warn``, if given, is called with each of the compiler's warnings.
-
-    Raises
-    ------
-    InputError
-        Unreadable files, an unknown name in the text (file:line:col), a
-        map LTLMoP could not decompose either.
-    """
-    return with_warnings(read_ltlmop_project(path, encoding), warn)
-
-
-compile_ltlmop_project = read_ltlmop_project
