@@ -39,173 +39,15 @@ from ..errors import SpecSemanticError
 from ..logic.ast import (FALSE, TRUE, Const, Iff, Implies, Var, conj, disj, neg,
                          prime)
 from ..logic.spec import Conjunct, GR1Spec, Source, Variable, validate_spec
-from .encoding import ENCODINGS, make_encoding
+from .locations import ENCODINGS, make_encoding
+from .model import (EXPLORATION_ORDERS, CompiledTask, CompileOptions, InitialState,
+                    ResynthesisTrigger, Topology, Vocabulary, var_name)
 from .parser import Program, Sentence, locative_name, parse_program
 
-__all__ = [
-    "Vocabulary", "Topology", "CompileOptions", "InitialState",
-    "ResynthesisTrigger", "CompiledTask", "compile_program", "compile_english",
-    "recompile", "order_goals", "var_name", "EXPLORATION_ORDERS",
-]
+__all__ = ["compile_program", "compile_english", "RESYNTHESIZE"]
 
-EXPLORATION_ORDERS = ("dfs", "bfs")
-
-
-def var_name(word: str) -> str:
-    """The variable a proposition word stands for (``re-synthesize`` -> ``re_synthesize``)."""
-    return word.replace("-", "_")
-
-
-@dataclass(frozen=True)
-class Vocabulary:
-    """The propositions a text may use: sensors (env), actions and customs (sys)."""
-
-    sensors: tuple = ()
-    actions: tuple = ()
-    customs: tuple = ()
-
-
-@dataclass(frozen=True)
-class Topology:
-    """Locations, their adjacency, and which locations each region covers.
-
-    Parameters
-    ----------
-    locations : tuple of str
-        The places the robot can be, in encoding order.
-    edges : tuple of (str, str)
-        Undirected adjacency between locations.
-    regions : tuple of (str, tuple of str)
-        Region proposition -> the locations it covers.  Every location is
-        also a region covering itself unless listed otherwise.
-    source : str, optional
-        The map file, for the sources of motion constraints.
-    """
-
-    locations: tuple
-    edges: tuple = ()
-    regions: tuple = ()
-    source: str | None = None
-
-    @classmethod
-    def from_graph(cls, graph, members: Mapping | None = None, source=None) -> "Topology":
-        """Build from a networkx graph whose nodes are locations."""
-        locs = tuple(str(n) for n in graph.nodes())
-        edges = tuple((str(a), str(b)) for a, b in graph.edges())
-        regs = tuple((k, tuple(v)) for k, v in (members or {}).items())
-        return cls(locs, edges, regs, source)
-
-    def covering(self) -> dict:
-        out = {l: (l,) for l in self.locations}
-        out.update(dict(self.regions))
-        return out
-
-    def neighbours(self) -> dict:
-        nb = {l: [] for l in self.locations}
-        for a, b in self.edges:
-            if b not in nb[a]:
-                nb[a].append(b)
-            if a not in nb[b]:
-                nb[b].append(a)
-        return nb
-
-
-@dataclass(frozen=True)
-class CompileOptions:
-    """How to compile.
-
-    Parameters
-    ----------
-    encoding : {"onehot", "int"}
-    exploration : {"dfs", "bfs"}
-        Where re-synthesis puts new goals (paper Algorithm 2).
-    semantics : str
-        The initial-condition semantics the spec is meant for (passed to
-        the solver; ``"robotics"`` is LTLMoP's).
-    initial_region : str, optional
-        Adds "the robot starts in this region" (the task file's field).
-    """
-
-    encoding: str = "onehot"
-    exploration: str = "dfs"
-    semantics: str = "robotics"
-    initial_region: str | None = None
-
-
-@dataclass(frozen=True)
-class InitialState:
-    """A state to start from: a location and proposition values (Alg. 1, l. 2-4)."""
-
-    location: str | None = None
-    values: tuple = ()
-
-    @classmethod
-    def of(cls, location=None, **values) -> "InitialState":
-        return cls(location, tuple(sorted(values.items())))
-
-
-@dataclass(frozen=True)
-class ResynthesisTrigger:
-    """``If you are sensing <sensor> then do <action> and add to <group>``."""
-
-    sensor: str
-    action: str
-    group: str | None
-    line: int
-
-
-@dataclass(frozen=True)
-class CompiledTask:
-    """A compiled structured-English task (a frozen result, stage to stage).
-
-    Attributes
-    ----------
-    spec : GR1Spec
-    groups : tuple of (str, tuple of str)
-        Group -> members, as defined (plural names only).
-    resynthesis_triggers : tuple of ResynthesisTrigger
-    region_encoding : str
-    exploration : str
-    semantics : str
-    topology : Topology
-    vocabulary : Vocabulary
-    program : Program
-    options : CompileOptions
-    memory : tuple of str
-        Internal memory propositions made by the compiler.
-    warnings : tuple of str
-    """
-
-    spec: GR1Spec
-    groups: tuple
-    resynthesis_triggers: tuple
-    region_encoding: str
-    exploration: str
-    semantics: str
-    topology: Topology
-    vocabulary: Vocabulary
-    program: Program
-    options: CompileOptions
-    memory: tuple = ()
-    warnings: tuple = ()
-    group_overrides: tuple = ()
-
-    @property
-    def group_map(self) -> dict:
-        return dict(self.groups)
-
-    @property
-    def goal_ids(self) -> tuple:
-        """Ids of the system goals, in the order the solver pursues them."""
-        return tuple(c.id for c in self.spec.sys_liveness)
-
-    def group_of_sensor(self, sensor: str) -> str | None:
-        """The group a region found while ``sensor`` holds is added to."""
-        for t in self.resynthesis_triggers:
-            if t.sensor == sensor:
-                return t.group
-        return None
-
+#: The variable of the special action "re-synthesize" (paper Sec. V-A).
+RESYNTHESIZE = "re_synthesize"
 
 # ------------------------------------------------------------------ helpers
 
@@ -650,6 +492,17 @@ class _Compiler:
 
     s_live_req = s_live_stay = s_live_once = s_stay = s_resynth = s_safety
 
+    def is_resynthesis(self, bexpr) -> bool:
+        """Whether ``bexpr`` is the bare re-synthesize action (paper Sec.
+        V-A: the special action whose controller breaks the execution)."""
+        while isinstance(bexpr, Tree) and bexpr.data in ("or_", "and_") \
+                and len(bexpr.children) == 1:
+            bexpr = bexpr.children[0]
+        if not (isinstance(bexpr, Tree) and bexpr.data == "name"):
+            return False
+        word = str(bexpr.children[0])
+        return self.kind.get(word) == "action" and var_name(word) == RESYNTHESIZE
+
     def combine(self, how, c, r):
         if how == "if":
             return Implies(c, r)
@@ -667,6 +520,13 @@ class _Compiler:
                 r = self.expr(bexpr, lambda k: True, s, binding)
                 f = r if cond_t is None else self.combine(how, self.cond(cond_t, part, s, binding), r)
                 items.append((part, f, tag))
+            if how == "if" and self.is_resynthesis(bexpr):
+                # "If you are sensing S then do re-synthesize" (Sec. IV-B):
+                # the region S finds is added to the map, to no group.
+                action = str(next(bexpr.find_data("name")).children[0])
+                for sensor in dict.fromkeys(n[0] for n in self.names_in(cond_t, s)
+                                            if n[1] == "sensor"):
+                    self.triggers.append(ResynthesisTrigger(sensor, action, None, s.line))
         elif d == "live_req":
             bexpr = req.children[-1]
             part = self.part_of_liveness(bexpr, s)
@@ -788,7 +648,8 @@ class _Compiler:
                             self.options.exploration, self.options.semantics, self.topo,
                             self.vocab, self.program, self.options, tuple(self.memory),
                             tuple(dict.fromkeys(self.warnings)),
-                            tuple(sorted((k, tuple(v)) for k, v in self.group_overrides.items())))
+                            tuple(sorted((k, tuple(v)) for k, v in self.group_overrides.items())),
+                            self.initial_state)
 
     def state_init(self, loc_init):
         st = self.initial_state
@@ -896,7 +757,8 @@ def compile_program(program: Program, vocabulary: Vocabulary, topology: Topology
     """
     task = _Compiler(program, vocabulary, topology, options, groups, initial_state).run()
     if goal_order is not None:
-        task = _reorder(task, goal_order)
+        from .resynthesis import reorder_goals
+        task = reorder_goals(task, goal_order)
     return task
 
 
@@ -908,67 +770,3 @@ def compile_english(text: str, vocabulary: Vocabulary, topology: Topology,
                            options)
 
 
-def _reorder(task: CompiledTask, goal_order) -> CompiledTask:
-    goals = list(task.spec.sys_liveness)
-    by_id = {c.id: c for c in goals}
-    for g in goal_order:
-        if g not in by_id:
-            raise SpecSemanticError(f"goal order names unknown goal {g!r}"
-                                    + _hint(g, by_id), task.spec.name)
-    listed = [by_id[g] for g in dict.fromkeys(goal_order)]
-    rest = [c for c in goals if c.id not in set(goal_order)]
-    spec = task.spec.with_parts(sys_liveness=listed + rest)
-    return replace(task, spec=spec)
-
-
-def recompile(task: CompiledTask, *, topology: Topology | None = None,
-              groups: Mapping | None = None, initial_state: InitialState | None = None,
-              goal_order: Sequence[str] | None = None) -> CompiledTask:
-    """Compile ``task``'s text again with a new map, groups, state or goal order.
-
-    This is the re-synthesis step of the paper (Algorithm 1, lines 4-7):
-    groups are re-expanded, motion constraints regenerated from
-    ``topology``, the initial condition replaced by ``initial_state`` and
-    the goals put in ``goal_order``.  What is not given is kept.
-    """
-    g = dict(task.group_overrides)
-    if groups is not None:
-        g.update(groups)
-    return compile_program(task.program, task.vocabulary, topology or task.topology,
-                           task.options, groups=g or None, initial_state=initial_state,
-                           goal_order=goal_order)
-
-
-def order_goals(goals: Sequence[str], completed, new: Sequence[str],
-                strategy: str = "dfs") -> tuple:
-    """Order goal ids after a new region is found (paper Algorithm 2).
-
-    Parameters
-    ----------
-    goals : sequence of str
-        The goal ids in their current order.
-    completed : collection of str
-        Goals already fulfilled (Alg. 2 l. 1: those before the current goal
-        number, or any the caller knows to be done).
-    new : sequence of str
-        Goal ids that mention the new region.
-    strategy : {"dfs", "bfs"}
-        Depth first puts the new goals first; breadth first after the
-        incomplete ones.  Completed goals go last either way.
-
-    Examples
-    --------
-    >>> order_goals(["g2", "g3", "guide"], {"g2", "guide"}, ["gd1"], "dfs")
-    ('gd1', 'g3', 'g2', 'guide')
-    >>> order_goals(["g2", "g3", "guide"], {"g2", "guide"}, ["gd1"], "bfs")
-    ('g3', 'gd1', 'g2', 'guide')
-    """
-    if strategy not in EXPLORATION_ORDERS:
-        raise ValueError(f"unknown exploration order {strategy!r}; expected dfs or bfs")
-    completed = set(completed)
-    newl = [g for g in new if g not in goals]
-    comp = [g for g in goals if g in completed and g not in newl]
-    incomp = [g for g in goals if g not in completed and g not in newl]
-    if strategy == "dfs":
-        return tuple(newl + incomp + comp)
-    return tuple(incomp + newl + comp)

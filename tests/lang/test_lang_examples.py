@@ -74,15 +74,19 @@ def test_example1_resynthesis_section_V():
     ids = dict(zip([to_text(c.formula) for c in new.spec.sys_liveness], new.goal_ids))
     g_r2, g_r3 = ids[norm("!guide -> r2")], ids[norm("!guide -> r3")]
     g_d1, g_safe = ids[norm("!guide -> danger1")], ids[norm("guide -> r0 | r1")]
-    done = {g_r2, g_safe}      # r2 visited; the guide goal holds while not guiding
-    old = [g for g in t.goal_ids]
-    dfs = recompile(new, goal_order=order_goals(old, done, [g_d1], "dfs"))
-    bfs = recompile(new, goal_order=order_goals(old, done, [g_d1], "bfs"))
+    old = list(t.goal_ids)
+    assert old == [g_r2, g_r3, g_safe]
+    # Found while heading to r3 (goal number 1): r2 is complete (Alg. 2 l. 1).
+    dfs = recompile(new, goal_order=order_goals(old, 1, [g_d1], "dfs"))
+    bfs = recompile(new, goal_order=order_goals(old, 1, [g_d1], "bfs"))
     fm = lambda task: [to_text(c.formula) for c in task.spec.sys_liveness]  # noqa: E731
     assert fm(dfs) == [norm(x) for x in ("!guide -> danger1", "!guide -> r3",
-                                          "!guide -> r2", "guide -> r0 | r1")]
-    assert fm(bfs) == [norm(x) for x in ("!guide -> r3", "!guide -> danger1",
-                                          "!guide -> r2", "guide -> r0 | r1")]
+                                          "guide -> r0 | r1", "!guide -> r2")]
+    assert fm(bfs) == [norm(x) for x in ("!guide -> r3", "guide -> r0 | r1",
+                                          "!guide -> danger1", "!guide -> r2")]
+    # The state given to the first recompile stays when only the order changes.
+    assert dfs.initial_state == new.initial_state is not None
+    assert [c.id for c in dfs.spec.sys_init] == [c.id for c in new.spec.sys_init]
     assert solve_gr1(dfs.spec, semantics="robotics").realizable
 
 

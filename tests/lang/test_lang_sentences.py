@@ -259,7 +259,7 @@ def test_recompile_with_state_groups_and_goal_order():
     topo = Topology(("r1", "r2", "r3", "n"), (("r1", "r2"), ("r2", "r3"), ("n", "r2")))
     t2 = recompile(t, topology=topo, groups={"G": ("r1", "n")},
                    initial_state=InitialState.of("r2", s=True, a=False),
-                   goal_order=order_goals(t.goal_ids, {"L2[r1]"}, ["L2[n]"], "bfs"))
+                   goal_order=order_goals(t.goal_ids, 1, ["L2[n]"], "bfs"))
     assert t2.goal_ids == ("L3", "L2[n]", "L2[r1]")
     assert to_text(t2.spec.conjunct("topology:r2").formula) == norm("r2 -> r2' | r1' | r3' | n'")
     assert [to_text(c.formula) for c in t2.spec.env_init] == ["s"]
@@ -267,3 +267,39 @@ def test_recompile_with_state_groups_and_goal_order():
     assert t2.group_map == {"G": ("r1", "n")}
     # Groups given once stay in force at the next re-synthesis.
     assert recompile(t2).group_map == {"G": ("r1", "n")}
+
+
+def test_a_recompile_keeps_what_it_is_not_given():
+    t = comp("Group G is r1\nvisit all G\nvisit r3")
+    topo = Topology(("r1", "r2", "r3", "n"), (("r1", "r2"), ("r2", "r3"), ("n", "r2")))
+    state = InitialState.of("r2", s=True, a=False)
+    t2 = recompile(t, topology=topo, groups={"G": ("r1", "n")}, initial_state=state)
+    t3 = recompile(t2, goal_order=("L3", "L2[n]", "L2[r1]"))
+    assert t3.initial_state == state and t3.spec.sys_init == t2.spec.sys_init
+    assert t3.spec.env_init == t2.spec.env_init and t3.topology == topo
+    assert recompile(t3).goal_ids == ("L3", "L2[n]", "L2[r1]")
+
+
+def test_new_goals_listed_among_the_goals_still_count_as_new():
+    # Algorithm 2 with the new goal already in the list (as when the ids are
+    # read off the recompiled task): it is placed as new, not as incomplete.
+    goals = ("L2[r1]", "L2[n]", "L3")
+    assert order_goals(goals, 1, ["L2[n]"], "dfs") == ("L2[n]", "L3", "L2[r1]")
+    assert order_goals(goals, 1, ["L2[n]"], "bfs") == ("L3", "L2[n]", "L2[r1]")
+    assert order_goals(goals, 0, [], "dfs") == goals
+    with pytest.raises(ValueError, match="outside 0..3"):
+        order_goals(goals, 4, [], "dfs")
+    with pytest.raises(ValueError, match="dfs, bfs"):
+        order_goals(goals, 0, [], "depth")
+
+
+def test_plain_re_synthesize_records_a_trigger_without_a_group():
+    v = Vocabulary(("found", "other"), ("re-synthesize", "a"))
+    topo = Topology(("r1", "r2"), (("r1", "r2"),))
+    t = compile_english("If you are sensing found then do re-synthesize\n"
+                        "If you are not sensing found then do not re-synthesize\n"
+                        "If you are sensing other then do a\nvisit r1", v, topo)
+    (trig,) = t.resynthesis_triggers
+    assert (trig.sensor, trig.action, trig.group, trig.line) == ("found", "re-synthesize",
+                                                                  None, 1)
+    assert t.trigger("found") == trig and t.trigger("other") is None
