@@ -33,12 +33,12 @@ import difflib
 import json
 import os
 import re
-import tempfile
 from functools import lru_cache
 
 from jsonschema import Draft202012Validator
 
 from ..errors import InputError, SchemaError, SpecSyntaxError
+from ..files import decode_json, write_text_atomic
 from ..logic.parser import RESERVED_WORDS, is_name, parse_formula
 from ..logic.printer import to_text
 from ..logic.spec import (PARTS, SECTION_OF_PART, GR1Spec, Source,
@@ -119,24 +119,6 @@ def spec_from_document(doc, path: str | None = None) -> GR1Spec:
     if not (isinstance(doc, dict) and doc.get("format") == SPEC_FORMAT):
         _refuse_format(doc, path, None, valid=(SPEC_FORMAT,))
     return _read_spec(doc, path, None)
-
-
-def decode_json(text: str, path: str):
-    """``json.loads(text)``, with JSON's errors as one-line
-    :class:`~gr1kit.errors.SpecSyntaxError` naming ``path``, line and
-    column; ``NaN`` and ``Infinity`` (not JSON) refused."""
-    def refuse_constant(name):
-        raise ValueError(name)
-
-    try:
-        return json.loads(text, parse_constant=refuse_constant)
-    except json.JSONDecodeError as exc:
-        raise SpecSyntaxError(f"malformed JSON: {exc.msg}", path, exc.lineno,
-                              exc.colno) from None
-    except ValueError as exc:  # NaN, Infinity: not JSON
-        raise SpecSyntaxError(f"malformed JSON: {exc} is not a JSON value", path) from None
-    except RecursionError:
-        raise SchemaError("JSON nested too deeply", path) from None
 
 
 def _refuse_format(doc, path, locator, valid=(SPEC_FORMAT,)):
@@ -536,21 +518,7 @@ def write_spec_json(spec: GR1Spec, path: str, *, sources: bool = True) -> None:
     InputError
         The directory cannot be written, or see :func:`spec_to_document`.
     """
-    text = dump_spec_json(spec, sources=sources)
-    directory = os.path.dirname(os.path.abspath(path))
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=".gr1kit-", suffix=".json", dir=directory)
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                fh.write(text)
-            os.chmod(tmp, _file_mode(path))
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
-    except OSError as exc:
-        raise InputError(f"cannot write: {exc.strerror or exc}", path) from None
+    write_text_atomic(path, dump_spec_json(spec, sources=sources), _file_mode(path))
 
 
 def _file_mode(path: str) -> int:

@@ -47,6 +47,7 @@ from shapely.geometry import (GeometryCollection, LinearRing, LineString,
 from shapely.ops import linemerge, polygonize, unary_union
 
 from ..errors import InputError, SchemaError
+from ..files import read_json
 
 __all__ = [
     "Region", "Map", "Partition", "AREA_TOLERANCE",
@@ -620,17 +621,14 @@ def map_from_geojson(doc: Mapping, source: str = "<map>") -> Map:
 
 
 def read_map(path: str) -> Map:
-    """Read a map file (gr1kit map JSON or GeoJSON); not yet validated."""
-    try:
-        with open(path, encoding="utf-8") as fh:
-            doc = json.load(fh)
-    except FileNotFoundError:
-        raise InputError("no such file", path) from None
-    except json.JSONDecodeError as exc:
-        raise InputError(f"not JSON: {exc.msg}", path, exc.lineno, exc.colno) from None
-    except OSError as exc:
-        raise InputError(exc.strerror or str(exc), path) from None
-    return map_from_json(doc, path)
+    """Read a map file (gr1kit map JSON or GeoJSON); not yet validated.
+
+    Raises
+    ------
+    InputError
+        Unreadable, not UTF-8, not JSON (with line and column), or not a map.
+    """
+    return map_from_json(read_json(path), path)
 
 
 def write_map(m: Map, path: str, geojson: bool = False) -> None:

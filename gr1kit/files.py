@@ -1,0 +1,101 @@
+"""Reading and writing the user's files: one reader, one atomic writer.
+
+Every file gr1kit reads (specifications, tasks, maps, events, strategies,
+run directories) goes through :func:`read_text` or :func:`read_json`, so
+that a missing file, a directory, bytes that are not UTF-8 or malformed
+JSON end in one :class:`~gr1kit.errors.InputError` line naming the file
+(and the line and column).  :func:`write_text_atomic` replaces a file only
+once its whole new text is on disk.
+"""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+
+from .errors import InputError, SpecSyntaxError
+
+__all__ = ["read_text", "read_json", "decode_json", "write_text_atomic"]
+
+
+def read_text(path: str) -> str:
+    """Read a UTF-8 text file.
+
+    Raises
+    ------
+    InputError
+        No such file, a directory, not UTF-8 (naming the byte), or the
+        operating system's reason, with the path.
+    """
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return fh.read()
+    except FileNotFoundError:
+        raise InputError("no such file", path) from None
+    except IsADirectoryError:
+        raise InputError("is a directory, not a file", path) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not UTF-8 text (byte {exc.start})", path) from None
+    except OSError as exc:
+        raise InputError(exc.strerror or str(exc), path) from None
+
+
+def decode_json(text: str, path: str):
+    """``json.loads(text)``, with JSON's errors as one-line
+    :class:`~gr1kit.errors.SpecSyntaxError` naming ``path``, line and
+    column; ``NaN`` and ``Infinity`` (not JSON) refused.
+
+    >>> decode_json('{"a": [1, 2]}', "x.json")
+    {'a': [1, 2]}
+    >>> decode_json('{"a": }', "x.json")
+    Traceback (most recent call last):
+    ...
+    gr1kit.errors.SpecSyntaxError: x.json:1:7: malformed JSON: Expecting value
+    """
+    def refuse_constant(name):
+        raise ValueError(name)
+
+    try:
+        return json.loads(text, parse_constant=refuse_constant)
+    except json.JSONDecodeError as exc:
+        raise SpecSyntaxError(f"malformed JSON: {exc.msg}", path, exc.lineno,
+                              exc.colno) from None
+    except ValueError as exc:  # NaN, Infinity: not JSON
+        raise SpecSyntaxError(f"malformed JSON: {exc} is not a JSON value", path) from None
+    except RecursionError:
+        raise InputError("JSON nested too deeply", path) from None
+
+
+def read_json(path: str):
+    """:func:`read_text` then :func:`decode_json`."""
+    return decode_json(read_text(path), path)
+
+
+def write_text_atomic(path: str, text: str, mode: int | None = None) -> None:
+    """Write ``text`` to ``path``, replacing it only when all is written.
+
+    A reader (or a run killed meanwhile) sees the old file or the new one,
+    never half of one.
+
+    Raises
+    ------
+    InputError
+        The directory cannot be written.
+    """
+    directory = os.path.dirname(os.path.abspath(path))
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".gr1kit-", suffix=".tmp", dir=directory)
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
+            if mode is not None:
+                os.chmod(tmp, mode)
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+    except OSError as exc:
+        raise InputError(f"cannot write: {exc.strerror or exc}", path) from None
