@@ -27,6 +27,7 @@ COMMANDS = {
     "verify": "verify",
     "explain": "explain",
     "play": "play",
+    "run": "run",
 }
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import sys
 
-from ..errors import BudgetExceeded
+from ..errors import BudgetExceeded, InputError
 from ..logic.semantics import SEMANTICS
 from ._common import add_timeout_argument, positive_int, progress_printer, warn, within_budget
 
@@ -24,9 +24,13 @@ def add_parser(subparsers) -> None:
         description="Check an explicit strategy (gr1kit-strategy JSON) or a symbolic"
                     " certificate (gr1kit-certificate JSON) against SPEC, independently of"
                     " the solver.  Exit 0 verified, 4 failed, 2 bad input.")
-    p.add_argument("spec", metavar="SPEC", help="the specification file")
-    p.add_argument("strategy", metavar="STRATEGY.json",
+    p.add_argument("spec", metavar="SPEC", nargs="?", help="the specification file")
+    p.add_argument("strategy", metavar="STRATEGY.json", nargs="?",
                    help="a gr1kit-strategy or gr1kit-certificate document")
+    p.add_argument("--history", metavar="DIR", default=None,
+                   help="instead: re-check the run directory DIR of `gr1kit run` from its"
+                        " files alone (every controller with z3, and obligations H1-H5 of"
+                        " every re-synthesis, docs/running.md)")
     p.add_argument("--semantics", choices=SEMANTICS, default=None,
                    help="initial-state semantics (default: the document's, else standard)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -63,7 +67,26 @@ def _budgeted(args) -> int:
                          | ({"journal": args.journal} if args.journal else {}))
 
 
+def _history(args) -> int:
+    from ..check import verify_history
+    if args.spec is not None or args.strategy is not None:
+        raise InputError("--history DIR checks a run directory; give no SPEC or STRATEGY")
+    result = verify_history(args.history)
+    if args.json:
+        sys.stdout.write(json.dumps(result.to_json(), indent=2) + "\n")
+    else:
+        sys.stdout.write(f"{args.history}: " + result.describe() + "\n")
+    if not result.passed:
+        sys.stderr.write(f"gr1kit: {args.history}: the run's history failed certification\n")
+        return 4
+    return 0
+
+
 def _run(args) -> int:
+    if args.history is not None:
+        return _history(args)
+    if args.spec is None or args.strategy is None:
+        raise InputError("give SPEC and STRATEGY.json, or --history DIR")
     from ..check import verify_document   # z3 and networkx: only when verifying
     from ..tasks import load_spec
     spec = load_spec(args.spec, warn=warn)

@@ -671,6 +671,11 @@ class _Compiler:
             if w in values or v in values:
                 val = values.get(w, values.get(v))
                 sys_.append(Conjunct(f"state:{v}", Var(v) if val else neg(Var(v)), src))
+            elif w in self.memory:
+                # A memory proposition the state does not know (made for a
+                # group member just added) starts false, as every macro's does.
+                sys_.append(Conjunct(f"state:{v}", neg(Var(v)), Source(
+                    self.file, text="a new memory proposition starts false")))
         known = {var_name(w) for w in self.vocab.sensors + self.vocab.actions
                  + self.vocab.customs} | set(self.memory) | set(self.vocab.sensors) \
             | set(self.vocab.actions) | set(self.vocab.customs)

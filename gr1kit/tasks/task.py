@@ -17,9 +17,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
-from jsonschema import Draft202012Validator
-
-from ..errors import InputError, SchemaError
+from ..errors import InputError
 from ..lang import (CompiledTask, CompileOptions, Topology, Vocabulary,
                     compile_program, parse_program)
 from ..lang.parser import Program
@@ -31,6 +29,7 @@ from shapely.ops import unary_union
 
 from ..formats import read_text
 from ..formats.jsonspec import decode_json
+from ..formats.schemas import validate_document
 from . import TASK_FORMAT
 
 __all__ = ["TASK_FORMAT", "TASK_SCHEMA", "LoadedTask", "read_task", "task_from_document",
@@ -107,27 +106,9 @@ class LoadedTask:
         return self.robot_size * self.safety_factor
 
 
-def _jsonpath(parts) -> str:
-    out = "$"
-    for p in parts:
-        out += f"[{p}]" if isinstance(p, int) else f".{p}"
-    return out
-
-
 def _check_schema(doc, path):
-    errors = sorted(Draft202012Validator(TASK_SCHEMA).iter_errors(doc),
-                    key=lambda e: (len(e.absolute_path), list(map(str, e.absolute_path))))
-    if not errors:
-        return
-    e = max(errors, key=lambda e: len(e.absolute_path))
-    where = _jsonpath(e.absolute_path)
-    msg = e.message
-    if e.validator == "oneOf" and not e.absolute_path:
-        msg = "give exactly one of 'english' and 'english_file'"
-    elif e.validator == "additionalProperties":
-        allowed = sorted((e.schema.get("properties") or {}))
-        msg = f"{e.message}; allowed: {', '.join(allowed)}"
-    raise SchemaError(f"{where}: {msg}", path)
+    validate_document(doc, TASK_SCHEMA, path,
+                      one_of="give exactly one of 'english' and 'english_file'")
 
 
 def locative_region(m: Map, kind: str, args, name: str, clip=None) -> Region:

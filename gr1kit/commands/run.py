@@ -1,0 +1,125 @@
+"""``gr1kit run TASK.json --events EVENTS.json --out DIR``: explore with re-synthesis.
+
+Runs the task's controller against the events file's world, adds the
+regions found to the map, re-synthesizes and certifies every new
+controller and the task's history (H1-H5), and writes the run directory
+(docs/running.md).  Exit codes: 0 the run reached its step bound, 2 bad
+input, 3 over the --timeout budget or interrupted, 4 a certification
+failed.
+"""
+from __future__ import annotations
+
+import json
+import sys
+
+from ._common import add_timeout_argument, positive_int, within_budget
+
+__all__ = ["add_parser", "run"]
+
+ORDERS = ("dfs", "bfs")   # gr1kit.lang.EXPLORATION_ORDERS, without importing the compiler
+
+
+def add_parser(sub):
+    p = sub.add_parser("run", help="run a task while exploring, re-synthesizing as regions"
+                                   " are found",
+                       description="Run TASK's controller in the world of EVENTS: when the"
+                       " new-region sensor finds a region, add it to the map, rewrite the"
+                       " task (Algorithms 1 and 2 of Sarid, Xu and Kress-Gazit), re-synthesize,"
+                       " certify the new controller and the task's history with z3, and"
+                       " resume.  Writes the trace, a summary, each controller and a picture"
+                       " to DIR.")
+    p.add_argument("task", metavar="TASK.json", help="a gr1kit task file")
+    p.add_argument("--events", metavar="EVENTS.json", required=True,
+                   help="the scripted world (docs/formats/events.md)")
+    p.add_argument("--out", metavar="DIR", required=True,
+                   help="the run directory (new or empty; with --resume, the run's)")
+    p.add_argument("--order", choices=ORDERS, default=None,
+                   help="where new goals go (Algorithm 2): dfs first, bfs after the"
+                        " incomplete ones (default: the task's options.exploration)")
+    p.add_argument("--steps", type=positive_int, default=None, metavar="N",
+                   help="the step bound (default: the events file's steps, else 100)")
+    p.add_argument("--seed", type=int, default=0, help="picks among equally allowed initial"
+                   " states (default 0)")
+    p.add_argument("--max-states", type=positive_int, default=100_000,
+                   help="bound on each controller's explicit automaton (default 100000)")
+    p.add_argument("--resume", action="store_true",
+                   help="go on with the run in DIR from its last checkpoint")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
+    add_timeout_argument(p)
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    return within_budget(args, lambda: _run(args), "run",
+                         lambda: {"out": args.out, "over_budget": True, "phase": "run"})
+
+
+class _Progress:
+    """A progress bar on stderr (tqdm) with a line per re-synthesis."""
+
+    def __init__(self, total):
+        from tqdm import tqdm
+        self.bar = tqdm(total=total, unit="step", file=sys.stderr, dynamic_ncols=True,
+                        mininterval=0.2, leave=False)
+        self.done = 0
+
+    def step(self, row):
+        if row["step"] > self.done:
+            self.bar.update(row["step"] - self.done)
+            self.done = row["step"]
+        self.bar.set_postfix_str(f"controller {row['controller']}, in {row['region']},"
+                                 f" goal {row['goal_id']}", refresh=False)
+
+    def resynthesis(self, e):
+        if e["realizable"]:
+            self.bar.write(f"step {e['step']}: found {e['region']} in {e['location']};"
+                           f" controller {e['new_controller']} in"
+                           f" {e['seconds']['total']:.2f} s, goals"
+                           f" {' '.join(e['goal_order'])}; history"
+                           f" {'certified' if e['history']['passed'] else 'FAILED'}")
+
+    def message(self, text):
+        self.bar.write(text)
+
+    def close(self):
+        self.bar.close()
+
+
+def _run(args) -> int:
+    from ..run import RunOptions, explore
+    options = RunOptions(order=args.order, steps=args.steps, seed=args.seed,
+                         max_states=args.max_states)
+    progress = None
+    if not (args.quiet or args.json) and sys.stderr.isatty():
+        progress = _Progress(args.steps or 100)
+    try:
+        result = explore(args.task, args.events, args.out, options, resume=args.resume,
+                         observer=progress)
+    finally:
+        if progress is not None:
+            progress.close()
+    s = result.summary
+    if args.json:
+        print(json.dumps(s, indent=1))
+        return 0
+    ok = [e for e in s["resyntheses"] if e["realizable"]]
+    bad = [e for e in s["resyntheses"] if not e["realizable"]]
+    print(f"{args.out}: {s['steps']} steps, {len(s['controllers'])} controllers,"
+          f" {len(ok)} re-syntheses certified (H1-H5)"
+          + (f", {len(bad)} unrealizable (explained)" if bad else "")
+          + (f", {len(s['refused'])} regions refused" if s["refused"] else ""))
+    for e in s["resyntheses"]:
+        if e["realizable"]:
+            print(f"  step {e['step']}: {e['region']} found in {e['location']}"
+                  f" ({e['group'] or 'no group'}): goals {' '.join(e['goal_order'])}"
+                  f" [{e['seconds']['total']:.2f} s]")
+        else:
+            print(f"  step {e['step']}: {e['region']} makes the task unrealizable"
+                  f" ({e['explanation_class']}); kept controller {e['kept_controller']}:"
+                  f" {e['explanation']}")
+    for r in s["refused"]:
+        print(f"  step {r['step']}: {r['region']} refused: {r['reason']}")
+    print(f"  goals completed: {len(s['completed_goals'])}; trace: {args.out}/trace.jsonl;"
+          f" picture: {args.out}/final_map.png")
+    return 0

@@ -1,0 +1,509 @@
+"""The explorer: run a controller, find regions, re-synthesize, certify, resume.
+
+This is Sarid, Xu and Kress-Gazit's Section V.  At each step the explorer
+reads the sensors through its binding (:mod:`gr1kit.run.binding`), takes
+the controller's transition, sets the actions and sends the robot to the
+next region.  When the controller activates *re-synthesize*, Algorithm 1
+runs (:func:`Explorer._resynthesize`):
+
+1. break; reset the new-region sensor and the action;
+2-4. capture the robot's state (region, actions, memory) and the sensors
+   as the new initial condition;
+5. add the region found to the map (Definitions 2 and 6; a region refused
+   is recorded with its reason and the run goes on without it);
+6. record the goal number ``gamma_r(q)``;
+7. rewrite the goals by Algorithm 2 (depth or breadth first);
+8. re-synthesize (:func:`gr1kit.synthesis.synthesize`, verified by z3);
+9. load the new controller and resume from the captured state,
+
+after which the z3 checker certifies the task history
+(:func:`gr1kit.check.history.check_resynthesis`, obligations H1-H5); a
+failed obligation stops the run.  When the grown map makes the task
+unrealizable, the robot goes on with the last controller on the old map
+(still correct there; the new region is never entered) and the
+explanation, in the user's sentences, goes into the run directory.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import random
+import time
+from dataclasses import dataclass, replace
+
+from ..errors import Gr1kitError, InputError
+from ..formats.jsonspec import spec_to_document
+from ..lang.compiler import RESYNTHESIZE
+from ..lang.model import InitialState
+from ..maps import map_from_json, map_to_json
+from ..synthesis import SynthesisOptions, synthesize
+from ..tasks import map_topology, read_task
+from .binding import ScriptedBinding
+from .controller import Controller
+from .events import read_events
+from .record import RUN_FORMAT, SUMMARY_FORMAT, RunDirectory
+from .resynthesis import (RegionRefused, capture, captured_valuation, grow, in_new_terms,
+                          location_variable, rewrite)
+
+__all__ = ["RunOptions", "RunResult", "Explorer", "explore", "CertificationFailed",
+           "AssumptionBroken"]
+
+
+class CertificationFailed(Gr1kitError):
+    """A re-synthesized controller failed an obligation H1-H5 (exit 4)."""
+
+    exit_code = 4
+
+
+class AssumptionBroken(InputError):
+    """The sensors read inputs the task's assumptions do not allow."""
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """How the explorer runs.
+
+    Parameters
+    ----------
+    order : {"dfs", "bfs"}, optional
+        Where Algorithm 2 puts new goals; default the task's
+        ``options.exploration``.
+    steps : int, optional
+        The step bound; default the events file's ``steps``, else 100.
+    seed : int
+        Picks among equally allowed initial states (the run is otherwise
+        deterministic for a deterministic binding).
+    max_states : int
+        Bound on each controller's explicit automaton.
+    backend : {"auto", "cudd", "autoref"}
+    checkpoint_every : int
+        Steps between checkpoints (there is one after every re-synthesis too).
+    """
+
+    order: str | None = None
+    steps: int | None = None
+    seed: int = 0
+    max_states: int = 100_000
+    backend: str = "auto"
+    checkpoint_every: int = 25
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """How a run ended: ``summary`` is ``summary.json``'s content."""
+
+    directory: str
+    summary: dict
+
+
+def _sha256(path: str) -> str:
+    try:
+        with open(path, "rb") as fh:
+            return hashlib.sha256(fh.read()).hexdigest()
+    except OSError as exc:
+        raise InputError(exc.strerror or str(exc), path) from None
+
+
+def explore(task_path: str, events_path: str, out: str, options: RunOptions = RunOptions(),
+            resume: bool = False, observer=None) -> RunResult:
+    """Run ``task_path`` against the events file ``events_path`` into ``out``.
+
+    With ``resume``, go on with the run in ``out`` from its last checkpoint
+    (the task and events files must be unchanged).  ``observer`` (see
+    :class:`Explorer`) hears of the steps and re-syntheses.
+
+    Raises
+    ------
+    InputError
+        Bad input (files, events, an assumption the events break).
+    CertificationFailed
+        A re-synthesis failed an obligation of its certificate.
+    """
+    record = RunDirectory(out, resume=resume)
+    if resume:
+        run = record.read_json("run.json")
+        task_path, events_path = run["task"]["path"], run["events"]["path"]
+        for key, path in (("task", task_path), ("events", events_path)):
+            if _sha256(path) != run[key]["sha256"]:
+                raise InputError(f"--resume: {key} file changed since the run started",
+                                 path)
+        options = RunOptions(**run["options"])
+    loaded = read_task(task_path)
+    script = read_events(events_path, loaded.compiled)
+    if options.order is None:
+        options = replace(options, order=loaded.compiled.exploration)
+    if options.steps is None:
+        options = replace(options, steps=script.steps or 100)
+    if not resume:
+        record.write_json({"format": RUN_FORMAT, "version": 1,
+                           "task": {"path": os.path.abspath(task_path),
+                                    "sha256": _sha256(task_path)},
+                           "events": {"path": os.path.abspath(events_path),
+                                      "sha256": _sha256(events_path)},
+                           "options": {"order": options.order, "steps": options.steps,
+                                       "seed": options.seed,
+                                       "max_states": options.max_states,
+                                       "backend": options.backend,
+                                       "checkpoint_every": options.checkpoint_every},
+                           "min_width": loaded.min_width}, "run.json")
+        record.copy_input(task_path, os.path.basename(task_path))
+        record.copy_input(events_path, os.path.basename(events_path))
+    explorer = Explorer(loaded, ScriptedBinding(script), options, record, observer)
+    try:
+        return explorer.run(resume=resume)
+    finally:
+        record.close()
+
+
+class Explorer:
+    """The run loop (see the module docstring).
+
+    Parameters
+    ----------
+    loaded : LoadedTask
+        The task as read (its map, robot size and safety factor).
+    binding : Binding
+    options : RunOptions
+    record : RunDirectory
+    observer : object, optional
+        With any of ``step(row)``, ``resynthesis(entry)``, ``message(text)``:
+        called as the run goes (progress on the terminal).
+    """
+
+    def __init__(self, loaded, binding, options: RunOptions, record: RunDirectory,
+                 observer=None):
+        self.loaded = loaded
+        self.binding = binding
+        self.options = options
+        self.record = record
+        self.observer = observer
+        self.summary = {"format": SUMMARY_FORMAT, "version": 1, "steps": 0,
+                        "completed_goals": [], "resyntheses": [], "refused": [],
+                        "warnings": [], "controllers": [], "end": None}
+        self.rng = random.Random(options.seed)
+
+    # -- the loop ----------------------------------------------------------
+    def run(self, resume: bool = False) -> RunResult:
+        if resume:
+            self._restore()
+        else:
+            self._start()
+        while self.step < self.options.steps:
+            self._advance()
+            if self.step % self.options.checkpoint_every == 0:
+                self._checkpoint()
+        self.summary["end"] = "step bound"
+        self._checkpoint()
+        self._picture()
+        return RunResult(self.record.path, self.summary)
+
+    def _start(self) -> None:
+        self.task = self.loaded.compiled
+        self.map = self.loaded.map
+        self.k = 0
+        self._synthesize_first()
+        self.record.open_trace()
+        inputs = self.binding.start()
+        sid = self.controller.initial(inputs, choose=self._choose)
+        self.state = sid
+        self.step = 0
+        view = self.controller.view(sid)
+        self.binding.act(0, self.controller.outputs(sid))
+        self.binding.move(0, view.location)
+        self._trace(view, event=None)
+        self._checkpoint()
+
+    def _choose(self, ids):
+        return sorted(ids, key=str)[self.rng.randrange(len(ids))]
+
+    def _synthesize_first(self) -> None:
+        t = time.perf_counter()
+        res = synthesize(self.task.spec, self._synthesis_options())
+        if not res.realizable:
+            from ..explanation import explain, render
+            ex = explain(self.task.spec)
+            raise InputError("the task is unrealizable on its initial map: "
+                             + render(ex).splitlines()[2], self.task.spec.name)
+        self._check_verified(res, "the initial controller")
+        self.controller = self._load(res)
+        self._write_controller(0, res, from_step=0, seconds=time.perf_counter() - t)
+
+    def _synthesis_options(self) -> SynthesisOptions:
+        return SynthesisOptions(semantics=self.task.semantics, backend=self.options.backend,
+                                max_states=self.options.max_states, jobs=1)
+
+    def _check_verified(self, res, what) -> None:
+        if res.verified is not True:
+            raise CertificationFailed(f"{what} failed its z3 verification (H1): "
+                                      + (res.verification.summary if res.verification
+                                         else "not verified"))
+        if res.explicit_doc is None:
+            raise InputError(f"{what} has more than --max-states"
+                             f" {self.options.max_states} states; the explorer runs"
+                             " explicit controllers (raise --max-states)",
+                             self.task.spec.name)
+
+    def _load(self, res) -> Controller:
+        return Controller(res.explicit_doc, self.task)
+
+    def _advance(self) -> None:
+        view = self.controller.view(self.state)
+        step = self.step + 1
+        reading = self.binding.sense(step, view.location)
+        nxt = self.controller.successor(self.state, reading.values)
+        if nxt is None:
+            raise AssumptionBroken(self._broken(step, reading.values), self._events_path())
+        before = view.goal
+        self.state, self.step = nxt, step
+        view = self.controller.view(nxt)
+        if view.goal != before:
+            self.summary["completed_goals"].append(
+                {"step": step, "controller": self.k, "goal": self.controller.goal_id(before)})
+        self.binding.act(step, self.controller.outputs(nxt))
+        self.binding.move(step, view.location)
+        found = reading.discovery
+        self._trace(view, event=None if found is None else
+                    {"found": found.region.name, "sensor": found.sensor})
+        if view.valuation.get(RESYNTHESIZE):
+            if found is None:
+                self._warn_once(f"step {step}: the controller activates re-synthesize with"
+                                " no region found; nothing to add, so no break")
+            else:
+                self._resynthesize(view, found)
+
+    def _broken(self, step, values) -> str:
+        shown = ", ".join(f"{n}={int(v)}" for n, v in sorted(values.items()))
+        return (f"step {step}: the sensors read {shown}, which the task's assumptions do not"
+                " allow here (an 'Always' or 'Infinitely often' about sensors)")
+
+    def _events_path(self) -> str:
+        return getattr(getattr(self.binding, "script", None), "path", None)
+
+    def _warn_once(self, text) -> None:
+        if text not in self.summary["warnings"]:
+            self.summary["warnings"].append(text)
+            self._tell("message", f"warning: {text}")
+
+    def _tell(self, what, arg) -> None:
+        fn = getattr(self.observer, what, None)
+        if fn is not None:
+            fn(arg)
+
+    # -- Algorithm 1 -------------------------------------------------------
+    def _resynthesize(self, view, found) -> None:
+        t0 = time.perf_counter()
+        seconds = {}
+        step = self.step
+        trigger = self.task.trigger(self._word(found.sensor))
+        self.binding.reset(found.sensor)                                   # line 1
+        initial = capture(self.task, view.valuation, view.location, found.sensor)  # 2-4
+        entry = {"step": step, "controller": self.k, "region": found.region.name,
+                 "sensor": found.sensor, "group": trigger.group, "location": view.location,
+                 "goal_number": view.goal, "order": self.options.order,
+                 "captured": captured_valuation(view.valuation, found.sensor)}
+        t = time.perf_counter()
+        try:
+            growth = grow(self.loaded, self.map, found.region, view.location, self.task)  # 5
+        except RegionRefused as r:
+            self.summary["refused"].append({"step": step, "region": found.region.name,
+                                            "reason": r.reason})
+            self._tell("message", f"step {step}: region {found.region.name} refused:"
+                                  f" {r.reason}")
+            self._checkpoint()
+            return
+        seconds["map"] = time.perf_counter() - t
+        t = time.perf_counter()
+        task, new_goals, order = rewrite(self.task, growth, trigger.group, initial,   # 6-7
+                                         view.goal, self.options.order)
+        seconds["compile"] = time.perf_counter() - t
+        entry["captured"] = in_new_terms(entry["captured"], task, view.location)
+        entry.update(new_goals=list(new_goals), goal_order=list(order),
+                     completed=list(self.task.goal_ids[:view.goal]),
+                     incomplete=list(self.task.goal_ids[view.goal:]))
+        res = synthesize(task.spec, replace(self._synthesis_options(),           # 8
+                                            semantics=task.semantics))
+        seconds.update({k: v for k, v in res.seconds.items()
+                        if k in ("encode", "fixpoint", "strategy", "explicit", "verify")})
+        entry["realizable"] = res.realizable
+        if not res.realizable:
+            self._unrealizable(task, growth, entry, seconds, t0)
+            return
+        self._check_verified(res, f"the controller re-synthesized at step {step}")
+        previous = (self.k, self.task, self.controller, self.map)
+        self.task, self.map = task, growth.map
+        self.controller = self._load(res)
+        self.k += 1
+        sid = self.controller.initial(
+            {n: entry["captured"][n] for n in self.controller.env}, choose=self._choose)  # 9
+        self.state = sid
+        self.step = step + 1
+        new = self.controller.view(sid)
+        self.binding.act(self.step, self.controller.outputs(sid))
+        self.binding.move(self.step, new.location)
+        self._trace(new, event={"resumed": True, "after_step": step})
+        t = time.perf_counter()
+        self._write_controller(self.k, res, from_step=self.step, seconds=0.0)
+        entry["verified"] = True
+        entry["history"] = self._certify(previous, entry)
+        seconds["certify"] = time.perf_counter() - t
+        seconds["total"] = time.perf_counter() - t0
+        entry["seconds"] = {k: round(v, 4) for k, v in seconds.items()}
+        entry["new_controller"] = self.k
+        self.summary["resyntheses"].append(entry)
+        self._tell("resynthesis", entry)
+        if not entry["history"]["passed"]:
+            self._checkpoint()
+            failed = [k for k, v in entry["history"].items()
+                      if isinstance(v, dict) and not v.get("passed")]
+            raise CertificationFailed(f"the re-synthesis at step {step} failed"
+                                      f" {', '.join(failed)}: "
+                                      + "; ".join(entry["history"][k]["summary"]
+                                                  for k in failed))
+        self._checkpoint()
+
+    def _word(self, sensor_var: str) -> str:
+        from ..lang.model import var_name
+        for w in self.task.vocabulary.sensors:
+            if var_name(w) == sensor_var:
+                return w
+        return sensor_var
+
+    def _unrealizable(self, task, growth, entry, seconds, t0) -> None:
+        """Keep the robot safe on the old map; explain why in the user's words."""
+        from ..explanation import explain, render
+        n = sum(1 for e in self.summary["resyntheses"] if not e["realizable"]) + 1
+        folder = f"unrealizable-{n}"
+        t = time.perf_counter()
+        ex = explain(task.spec)
+        seconds["explain"] = time.perf_counter() - t
+        self.record.write_json(spec_to_document(task.spec), folder, "spec.json")
+        self.record.write_json(map_to_json(growth.map), folder, "map.json")
+        self.record.write_text(render(ex) + "\n", folder, "explanation.txt")
+        self.record.write_json(ex.to_json(), folder, "explanation.json")
+        entry.update(verified=None, explanation=f"{folder}/explanation.txt",
+                     explanation_class=ex.class_, kept_controller=self.k)
+        seconds["total"] = time.perf_counter() - t0
+        entry["seconds"] = {k: round(v, 4) for k, v in seconds.items()}
+        self.summary["resyntheses"].append(entry)
+        self._tell("resynthesis", entry)
+        self._tell("message", f"step {entry['step']}: with {entry['region']} the task is"
+                              f" unrealizable ({ex.class_}); going on with controller"
+                              f" {self.k} on the old map; see {folder}/explanation.txt")
+        self._checkpoint()
+
+    def _certify(self, previous, entry) -> dict:
+        from ..check import check_resynthesis
+        self.record.sync()
+        before = self._controller_documents(previous[0])
+        after = self._controller_documents(self.k)
+        trace = self.record.read_trace()
+        return check_resynthesis(before, after, entry, trace, self.record.read_json(
+            "run.json")).to_json()
+
+    def _controller_documents(self, k) -> dict:
+        return {name: self.record.read_json(str(k), f"{name}.json")
+                for name in ("spec", "strategy", "map", "controller")}
+
+    # -- records -----------------------------------------------------------
+    def _trace(self, view, event) -> None:
+        c = self.controller
+        val = view.valuation
+        row = {"step": self.step, "controller": self.k, "state": view.id,
+               "inputs": {n: val[n] for n in c.env},
+               "outputs": c.outputs(view.id), "region": view.location,
+               "goal": view.goal, "goal_id": c.goal_id(view.goal), "valuation": val}
+        if event is not None:
+            row["event"] = event
+        self.record.trace(row)
+        self.summary["steps"] = self.step
+        self._tell("step", row)
+
+    def _write_controller(self, k, res, from_step, seconds) -> None:
+        t = self.task
+        folder = str(k)
+        self.record.write_json(spec_to_document(t.spec), folder, "spec.json")
+        self.record.write_json(res.explicit_doc, folder, "strategy.json")
+        self.record.write_json(map_to_json(self.map), folder, "map.json")
+        state = t.initial_state
+        meta = {"controller": k, "from_step": from_step, "goal_order": list(t.goal_ids),
+                "groups": {g: list(m) for g, m in t.groups},
+                "group_overrides": {g: list(m) for g, m in t.group_overrides},
+                "initial_state": None if state is None else
+                {"location": state.location, "values": dict(state.values)},
+                "locations": list(t.topology.locations),
+                "region_encoding": t.region_encoding,
+                "location_variable": location_variable(t), "semantics": res.semantics,
+                "min_width": self.loaded.min_width,
+                "states": res.explicit.states, "synthesis_seconds":
+                    {k: round(v, 4) for k, v in res.seconds.items()}}
+        self.record.write_json(meta, folder, "controller.json")
+        self.summary["controllers"].append({"controller": k, "from_step": from_step,
+                                            "states": res.explicit.states,
+                                            "goals": list(t.goal_ids)})
+
+    def _checkpoint(self) -> None:
+        self.record.sync()
+        snap = getattr(self.binding, "snapshot", None)
+        self.record.write_json(self.summary, "summary.json")
+        self.record.write_json({"step": self.step, "controller": self.k,
+                                "state": self.state, "trace_lines": self.step + 1,
+                                "binding": snap() if snap is not None else None,
+                                "summary": self.summary, "rng": list(self.rng.getstate()[1]),
+                                "rng_version": self.rng.getstate()[0],
+                                "rng_gauss": self.rng.getstate()[2]},
+                               "checkpoint.json")
+
+    def _restore(self) -> None:
+        cp = self.record.read_json("checkpoint.json")
+        self.summary = cp["summary"]
+        self.k = cp["controller"]
+        meta = self.record.read_json(str(self.k), "controller.json")
+        base = self.loaded.compiled
+        self.map = map_from_json(self.record.read_json(str(self.k), "map.json"),
+                                 self.loaded.map.name)
+        if self.k == 0:
+            self.task = base
+        else:
+            from ..lang import recompile
+            topo = map_topology(self.map, self.loaded.min_width, base.program.locatives)
+            st = meta["initial_state"]
+            self.task = recompile(base, topology=topo,
+                                  groups={g: tuple(m) for g, m in
+                                          meta["group_overrides"].items()} or None,
+                                  initial_state=InitialState(st["location"],
+                                                             tuple(sorted(st["values"].items()))),
+                                  goal_order=tuple(meta["goal_order"]))
+        if list(self.task.goal_ids) != meta["goal_order"]:
+            raise InputError("--resume: the task no longer compiles to the controller's"
+                             " specification", self.record.file(str(self.k)))
+        self.controller = Controller(self.record.read_json(str(self.k), "strategy.json"),
+                                     self.task)
+        self.state, self.step = cp["state"], cp["step"]
+        self.rng.setstate((cp["rng_version"], tuple(cp["rng"]), cp["rng_gauss"]))
+        if cp["binding"] is not None:
+            self.binding.restore(cp["binding"])
+        self.record.open_trace(keep_lines=cp["trace_lines"])
+        # The summary's controllers and re-syntheses are those of the
+        # checkpoint; folders written after it are written again.
+
+    def _picture(self) -> None:
+        try:
+            from .picture import draw_run
+        except ImportError:       # pragma: no cover - matplotlib is optional
+            return
+        try:
+            draw_run(self.map, self.record.read_trace(), self.summary,
+                     self.record.file("final_map.png"), self.loaded.min_width,
+                     refused=self._refused_regions())
+        except ImportError:
+            self._warn_once("matplotlib is not installed: no final_map.png")
+
+    def _refused_regions(self) -> list:
+        """The regions found but not added (refused or unrealizable)."""
+        names = {r["region"] for r in self.summary["refused"]}
+        names |= {e["region"] for e in self.summary["resyntheses"] if not e["realizable"]}
+        script = getattr(self.binding, "script", None)
+        if script is None:
+            return []
+        return [e.discovery.region for e in script.events
+                if e.kind == "discover" and e.discovery.region.name in names]
