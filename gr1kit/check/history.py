@@ -181,7 +181,7 @@ def _adjacent(regions: dict, width: float) -> set:
 def _sentences(spec) -> set:
     """The user's sentences behind the safety and liveness conjuncts (the
     initial conditions are replaced by the captured state, by design)."""
-    return {(c.source.file, c.source.line, c.source.sentence) for part, c in spec.conjuncts()
+    return {(c.source.line, c.source.sentence) for part, c in spec.conjuncts()
             if c.source.sentence and part not in ("env_init", "sys_init")}
 
 
@@ -355,8 +355,8 @@ def _check_growth(o, before, after, entry, spec0, spec1, run) -> None:
         if g1.get(g) != want:
             o.fail(f"group {g} is {g1.get(g)}, not {want}")
     lost = _sentences(spec0) - _sentences(spec1)
-    for file, line, text in sorted(lost, key=str)[:_MAX_LISTED]:
-        o.fail(f"sentence lost: {file}:{line}: {text!r}")
+    for line, text in sorted(lost, key=str)[:_MAX_LISTED]:
+        o.fail(f"sentence lost: line {line}: {text!r}")
 
 
 def _monitor(o, trace, controllers: dict, summary, run) -> None:

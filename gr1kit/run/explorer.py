@@ -35,6 +35,7 @@ from ..errors import Gr1kitError, InputError
 from ..formats.jsonspec import spec_to_document
 from ..lang.compiler import RESYNTHESIZE
 from ..lang.model import InitialState
+from ..logic.evaluate import evaluate
 from ..maps import map_from_json, map_to_json
 from ..synthesis import SynthesisOptions, synthesize
 from ..tasks import map_topology, read_task
@@ -104,6 +105,15 @@ def _sha256(path: str) -> str:
         raise InputError(exc.strerror or str(exc), path) from None
 
 
+def _same_file(given: str, path: str) -> str:
+    """The path as the user gave it when it still names the file (so that
+    sources read the same as in the run's first part), else the absolute one."""
+    try:
+        return given if os.path.samefile(given, path) else path
+    except OSError:
+        return path
+
+
 def explore(task_path: str, events_path: str, out: str, options: RunOptions = RunOptions(),
             resume: bool = False, observer=None) -> RunResult:
     """Run ``task_path`` against the events file ``events_path`` into ``out``.
@@ -122,7 +132,8 @@ def explore(task_path: str, events_path: str, out: str, options: RunOptions = Ru
     record = RunDirectory(out, resume=resume)
     if resume:
         run = record.read_json("run.json")
-        task_path, events_path = run["task"]["path"], run["events"]["path"]
+        task_path, events_path = (_same_file(run[k]["given"], run[k]["path"])
+                                  for k in ("task", "events"))
         for key, path in (("task", task_path), ("events", events_path)):
             if _sha256(path) != run[key]["sha256"]:
                 raise InputError(f"--resume: {key} file changed since the run started",
@@ -136,9 +147,10 @@ def explore(task_path: str, events_path: str, out: str, options: RunOptions = Ru
         options = replace(options, steps=script.steps or 100)
     if not resume:
         record.write_json({"format": RUN_FORMAT, "version": 1,
-                           "task": {"path": os.path.abspath(task_path),
+                           "task": {"path": os.path.abspath(task_path), "given": task_path,
                                     "sha256": _sha256(task_path)},
                            "events": {"path": os.path.abspath(events_path),
+                                      "given": events_path,
                                       "sha256": _sha256(events_path)},
                            "options": {"order": options.order, "steps": options.steps,
                                        "seed": options.seed,
@@ -184,9 +196,11 @@ class Explorer:
 
     # -- the loop ----------------------------------------------------------
     def run(self, resume: bool = False) -> RunResult:
-        if resume:
+        if resume and os.path.exists(self.record.file("checkpoint.json")):
             self._restore()
         else:
+            # A run stopped before its first checkpoint recorded nothing
+            # but its inputs: it starts again.
             self._start()
         while self.step < self.options.steps:
             self._advance()
@@ -202,7 +216,7 @@ class Explorer:
         self.map = self.loaded.map
         self.k = 0
         self._synthesize_first()
-        self.record.open_trace()
+        self.record.open_trace(keep_lines=0)
         inputs = self.binding.start()
         sid = self.controller.initial(inputs, choose=self._choose)
         self.state = sid
@@ -254,9 +268,10 @@ class Explorer:
         if nxt is None:
             raise AssumptionBroken(self._broken(step, reading.values), self._events_path())
         before = view.goal
+        cur = view.valuation
         self.state, self.step = nxt, step
         view = self.controller.view(nxt)
-        if view.goal != before:
+        if self._met(before, view.goal, cur, view.valuation):
             self.summary["completed_goals"].append(
                 {"step": step, "controller": self.k, "goal": self.controller.goal_id(before)})
         self.binding.act(step, self.controller.outputs(nxt))
@@ -270,6 +285,15 @@ class Explorer:
                                 " no region found; nothing to add, so no break")
             else:
                 self._resynthesize(view, found)
+
+    def _met(self, before: int, after: int, cur: dict, nxt: dict) -> bool:
+        """Whether the step met the goal it was heading to: the goal
+        counter moved on, or, with a single goal (whose counter never
+        moves), its formula held on the transition."""
+        goals = self.task.spec.sys_liveness
+        if len(goals) != 1:
+            return bool(goals) and after != before
+        return bool(evaluate(goals[0].formula, cur, nxt))
 
     def _broken(self, step, values) -> str:
         shown = ", ".join(f"{n}={int(v)}" for n, v in sorted(values.items()))
