@@ -97,6 +97,10 @@ class RunResult:
     summary: dict
 
 
+def _ring(region) -> list:
+    return [[float(x), float(y)] for x, y in list(region.polygon.exterior.coords)[:-1]]
+
+
 def _sha256(path: str) -> str:
     try:
         with open(path, "rb") as fh:
@@ -114,57 +118,87 @@ def _same_file(given: str, path: str) -> str:
         return path
 
 
-def explore(task_path: str, events_path: str, out: str, options: RunOptions = RunOptions(),
+def explore(task_path: str, world, out: str, options: RunOptions = RunOptions(),
             resume: bool = False, observer=None) -> RunResult:
-    """Run ``task_path`` against the events file ``events_path`` into ``out``.
+    """Run the task file ``task_path`` in ``world`` and record it in ``out``.
 
-    With ``resume``, go on with the run in ``out`` from its last checkpoint
-    (the task and events files must be unchanged).  ``observer`` (see
-    :class:`Explorer`) hears of the steps and re-syntheses.
+    Parameters
+    ----------
+    task_path : str
+        A gr1kit task file.
+    world : str or Binding
+        The path of an events file (played by :class:`ScriptedBinding`), or
+        a binding of your own (:class:`~gr1kit.run.binding.Binding`).
+    out : str
+        The run directory: new or empty, or with ``resume`` the run to go
+        on with from its last checkpoint (the task and events files must be
+        unchanged; a binding of your own needs ``snapshot`` and ``restore``).
+    options : RunOptions
+    observer : object, optional
+        Hears of the steps and re-syntheses (see :class:`Explorer`).
+
+    Returns
+    -------
+    RunResult
 
     Raises
     ------
     InputError
-        Bad input (files, events, an assumption the events break).
+        Bad input (files, events, an assumption the world breaks).
     CertificationFailed
         A re-synthesis failed an obligation of its certificate.
     """
     record = RunDirectory(out, resume=resume)
+    scripted = isinstance(world, str)
     if resume:
         run = record.read_json("run.json")
-        task_path, events_path = (_same_file(run[k]["given"], run[k]["path"])
-                                  for k in ("task", "events"))
-        for key, path in (("task", task_path), ("events", events_path)):
+        keys = ("task", "events") if scripted else ("task",)
+        paths = {k: _same_file(run[k]["given"], run[k]["path"]) for k in keys}
+        for key, path in paths.items():
             if _sha256(path) != run[key]["sha256"]:
                 raise InputError(f"--resume: {key} file changed since the run started",
                                  path)
+        task_path = paths["task"]
+        if scripted:
+            world = paths["events"]
+        elif not hasattr(world, "restore"):
+            raise InputError("--resume: this binding cannot restore its state (no"
+                             " snapshot/restore)", out)
         options = RunOptions(**run["options"])
     loaded = read_task(task_path)
-    script = read_events(events_path, loaded.compiled)
+    if scripted:
+        script = read_events(world, loaded.compiled)
+        binding = ScriptedBinding(script)
+        default_steps = script.steps
+    else:
+        binding, default_steps = world, None
     if options.order is None:
         options = replace(options, order=loaded.compiled.exploration)
     if options.steps is None:
-        options = replace(options, steps=script.steps or 100)
+        options = replace(options, steps=default_steps or 100)
     if not resume:
-        record.write_json({"format": RUN_FORMAT, "version": 1,
-                           "task": {"path": os.path.abspath(task_path), "given": task_path,
-                                    "sha256": _sha256(task_path)},
-                           "events": {"path": os.path.abspath(events_path),
-                                      "given": events_path,
-                                      "sha256": _sha256(events_path)},
-                           "options": {"order": options.order, "steps": options.steps,
-                                       "seed": options.seed,
-                                       "max_states": options.max_states,
-                                       "backend": options.backend,
-                                       "checkpoint_every": options.checkpoint_every},
-                           "min_width": loaded.min_width}, "run.json")
+        doc = {"format": RUN_FORMAT, "version": 1,
+               "task": _input(task_path),
+               "events": _input(world) if scripted else None,
+               "binding": type(binding).__name__,
+               "options": {"order": options.order, "steps": options.steps,
+                           "seed": options.seed, "max_states": options.max_states,
+                           "backend": options.backend,
+                           "checkpoint_every": options.checkpoint_every},
+               "min_width": loaded.min_width}
+        record.write_json(doc, "run.json")
         record.copy_input(task_path, os.path.basename(task_path))
-        record.copy_input(events_path, os.path.basename(events_path))
-    explorer = Explorer(loaded, ScriptedBinding(script), options, record, observer)
+        if scripted:
+            record.copy_input(world, os.path.basename(world))
+    explorer = Explorer(loaded, binding, options, record, observer)
     try:
         return explorer.run(resume=resume)
     finally:
         record.close()
+
+
+def _input(path: str) -> dict:
+    return {"path": os.path.abspath(path), "given": path, "sha256": _sha256(path)}
 
 
 class Explorer:
@@ -300,8 +334,9 @@ class Explorer:
         return (f"step {step}: the sensors read {shown}, which the task's assumptions do not"
                 " allow here (an 'Always' or 'Infinitely often' about sensors)")
 
-    def _events_path(self) -> str:
-        return getattr(getattr(self.binding, "script", None), "path", None)
+    def _events_path(self) -> str | None:
+        script = getattr(self.binding, "script", None)
+        return script.path if script is not None else None
 
     def _warn_once(self, text) -> None:
         if text not in self.summary["warnings"]:
@@ -322,6 +357,7 @@ class Explorer:
         self.binding.reset(found.sensor)                                   # line 1
         initial = capture(self.task, view.valuation, view.location, found.sensor)  # 2-4
         entry = {"step": step, "controller": self.k, "region": found.region.name,
+                 "polygon": _ring(found.region),
                  "sensor": found.sensor, "group": trigger.group, "location": view.location,
                  "goal_number": view.goal, "order": self.options.order,
                  "captured": captured_valuation(view.valuation, found.sensor)}
@@ -330,6 +366,7 @@ class Explorer:
             growth = grow(self.loaded, self.map, found.region, view.location, self.task)  # 5
         except RegionRefused as r:
             self.summary["refused"].append({"step": step, "region": found.region.name,
+                                            "polygon": _ring(found.region),
                                             "reason": r.reason})
             self._tell("message", f"step {step}: region {found.region.name} refused:"
                                   f" {r.reason}")
@@ -523,11 +560,8 @@ class Explorer:
             self._warn_once("matplotlib is not installed: no final_map.png")
 
     def _refused_regions(self) -> list:
-        """The regions found but not added (refused or unrealizable)."""
-        names = {r["region"] for r in self.summary["refused"]}
-        names |= {e["region"] for e in self.summary["resyntheses"] if not e["realizable"]}
-        script = getattr(self.binding, "script", None)
-        if script is None:
-            return []
-        return [e.discovery.region for e in script.events
-                if e.kind == "discover" and e.discovery.region.name in names]
+        """The regions found but not added (refused, or unrealizable)."""
+        from ..maps import make_region
+        items = self.summary["refused"] + [e for e in self.summary["resyntheses"]
+                                           if not e["realizable"]]
+        return [make_region(e["region"], e["polygon"]) for e in items]
