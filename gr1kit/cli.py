@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import json
 import os
 import sys
 
@@ -37,8 +38,9 @@ DESCRIPTION = ("Provably correct high-level controllers from GR(1) specification
 EPILOG = ("Exit codes: 0 success (check: realizable), 1 unrealizable (check), 2 bad input"
           " or usage,"
           " 3 over the --timeout budget or interrupted, 4 a strategy failed"
-          " verification (a bug of gr1kit's), 5 an internal error.  'gr1kit COMMAND"
-          " --help' lists a command's options.")
+          " verification (a bug of gr1kit's), 5 an internal error, 141 the reader of"
+          " standard output went away (as a Unix tool stopped by SIGPIPE).  'gr1kit"
+          " COMMAND --help' lists a command's options.")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -82,30 +84,88 @@ def main(argv=None, supervise: bool = False) -> int:
 def _dispatch(args) -> int:
     try:
         return int(args.run(args) or 0)
+    except BrokenPipeError:
+        if _stdout_closed():
+            return _reader_gone()
+        return _internal(BrokenPipeError("a pipe of gr1kit's own closed"))
     except Gr1kitError as exc:
-        sys.stderr.write(f"gr1kit: {exc}\n")
+        _error(args, str(exc), exc.exit_code, json_too=not getattr(exc, "reported", False))
         return exc.exit_code
     except KeyboardInterrupt:
-        sys.stderr.write("gr1kit: interrupted\n")
+        _error(args, "interrupted", 3)
         return 3
     except MemoryError:
-        sys.stderr.write("gr1kit: out of memory\n")
+        _error(args, "out of memory", 3)
         return 3
     except RecursionError:
-        sys.stderr.write("gr1kit: formula too deeply nested\n")
+        _error(args, "formula too deeply nested", 2)
         return 2
     except Exception as exc:
         if os.environ.get("GR1KIT_TRACEBACK"):
             raise
-        where = exc.__traceback__
+        return _internal(exc)
+
+
+#: The exit code when the reader of standard output went away (``| head``):
+#: what a Unix tool killed by SIGPIPE shows.
+EXIT_READER_GONE = 128 + 13
+
+
+def _error(args, message: str, code: int, json_too: bool = True) -> None:
+    """One line on stderr; with ``--json``, the same as one JSON object on
+    stdout (so a script reading stdout learns why there is no report)."""
+    _say(f"gr1kit: {message}\n")
+    if json_too and getattr(args, "json", False):
+        try:
+            sys.stdout.write(json.dumps({"error": message, "exit_code": code}) + "\n")
+            sys.stdout.flush()
+        except BrokenPipeError:
+            pass
+
+
+def _say(text: str) -> None:
+    try:
+        sys.stderr.write(text)
+        sys.stderr.flush()
+    except (BrokenPipeError, ValueError):
+        pass
+
+
+def _stdout_closed() -> bool:
+    """Whether standard output is a pipe whose reader has gone."""
+    try:
+        import select
+        p = select.poll()
+        p.register(sys.stdout.fileno(), select.POLLOUT)
+        return any(ev & (select.POLLERR | select.POLLHUP) for _, ev in p.poll(0))
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
+def _reader_gone() -> int:
+    """Stop writing to the closed pipe, quietly, as ``head``'s writer should."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except OSError:
+        pass
+    return EXIT_READER_GONE
+
+
+def _internal(exc) -> int:
+    where = exc.__traceback__
+    name = "?"
+    line = 0
+    if where is not None:
         while where.tb_next is not None:
             where = where.tb_next
         frame = where.tb_frame.f_code
-        sys.stderr.write(f"gr1kit: internal error (a bug of gr1kit's, please report it):"
-                         f" {type(exc).__name__}: {exc} [{os.path.basename(frame.co_filename)}:"
-                         f"{where.tb_lineno} in {frame.co_name}; GR1KIT_TRACEBACK=1 shows the"
-                         " traceback]\n")
-        return 5
+        name, line = f"{os.path.basename(frame.co_filename)}", where.tb_lineno
+        name = f"{name}:{line} in {frame.co_name}"
+    _say(f"gr1kit: internal error (a bug of gr1kit's, please report it):"
+         f" {type(exc).__name__}: {exc} [{name}; GR1KIT_TRACEBACK=1 shows the"
+         " traceback]\n")
+    return 5
 
 
 if __name__ == "__main__":  # pragma: no cover

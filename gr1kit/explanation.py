@@ -22,7 +22,7 @@ __all__ = ["Explanation", "explain", "render", "run_table", "CLASS_TITLES", "Cou
 
 #: The class names in plain words.
 CLASS_TITLES = {
-    "realizable": "realizable: nothing to explain",
+    "realizable": "nothing to explain",
     "vacuous": "realizable only vacuously: the environment assumptions cannot be met",
     "unsatisfiable_init": "the initial conditions cannot be met",
     "safety": "the environment can force a safety violation",
@@ -291,7 +291,7 @@ def run_table(spec, run) -> list:
     if run.end == "no_initial":
         return [f"  step 0: the environment starts with {_fmt_assign(run.final_input)};"
                 " no initial value of the system's variables is allowed."]
-    head = ["step"] + env + ["|"] + sys_ + ["|", "goals met by the next move"]
+    head = ["step"] + env + ["|"] + sys_ + ["|", "goals met on the move from here"]
     rows = []
     for k, s in enumerate(run.steps):
         mark = f"{k}" + ("*" if run.loop_start == k else "")
@@ -312,7 +312,9 @@ def run_table(spec, run) -> list:
         out.append(f"  after step {len(run.steps) - 1} the play returns to step"
                    f" {run.loop_start}* and repeats forever; never met in the loop: {blocked}.")
     else:
-        out.append(f"  (stopped after {len(run.steps)} steps without repeating a state)")
+        n = len(run.steps)
+        out.append(f"  (stopped after {n} step{'' if n == 1 else 's'} without repeating a"
+                   " state)")
     return out
 
 

@@ -15,7 +15,16 @@ from ._supervise import publish
 
 __all__ = ["write_output", "deadline", "add_spec_arguments",
            "positive_int", "positive_float", "dumps_document", "add_timeout_argument",
-           "within_budget", "check_output_paths"]
+           "within_budget", "check_output_paths", "plural"]
+
+
+def plural(n: int, word: str) -> str:
+    """``"1 state"``, ``"2 states"``.
+
+    >>> plural(1, "state"), plural(3, "step")
+    ('1 state', '3 steps')
+    """
+    return f"{n} {word}" + ("" if n == 1 else "s")
 
 
 def warn(message: str) -> None:
@@ -131,10 +140,11 @@ def within_budget(args, body, phase: str, document):
     try:
         with deadline(args.timeout):
             return body()
-    except BudgetExceeded:
+    except BudgetExceeded as exc:
         if args.json:
             print(json.dumps(document(), indent=1))
             publish(phase, None)  # printed: a hard stop prints none
+            exc.reported = True   # the report is the JSON output; no error object
         raise
 
 

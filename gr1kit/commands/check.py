@@ -12,8 +12,8 @@ import time
 
 from ..errors import BudgetExceeded, InputError, VerificationFailed
 from ._common import (add_spec_arguments, add_timeout_argument, check_output_paths,
-                      dumps_document, positive_int, progress_printer, warn, within_budget,
-                      write_output)
+                      dumps_document, plural, positive_int, progress_printer, warn,
+                      within_budget, write_output)
 from ._supervise import publish
 
 __all__ = ["add_parser", "run"]
@@ -84,10 +84,12 @@ def run(args) -> int:
     except BudgetExceeded as exc:
         if args.journal is None or report.get("phase") != "verify":
             raise
-        raise BudgetExceeded(f"{exc}; the certificate is in {args.certificate} and the goals"
-                             f" verified so far in the journal {args.journal}: `gr1kit verify"
-                             f" {args.file} {args.certificate} --journal {args.journal}` goes"
-                             " on from there") from None
+        more = BudgetExceeded(f"{exc}; the certificate is in {args.certificate} and the goals"
+                              f" verified so far in the journal {args.journal}: `gr1kit verify"
+                              f" {args.file} {args.certificate} --journal {args.journal}` goes"
+                              " on from there")
+        more.reported = getattr(exc, "reported", False)
+        raise more from None
 
 
 def _over_budget(args, report, seconds) -> dict:
@@ -226,7 +228,7 @@ def _summary(r, spec):
               " the specification holds vacuously (see `gr1kit explain`).")
     if r["realizable"]:
         if r["strategy_states"] is not None:
-            print(f"strategy: {r['strategy_states']} states (explicit)")
+            print(f"strategy: {plural(r['strategy_states'], 'state')} (explicit)")
         elif r.get("explicit_stopped"):
             print(f"strategy: symbolic only ({r['explicit_stopped']})")
         if r.get("explicit_note"):

@@ -10,7 +10,7 @@ from __future__ import annotations
 import sys
 
 from ..errors import InputError
-from ._common import warn
+from ._common import plural, warn
 
 #: ``gr1kit.lang.ENCODINGS``, spelled out so that building the command line
 #: does not import the language compiler (tests/cli checks they agree).
@@ -37,26 +37,49 @@ def add_parser(subparsers) -> None:
     p.set_defaults(run=run)
 
 
+#: What ``-o`` writes, by its suffix.
+OUTPUT_KINDS = {".json": "gr1kit spec JSON", ".slugsin": "slugs' .slugsin"}
+
+
 def run(args) -> int:
     """Compile and write; print a one-line summary on stderr."""
-    from ..formats.jsonspec import dump_spec_json, write_spec_json
+    import os
+    from ._common import check_output_paths
+    kind = ".json" if args.output == "-" else os.path.splitext(args.output)[1].lower()
+    if kind not in OUTPUT_KINDS:
+        raise InputError("-o: cannot write this kind of file; expected one of "
+                         + ", ".join(f"{k} ({v})" for k, v in OUTPUT_KINDS.items())
+                         + " or '-' (spec JSON on stdout)", args.output)
+    check_output_paths(("-o", None if args.output == "-" else args.output),
+                       ("--plot", args.plot))
     from ..tasks import compile_file
     task, m = compile_file(args.input, args.encoding)
+    if args.plot and m is None:
+        raise InputError("--plot needs a gr1kit task file", args.input)
     spec = task.spec
-    if args.output == "-":
+    if kind == ".slugsin":
+        from ..formats.slugsin import dump_slugsin
+        from ._common import write_output
+        write_output(args.output, dump_slugsin(spec))
+    elif args.output == "-":
+        from ..formats.jsonspec import dump_spec_json
         sys.stdout.write(dump_spec_json(spec))
     else:
+        from ..formats.jsonspec import write_spec_json
         write_spec_json(spec, args.output)
     if args.plot:
-        if m is None:
-            raise InputError("--plot needs a gr1kit task file", args.input)
         from ..maps.plot import plot_map
         plot_map(m, args.plot)
     n = sum(1 for _ in spec.conjuncts())
-    sys.stderr.write(f"gr1kit: compiled {args.input}: {len(spec.variables)} variables,"
-                     f" {n} conjuncts, {len(task.topology.locations)} locations"
-                     f" ({task.region_encoding}), {len(task.groups)} groups,"
-                     f" {len(task.resynthesis_triggers)} re-synthesis triggers\n")
+    sys.stderr.write(f"gr1kit: compiled {args.input}: {plural(len(spec.variables), 'variable')},"
+                     f" {plural(n, 'conjunct')}, {plural(len(task.topology.locations), 'location')}"
+                     f" ({task.region_encoding}), {plural(len(task.groups), 'group')},"
+                     f" {plural(len(task.resynthesis_triggers), 're-synthesis trigger')}\n")
+    if kind == ".slugsin" and spec.semantics == "robotics":
+        warn(f"{args.output} is slugs' format, which records no semantics: check it with"
+             " --semantics robotics (slugs: --sysInitRoboticsSemantics) as the task asks")
     for w in task.warnings:
         warn(w)
     return 0
+
+

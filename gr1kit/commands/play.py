@@ -23,7 +23,7 @@ import os
 import sys
 
 from ..errors import InputError
-from ._common import add_spec_arguments, warn
+from ._common import add_spec_arguments, plural, warn
 
 __all__ = ["add_parser", "run", "parse_move"]
 
@@ -220,7 +220,7 @@ def run(args) -> int:
         yp = choose(options, "moves", lambda o: _fmt(play.values(o, primed=True,
                                                                   owner="sys")))
         if yp is None:
-            print(f"(stopped after {step} steps)")
+            print(f"(stopped after {plural(step, 'step')})")
             return 0
         a, env_g, sys_g = play.step(a, xp, yp)
         history.append(sys_g)

@@ -55,9 +55,10 @@ def run(args) -> int:
     except BudgetExceeded as exc:
         if args.journal is None:
             raise
-        raise BudgetExceeded(f"{exc}; the goals verified so far are in the journal"
-                             f" {args.journal}, and the same command goes on from"
-                             " there") from None
+        more = BudgetExceeded(f"{exc}; the goals verified so far are in the journal"
+                              f" {args.journal}, and the same command goes on from there")
+        more.reported = getattr(exc, "reported", False)
+        raise more from None
 
 
 def _budgeted(args) -> int:

@@ -162,6 +162,19 @@ def _load_json(path):
     return decode_json(read_text(path), path)
 
 
+def _beside(path: str, ref: str) -> str:
+    """``ref`` (relative to the task file ``path``) as a path like ``path``
+    (not made absolute), for messages and sources."""
+    if os.path.isabs(ref) or not path or path.startswith("<"):
+        return ref
+    return os.path.normpath(os.path.join(os.path.dirname(path), ref))
+
+
+def _renamed(m: Map, name: str) -> Map:
+    from dataclasses import replace
+    return replace(m, name=name)
+
+
 def task_from_document(doc, path: str = "<task>") -> LoadedTask:
     """Compile a task document (already parsed from JSON).
 
@@ -176,7 +189,7 @@ def task_from_document(doc, path: str = "<task>") -> LoadedTask:
     base = os.path.dirname(os.path.abspath(path)) if path and not path.startswith("<") else "."
     mref = doc["map"]
     if isinstance(mref, str):
-        m = read_map(os.path.join(base, mref))
+        m = _renamed(read_map(os.path.join(base, mref)), _beside(path, mref))
     else:
         m = map_from_json(mref, f"{path}#map")
     D = float(doc["robot"]["size"])
@@ -187,8 +200,8 @@ def task_from_document(doc, path: str = "<task>") -> LoadedTask:
         text = eng if isinstance(eng, str) else "\n".join(eng)
         efile = path
     else:
-        efile = os.path.join(base, doc["english_file"])
-        text = read_text(efile)
+        efile = _beside(path, doc["english_file"])
+        text = read_text(os.path.join(base, doc["english_file"]))
     program = parse_program(text, efile)
     topo = map_topology(m, s * D, program.locatives)
     opts = doc.get("options", {})

@@ -1,0 +1,89 @@
+"""What a tired user meets: closed pipes, unwritable outputs, --json on
+errors, files a task names that are not UTF-8, an empty file, plurals."""
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from gr1kit.cli import EXIT_READER_GONE, main
+
+ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
+EX = os.path.join(ROOT, "docs", "examples")
+TASK = os.path.join(EX, "example1_search_rescue.task.json")
+
+
+@pytest.mark.parametrize("args", [
+    ["check", os.path.join(EX, "example2_classroom.task.json")],
+    ["explain", os.path.join(EX, "robot_door.structuredslugs")],
+    ["check", os.path.join(EX, "example2_classroom.task.json"), "--json", "--timeout", "60"],
+])
+@pytest.mark.parametrize("stderr_too", [False, True])
+def test_a_closed_pipe_ends_the_command_as_a_unix_tool(args, stderr_too):
+    """``gr1kit ... | head`` (and ``2>&1 | head``): no traceback, no internal
+    error, the exit code of a writer stopped by SIGPIPE, whatever the verdict."""
+    p = subprocess.Popen([sys.executable, "-m", "gr1kit", *args], stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT if stderr_too else subprocess.PIPE)
+    p.stdout.close()
+    err = b"" if stderr_too else p.stderr.read()
+    p.wait(timeout=120)
+    assert p.returncode == EXIT_READER_GONE, err
+    assert err == b""
+
+
+def test_json_prints_an_input_error_as_json_too(capsys, tmp_path):
+    code = main(["check", str(tmp_path / "none.slugsin"), "--json"])
+    out, err = capsys.readouterr()
+    assert code == 2 and err.count("\n") == 1
+    assert json.loads(out) == {"error": f"{tmp_path / 'none.slugsin'}: no such file",
+                               "exit_code": 2}
+
+
+def test_compile_checks_every_output_before_it_works(capsys, tmp_path):
+    code = main(["compile", TASK, "-o", "-", "--plot", str(tmp_path / "no" / "x.png")])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == "" and "--plot: cannot write: no such directory" in err
+
+
+def test_compile_writes_what_the_suffix_says(capsys, tmp_path):
+    from gr1kit.tasks import load_spec
+    out = tmp_path / "t.slugsin"
+    assert main(["compile", TASK, "-o", str(out)]) == 0
+    assert out.read_text().startswith("[INPUT]")
+    err = capsys.readouterr().err
+    assert "records no semantics" in err
+    spec = load_spec(str(out))
+    assert spec.semantics is None and len(spec.variables) == len(load_spec(TASK).variables)
+    assert main(["compile", TASK, "-o", str(tmp_path / "t.txt")]) == 2
+    assert "expected one of .json" in capsys.readouterr().err
+
+
+def test_a_map_that_is_not_utf8_is_one_line(capsys, tmp_path):
+    doc = json.load(open(TASK))
+    doc["map"] = "bad.map.json"
+    (tmp_path / "t.json").write_text(json.dumps(doc))
+    (tmp_path / "bad.map.json").write_bytes(b'{"regions": [\xff]}')
+    code = main(["check", str(tmp_path / "t.json")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "bad.map.json: not UTF-8 text" in err
+
+
+def test_a_compiled_spec_names_the_map_as_the_task_does(capsys, tmp_path, monkeypatch):
+    """Relative to where the task was named, not an absolute path."""
+    monkeypatch.chdir(ROOT)
+    out = tmp_path / "s.json"
+    assert main(["compile", "docs/examples/example1_search_rescue.task.json", "-o",
+                 str(out)]) == 0
+    doc = json.load(open(out))
+    files = {c["source"].get("file") for c in doc["sys_safety"] if isinstance(c, dict)}
+    assert os.path.join("docs", "examples", "example1_search_rescue.map.json") in files
+
+
+def test_an_empty_file_is_warned_about_and_plurals_agree(capsys, tmp_path):
+    p = tmp_path / "empty.slugsin"
+    p.write_text("")
+    assert main(["check", str(p)]) == 0
+    out, err = capsys.readouterr()
+    assert "no variables and no conjuncts" in err
+    assert "strategy: 1 state (explicit)" in out
