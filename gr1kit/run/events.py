@@ -103,10 +103,16 @@ EVENTS_SCHEMA = {
 @dataclass(frozen=True)
 class Discovery:
     """A region the new-region sensor finds: the sensor that fires and the
-    region (a :class:`~gr1kit.maps.Region`, not yet validated)."""
+    region (a :class:`~gr1kit.maps.Region`, not yet validated).
+
+    ``details`` is what the sensor knows of the region (JSON values, e.g. a
+    simulator's ``class``, ``width`` and ``depth``); the explorer copies it
+    into the summary's record of the find.
+    """
 
     sensor: str
     region: object
+    details: tuple = ()
 
 
 @dataclass(frozen=True)

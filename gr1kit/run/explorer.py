@@ -79,6 +79,11 @@ class RunOptions:
     backend : {"auto", "cudd", "autoref"}
     checkpoint_every : int
         Steps between checkpoints (there is one after every re-synthesis too).
+    incremental : bool
+        Re-synthesize reusing what a growth by one region leaves valid (one
+        BDD manager for the run, its variable order, the truth values the
+        checker already decided); off, every re-synthesis starts from
+        scratch.  The result is the same either way.
     """
 
     order: str | None = None
@@ -87,6 +92,7 @@ class RunOptions:
     max_states: int = 100_000
     backend: str = "auto"
     checkpoint_every: int = 25
+    incremental: bool = True
 
 
 @dataclass(frozen=True)
@@ -357,7 +363,7 @@ class Explorer:
         self.binding.reset(found.sensor)                                   # line 1
         initial = capture(self.task, view.valuation, view.location, found.sensor)  # 2-4
         entry = {"step": step, "controller": self.k, "region": found.region.name,
-                 "polygon": _ring(found.region),
+                 "polygon": _ring(found.region), "details": dict(found.details),
                  "sensor": found.sensor, "group": trigger.group, "location": view.location,
                  "goal_number": view.goal, "order": self.options.order,
                  "captured": captured_valuation(view.valuation, found.sensor)}
@@ -367,6 +373,7 @@ class Explorer:
         except RegionRefused as r:
             self.summary["refused"].append({"step": step, "region": found.region.name,
                                             "polygon": _ring(found.region),
+                                            "details": dict(found.details),
                                             "reason": r.reason})
             self._tell("message", f"step {step}: region {found.region.name} refused:"
                                   f" {r.reason}")
