@@ -15,7 +15,7 @@ import tempfile
 
 from .errors import InputError, SpecSyntaxError
 
-__all__ = ["read_text", "read_json", "decode_json", "write_text_atomic"]
+__all__ = ["read_text", "read_json", "read_jsonl", "decode_json", "write_text_atomic"]
 
 
 def read_text(path: str) -> str:
@@ -69,6 +69,24 @@ def decode_json(text: str, path: str):
 def read_json(path: str):
     """:func:`read_text` then :func:`decode_json`."""
     return decode_json(read_text(path), path)
+
+
+def read_jsonl(path: str) -> list:
+    """Every line of a JSON-lines file, parsed (blank lines skipped).
+
+    Raises
+    ------
+    InputError
+        Unreadable, not UTF-8, or a line that is not JSON (naming it).
+    """
+    out = []
+    for n, line in enumerate(read_text(path).split("\n"), 1):
+        if line.strip():
+            try:
+                out.append(json.loads(line))
+            except ValueError:
+                raise InputError("not a JSON line", path, n) from None
+    return out
 
 
 def write_text_atomic(path: str, text: str, mode: int | None = None) -> None:

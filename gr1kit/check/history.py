@@ -35,7 +35,6 @@ its files (``gr1kit verify --history DIR``).
 """
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass, field
 
@@ -435,7 +434,7 @@ def verify_history(path: str) -> HistoryResult:
     InputError
         Not a run directory, or a file missing or malformed.
     """
-    from ..files import read_json
+    from ..files import read_json, read_jsonl
 
     def load(*parts):
         return read_json(os.path.join(path, *parts))
@@ -443,18 +442,7 @@ def verify_history(path: str) -> HistoryResult:
         raise InputError("not a run directory (no run.json)", path)
     run = load("run.json")
     summary = load("summary.json")
-    trace = []
-    tpath = os.path.join(path, "trace.jsonl")
-    try:
-        with open(tpath, encoding="utf-8") as fh:
-            for n, line in enumerate(fh, 1):
-                if line.strip():
-                    try:
-                        trace.append(json.loads(line))
-                    except ValueError:
-                        raise InputError("not a JSON line", tpath, n) from None
-    except OSError as exc:
-        raise InputError(exc.strerror or str(exc), tpath) from None
+    trace = read_jsonl(os.path.join(path, "trace.jsonl"))
     trace = trace[:summary["steps"] + 1]
     controllers = {}
     for c in summary["controllers"]:

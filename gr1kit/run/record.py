@@ -27,7 +27,7 @@ import os
 import shutil
 
 from ..errors import InputError
-from ..files import read_json, write_text_atomic
+from ..files import read_json, read_jsonl, write_text_atomic
 
 __all__ = ["RunDirectory", "RUN_FORMAT", "SUMMARY_FORMAT"]
 
@@ -126,13 +126,4 @@ class RunDirectory:
 
     def read_trace(self) -> list:
         """Every line of ``trace.jsonl``, parsed."""
-        path = self.file("trace.jsonl")
-        out = []
-        with open(path, encoding="utf-8") as fh:
-            for n, line in enumerate(fh, 1):
-                if line.strip():
-                    try:
-                        out.append(json.loads(line))
-                    except ValueError:
-                        raise InputError("not a JSON line", path, n) from None
-        return out
+        return read_jsonl(self.file("trace.jsonl"))
