@@ -60,11 +60,19 @@ def draw_run(m, trace: list, summary: dict, path: str, min_width: float = 0.0,
 
 
 def _path(ax, m, trace) -> None:
-    """The robot's path: region centres joined through the doors' midpoints."""
+    """The robot's path: region centres joined through the doors' midpoints,
+    one colour per controller, drawn slightly apart so that the passes of
+    different controllers stay visible; stars where a region was found."""
     import matplotlib.pyplot as plt
     names = set(m.names)
     cmap = plt.get_cmap("tab10")
     centre = {r.name: r.polygon.representative_point() for r in m.regions}
+    bounds = m.regions[0].polygon.bounds if m.regions else (0, 0, 1, 1)
+    for r in m.regions[1:]:
+        b = r.polygon.bounds
+        bounds = (min(bounds[0], b[0]), min(bounds[1], b[1]), max(bounds[2], b[2]),
+                  max(bounds[3], b[3]))
+    shift = 0.008 * max(bounds[2] - bounds[0], bounds[3] - bounds[1])
     prev = None
     seen = set()
     for row in trace:
@@ -72,16 +80,24 @@ def _path(ax, m, trace) -> None:
         if here not in names:
             prev = None
             continue
+        k = row["controller"]
         if prev is not None and prev != here:
             a, b = m.region(prev).polygon, m.region(here).polygon
             door = a.boundary.intersection(b.boundary).centroid
-            k = row["controller"]
-            pts = [centre[prev], door, centre[here]] if not door.is_empty else \
-                [centre[prev], centre[here]]
-            ax.plot([p.x for p in pts], [p.y for p in pts], "-", color=cmap(k % 10),
-                    linewidth=1.5, alpha=0.7,
+            pts = [centre[prev]] + ([door] if not door.is_empty else []) + [centre[here]]
+            d = shift * (k % 5 - 2)
+            xs = [p.x + d for p in pts]
+            ys = [p.y + d for p in pts]
+            ax.plot(xs, ys, "-", color=cmap(k % 10), linewidth=1.4, alpha=0.75,
                     label=f"controller {k}" if k not in seen else None)
+            ax.annotate("", xy=(xs[-1], ys[-1]), xytext=(xs[-2], ys[-2]),
+                        arrowprops={"arrowstyle": "->", "color": cmap(k % 10), "lw": 1.0})
             seen.add(k)
+        if "found" in (row.get("event") or {}):
+            p = centre[here]
+            ax.plot([p.x], [p.y], "*", color="tab:red", markersize=12,
+                    label="a region found" if "found" not in seen else None)
+            seen.add("found")
         prev = here
     if trace and trace[0]["region"] in centre:
         p = centre[trace[0]["region"]]
