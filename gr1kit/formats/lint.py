@@ -9,8 +9,8 @@ changed: a warning only says what the formula means.
 - An ordering comparison of an integer variable with a constant that can
   never hold (``a > 5`` for ``a: 0...3``).  One that always holds is not
   reported: ``a < 4`` is a plain way to write a bound.
-- A specification with no variables or no conjuncts at all (an empty file,
-  or sections misspelt): realizable, trivially.
+- A specification with no variables and no conjuncts at all (an empty
+  file, or sections misspelt): realizable, trivially.
 """
 from __future__ import annotations
 
@@ -39,12 +39,9 @@ def spec_warnings(spec) -> list:
     outside the compared variable's range (see the module docstring)."""
     ints = {v.name: v for v in spec.variables if not v.is_bool}
     out = []
-    empty = [what for what, none in (("no variables", not spec.variables),
-                                     ("no conjuncts", not any(True for _ in spec.conjuncts())))
-             if none]
-    if empty:
-        out.append(f"{spec.name}: {' and '.join(empty)}: the specification is empty and"
-                   " realizable trivially; are the section headers right?")
+    if not spec.variables and not any(True for _ in spec.conjuncts()):
+        out.append(f"{spec.name}: no variables and no conjuncts: the specification is empty"
+                   " and realizable trivially; are the section headers right?")
     for _, conj in spec.conjuncts():
         found = []
         for node in postorder(conj.formula):

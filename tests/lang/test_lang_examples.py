@@ -25,8 +25,9 @@ def norm(t):
 def test_example1_quantifiers_are_section_IV_A():
     t = read_task(EX1).compiled
     live = [to_text(c.formula) for c in t.spec.sys_liveness]
-    # /\_{i in {2,3}} []<>(!guide -> r_i)  /\  []<>(guide -> (r0 | r1))
-    assert live == [norm("!guide -> r2"), norm("!guide -> r3"), norm("guide -> r0 | r1")]
+    # []<>(guide -> (r0 | r1))  /\  /\_{i in {2,3}} []<>(!guide -> r_i): the task
+    # writes the guide sentence first (docs/running.md, Example 1)
+    assert live == [norm("guide -> r0 | r1"), norm("!guide -> r2"), norm("!guide -> r3")]
     assert t.group_map == {"Safe": ("r0", "r1"), "Dangerous": ("r2", "r3")}
     assert {(x.sensor, x.group) for x in t.resynthesis_triggers} == {
         ("safeNewRegion", "Safe"), ("dangerousNewRegion", "Dangerous")}
@@ -75,15 +76,16 @@ def test_example1_resynthesis_section_V():
     g_r2, g_r3 = ids[norm("!guide -> r2")], ids[norm("!guide -> r3")]
     g_d1, g_safe = ids[norm("!guide -> danger1")], ids[norm("guide -> r0 | r1")]
     old = list(t.goal_ids)
-    assert old == [g_r2, g_r3, g_safe]
-    # Found while heading to r3 (goal number 1): r2 is complete (Alg. 2 l. 1).
-    dfs = recompile(new, goal_order=order_goals(old, 1, [g_d1], "dfs"))
-    bfs = recompile(new, goal_order=order_goals(old, 1, [g_d1], "bfs"))
+    assert old == [g_safe, g_r2, g_r3]
+    # Found in r2 heading to r3 (goal number 2): the guide goal and r2 are
+    # complete (Alg. 2 l. 1), r3 is not.
+    dfs = recompile(new, goal_order=order_goals(old, 2, [g_d1], "dfs"))
+    bfs = recompile(new, goal_order=order_goals(old, 2, [g_d1], "bfs"))
     fm = lambda task: [to_text(c.formula) for c in task.spec.sys_liveness]  # noqa: E731
     assert fm(dfs) == [norm(x) for x in ("!guide -> danger1", "!guide -> r3",
                                           "guide -> r0 | r1", "!guide -> r2")]
-    assert fm(bfs) == [norm(x) for x in ("!guide -> r3", "guide -> r0 | r1",
-                                          "!guide -> danger1", "!guide -> r2")]
+    assert fm(bfs) == [norm(x) for x in ("!guide -> r3", "!guide -> danger1",
+                                          "guide -> r0 | r1", "!guide -> r2")]
     # The state given to the first recompile stays when only the order changes.
     assert dfs.initial_state == new.initial_state is not None
     assert [c.id for c in dfs.spec.sys_init] == [c.id for c in new.spec.sys_init]

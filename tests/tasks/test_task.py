@@ -99,7 +99,7 @@ def test_compile_command_writes_spec_with_sources(tmp_path, capsys):
     assert main(["compile", EX1, "-o", str(out), "--encoding", "int", "--plot", str(png)]) == 0
     spec = load_spec(str(out))
     assert any(v.name == "region" and v.hi == 3 for v in spec.variables)
-    c = [c for _, c in spec.conjuncts() if c.id.startswith("L6")][0]
+    c = [c for _, c in spec.conjuncts() if c.id.startswith("L7")][0]
     assert c.source.sentence == "If you are not activating guide then visit all Dangerous"
     assert png.exists()
     assert "compiled" in capsys.readouterr().err
