@@ -5,12 +5,12 @@ bound -- and has z3 prove it by refuting its negation (``unsat``).  None
 enumerates values: z3 proves each instance for all bit patterns.
 
 Lemma 1 (decoding): the bit-vector value ``ZeroExt(bits) + lo`` used by
-    :class:`~gr1kit.check.encode.BitEncoding`, read as a signed integer,
+    :class:`~gr1kit.check.z3_encoding.BitEncoding`, read as a signed integer,
     equals ``lo + sum 2^k b_k`` (the value of docs/formats/certificate.md).
 Lemma 2 (ranges): ``BitEncoding.types`` holds iff ``lo <= value <= hi``.
 Lemma 3 (terms and comparisons): for every comparison of sums and
     differences of variables and constants, the bit encoding agrees with
-    the integer encoding (:class:`~gr1kit.check.encode.IntEncoding`, the
+    the integer encoding (:class:`~gr1kit.check.z3_encoding.IntEncoding`, the
     reference semantics) under the decoding, for all bit patterns --
     exhaustively for all shapes of up to three operands, and for random
     terms and formulas (hypothesis).
@@ -26,7 +26,7 @@ import pytest
 import z3
 from hypothesis import given, settings, strategies as st
 
-from gr1kit.check.encode import BitEncoding, IntEncoding, int_width
+from gr1kit.check.z3_encoding import BitEncoding, IntEncoding, int_width
 from gr1kit.logic.ast import (And, Arith, Compare, Iff, Implies, Not, Num, Or, Var, Xor,
                               prime)
 from gr1kit.logic.spec import GR1Spec, Variable

@@ -42,7 +42,7 @@ import z3
 from ..errors import SchemaError
 from ..logic.ast import top_conjuncts
 from ..logic.printer import to_text
-from .encode import BitEncoding, int_width
+from .z3_encoding import BitEncoding, int_width
 from .explicit import resolve_semantics
 from .journal import Journal, check_key
 from .result import CheckResult, ConjunctRef, Failure, StateView, conjunct_ref

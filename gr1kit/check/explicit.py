@@ -24,7 +24,7 @@ every admissible run of the strategy satisfies the specification):
 "Reachable" means: from an initial state that meets env init (a run from
 another one is won vacuously), along transitions whose input env safety
 allows (others never happen).  Every truth value of a formula on a state
-or transition is decided by z3 (:class:`~gr1kit.check.encode.IntEncoding`),
+or transition is decided by z3 (:class:`~gr1kit.check.z3_encoding.IntEncoding`),
 memoised on the values of the variables the conjunct mentions; a
 conjunct that is a conjunction is decided part by part (each part reads
 fewer variables, so fewer distinct values) and reported as the whole
@@ -44,7 +44,7 @@ import z3
 
 from ..errors import InputError
 from ..logic.ast import Var, postorder, top_conjuncts
-from .encode import IntEncoding
+from .z3_encoding import IntEncoding
 from .result import (CheckResult, ConjunctRef, ExtraObligations, Failure, Lasso,
                      StateView, conjunct_ref)
 from .strategy_io import SEMANTICS, ExplicitStrategy, read_strategy

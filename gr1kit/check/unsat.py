@@ -2,7 +2,7 @@
 
 Three questions that need no game, only satisfiability of state (or
 one-step) formulas, decided on the checker's own reference encoding
-(:class:`~gr1kit.check.encode.IntEncoding`, integers as mathematical
+(:class:`~gr1kit.check.z3_encoding.IntEncoding`, integers as mathematical
 integers within their declared ranges):
 
 - :func:`env_init_core`: the environment's initial conditions contradict
@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import z3
 
-from .encode import IntEncoding
+from .z3_encoding import IntEncoding
 
 __all__ = ["env_init_core", "env_step_core", "init_core", "init_witness", "minimal_core"]
 

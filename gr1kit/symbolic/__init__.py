@@ -1,8 +1,8 @@
 """Symbolic GR(1) games on BDDs: the only package that imports ``dd``."""
 from .backend import available_backends, make_manager
-from .encoding import Game, encode_spec
+from .game import Game, encode_spec
 from .fixpoint import SEMANTICS, Solution, cpre, goal_layers, solve_game, solve_gr1
-from .core import Diagnosis, diagnose, quickxplain, subgame
+from .unrealizable import Diagnosis, diagnose, quickxplain, subgame
 from .counter import (CounterRun, CounterStrategy, counter_run, counter_strategy,
                       extract_counter)
 from .strategy import (ExplicitStrategy, SymbolicStrategy, certificate,

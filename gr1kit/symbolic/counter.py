@@ -40,8 +40,8 @@ from dataclasses import dataclass, field
 
 from ..logic.bitblast import value_of_bits
 from .backend import let
-from .core import SYS_PARTS, subgame, winning_set
-from .encoding import Game
+from .unrealizable import SYS_PARTS, subgame, winning_set
+from .game import Game
 from .strategy import variables_doc
 
 __all__ = ["CounterStrategy", "CounterRun", "RunStep", "ExplicitCounterStrategy",

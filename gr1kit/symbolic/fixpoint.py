@@ -36,7 +36,7 @@ from typing import Callable
 
 from ..logic.spec import GR1Spec
 from .backend import make_manager
-from .encoding import Game, encode_spec
+from .game import Game, encode_spec
 
 __all__ = ["Solution", "solve_gr1", "solve_game", "cpre", "goal_layers",
            "initial_ok", "env_vacuous", "SEMANTICS"]

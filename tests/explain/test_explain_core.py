@@ -1,4 +1,4 @@
-"""Classification and unrealizable cores (gr1kit.symbolic.core).
+"""Classification and unrealizable cores (gr1kit.symbolic.unrealizable).
 
 The core is checked three ways: by the lead's solver on the re-encoded
 sub-specification, by this directory's explicit-state oracle (enumeration,
@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 
 from gr1kit.formats.structuredslugs import parse_structuredslugs
 from gr1kit.symbolic import encode_spec, solve_game, solve_gr1
-from gr1kit.symbolic.core import (RealizabilityOracle, diagnose, env_vacuous, quickxplain,
-                                  subgame, winning_set)
+from gr1kit.symbolic.unrealizable import (RealizabilityOracle, diagnose, env_vacuous,
+                                          quickxplain, subgame, winning_set)
 from gr1kit.testing import gr1_specs
 
 from explicit_oracle import Oracle

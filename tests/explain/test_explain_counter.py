@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, assume, given, settings
 
 from gr1kit.formats.structuredslugs import parse_structuredslugs
 from gr1kit.symbolic import encode_spec, solve_game
-from gr1kit.symbolic.core import diagnose, subgame
+from gr1kit.symbolic.unrealizable import diagnose, subgame
 from gr1kit.symbolic.counter import (counter_run, counter_strategy, extract_counter,
                                      losing_initial)
 from gr1kit.testing import gr1_specs

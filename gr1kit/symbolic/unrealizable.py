@@ -1,6 +1,6 @@
 """Why a specification fails: classification and unrealizable cores.
 
-One :class:`~gr1kit.symbolic.encoding.Game` is encoded once; every question
+One :class:`~gr1kit.symbolic.game.Game` is encoded once; every question
 about a sub-specification (a subset of the system's conjuncts, or of the
 environment's) is answered on a *sub-game* built by :func:`subgame` from the
 cached conjunct BDDs, without re-encoding any formula.
@@ -52,7 +52,7 @@ import dataclasses
 import time
 from dataclasses import dataclass, field
 
-from .encoding import Game
+from .game import Game
 from .fixpoint import SEMANTICS, cpre, env_vacuous, initial_ok
 
 __all__ = ["CLASSES", "SYS_PARTS", "ENV_PARTS", "Diagnosis", "RealizabilityOracle",
