@@ -260,10 +260,9 @@ def verify_certificate(spec, certificate, semantics: str | None = None, *,
 
 
 PARALLEL_NODES = 4_000
-"""Certificates with fewer nodes are checked in one process by default.
-Two processes paid from there on (``gr1kit verify --jobs 1`` / ``2``,
-seconds: synt15_10, 4253 nodes, 1.84 / 1.45; genbuf_10, 6875 nodes, 2.13
-/ 1.34; jcss12_4, 12499 nodes, 11.9 / 6.4)."""
+"""Certificates with fewer nodes are checked in one process by default: below,
+a fork and the workers' own z3 contexts cost more than the second process
+saves."""
 
 _FORKED = None  # the checker a forked worker inherits (see _CertChecker.run_goals)
 
@@ -619,9 +618,8 @@ class _CertChecker:
         if m is not None:
             self.fail("well-formed", f"goal {j}: the strategy answers with a value out of range",
                       views(m), input=self.decode(m, True, ("env",)))
-        # Sys safety conjunct by conjunct: one small claim at a time is faster
-        # than their conjunction (measured: genbuf_30 2.8x, jcss12_3 equal),
-        # and each violated conjunct is found and named with its own step.
+        # Sys safety conjunct by conjunct: each z3 query stays small, and
+        # each violated conjunct is found and named with its own step.
         for c, part, e in self.safety_claims():
             m = query(e, "safety")
             if m is not None:

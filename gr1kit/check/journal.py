@@ -75,8 +75,8 @@ def check_key(spec, cert) -> str:
     put(["checker", checker_digest()])
     put(["variables", [[v.name, v.owner, v.describe()] for v in spec.variables]])
     # The formulas as DAGs, one row per distinct node (a shared subterm once;
-    # printing them as text would expand slugs' shared buffers: grid_onehot_32
-    # is 8 MB of text, 9 s).
+    # printing them as text would expand slugs' shared buffers, exponentially
+    # in the worst case).
     rows, memo = [], {}
 
     def row(node, kids):

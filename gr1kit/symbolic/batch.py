@@ -134,9 +134,8 @@ def minterm_columns(bdd, u, names) -> np.ndarray:
     ``names[k]``.
 
     The BDD's paths to true are cubes; each is widened with numpy over the
-    names it leaves free.  On synt15_10 an input state's admissible inputs
-    are 2 cubes and 24576 assignments, which ``pick_iter`` built as one
-    dict each.
+    names it leaves free: a few cubes can stand for many thousands of
+    assignments, which ``pick_iter`` would build as one dict each.
     """
     n = len(names)
     nodes, refs = export_dag(bdd, {"u": u})
