@@ -4,11 +4,9 @@
 ``and_exists`` and ``or_forall``, and renames with
 ``Cudd_bddVectorCompose``, a general substitution whose results do not stay
 in CUDD's computed table.  The fixpoints make tens of thousands of such
-calls on small BDDs (grid_int_1024: 24552 relational products and 16372
-renames), where those costs are a large part of the whole
-(docs/performance.md, "Issue 6, fifteenth pass").  This module calls the
-same CUDD library that ``dd.cudd`` links (its extension module exports
-CUDD's symbols) through :mod:`ctypes`:
+calls on small BDDs, where those costs are a large part of the whole.
+This module calls the same CUDD library that ``dd.cudd`` links (its
+extension module exports CUDD's symbols) through :mod:`ctypes`:
 
 - ``Cudd_bddAndAbstract``, ``Cudd_bddExistAbstract`` and
   ``Cudd_bddUnivAbstract`` with a cube kept per set of variables;
@@ -30,11 +28,7 @@ from __future__ import annotations
 
 import ctypes
 
-__all__ = ["Direct", "probe", "retire", "is_retired", "CHECK", "ENABLED"]
-
-ENABLED = True
-"""Off: the backend uses dd's calls only (``benchmarks/speed_variants.py``
-variant ``no_direct``)."""
+__all__ = ["Direct", "probe", "retire", "is_retired", "CHECK"]
 
 CHECK = False
 """On: every direct result is compared with dd's (the tests' conftest)."""
@@ -96,8 +90,6 @@ def _manager_pointer(bdd):
 
 def probe(mod, bdd):
     """A :class:`Direct` for ``bdd`` (a ``dd.cudd.BDD``), or None."""
-    if not ENABLED:
-        return None
     try:
         mgr = _manager_pointer(bdd)
         if mgr is None:

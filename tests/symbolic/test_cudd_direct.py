@@ -123,8 +123,10 @@ def test_operands_of_another_manager_are_refused():
         m._direct.swap(other.bdd.var("a"), TO_P, TO_C)
 
 
-def test_disabled_means_dd_calls(monkeypatch):
-    monkeypatch.setattr(_cudd_direct, "ENABLED", False)
+def test_a_layout_not_found_means_dd_calls(monkeypatch):
+    # Where the probe does not find dd's manager pointer (another dd,
+    # another platform), the backend keeps dd's own calls.
+    monkeypatch.setattr(_cudd_direct, "_manager_pointer", lambda bdd: None)
     m = _manager()
     assert m._direct is None
     b = m.bdd
