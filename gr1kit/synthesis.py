@@ -230,8 +230,8 @@ def synthesize(spec: GR1Spec, options: SynthesisOptions = SynthesisOptions(),
     >>> r.realizable, r.verified, r.verification.kind
     (True, True, 'explicit')
     """
-    from .symbolic import certificate, extract_explicit, solve_gr1, synthesize_strategy
-    from .symbolic.strategy import function_kind
+    from .symbolic import (SolveOptions, certificate, extract_explicit, function_kind,
+                           solve_gr1, synthesize_strategy)
     if options.until not in UNTIL:
         raise ValueError(f"unknown until {options.until!r}; choose one of {', '.join(UNTIL)}")
     obs = observer or Observer()
@@ -240,9 +240,10 @@ def synthesize(spec: GR1Spec, options: SynthesisOptions = SynthesisOptions(),
     seconds = {}
     stop = UNTIL.index(options.until)
     obs.phase("encode", dict(seconds))
-    sol = solve_gr1(spec, semantics, backend=options.backend, progress=say,
-                    jobs=options.jobs, keep_layers=stop > 0, parallel=options.parallel,
-                    encoded=lambda: obs.phase("fixpoint", dict(seconds)))
+    sol = solve_gr1(spec, semantics, SolveOptions(backend=options.backend, jobs=options.jobs,
+                                                  keep_layers=stop > 0,
+                                                  parallel=options.parallel),
+                    progress=say, encoded=lambda: obs.phase("fixpoint", dict(seconds)))
     seconds.update(sol.seconds)
     strat = explicit = cert = kinds = verification = None
     if sol.realizable and stop > 0:

@@ -158,7 +158,7 @@ def test_the_readme_describes_this_house():
 def test_the_rules_bite(tmp_path):
     """Each rule reports a module that breaks it."""
     for sub, text in {
-        "commands/a.py": "from ..symbolic.fixpoint import solve_gr1\n",
+        "commands/a.py": "from ..symbolic.solver import solve_gr1\n",
         "commands/b.py": "from ..tasks import _load\n",
         "logic/c.py": "from ..symbolic import solve_gr1\n",
         "formats/d.py": "from ..tasks import load_spec\n",

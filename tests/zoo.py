@@ -216,7 +216,7 @@ e' = e
 s
 """, (True, True)),
     # sys_trans reads g' but not h': Cpre may quantify h' from its target
-    # first (fixpoint._PREQUANTIFY), never g'.  The env keeps a false, so
+    # first (fixpoint.cpre, game.yp_free), never g'.  The env keeps a false, so
     # the goal is lost everywhere.
     "free_output": ("""
 [INPUT]

@@ -13,8 +13,10 @@ from typing import Iterable, Protocol
 
 from . import _cudd_direct
 
-__all__ = ["BDDManager", "make_manager", "available_backends", "export_dag",
-           "import_dag", "SideStore", "let"]
+__all__ = ["BACKENDS", "BDDManager", "make_manager", "available_backends", "export_dag",
+           "import_dag", "let"]
+
+BACKENDS = ("auto", "cudd", "autoref")
 
 
 def let(bdd, mapping: dict, u):
@@ -53,16 +55,14 @@ class Manager:
     def __init__(self, backend: str = "auto", reordering: bool = True):
         self.name, self._mod = _load(backend)
         if self.name == "cudd":
-            # CUDD's initial allocation grows with the memory estimate
-            # (about 56 MiB more at 8 GiB than at 1 GiB, and 35 ms); its
-            # tables grow on demand anyway.  So create the manager with a
-            # small estimate and then let the unique table grow without
+            # CUDD's initial allocation grows with the memory estimate, and
+            # its tables grow on demand anyway.  So create the manager with
+            # a small estimate and then let the unique table grow without
             # collecting garbage up to what the large estimate would allow
-            # (``loose_up_to``).  Measured in docs/performance.md,
-            # "Solver techniques measured".  The computed table starts
-            # small too (``_INITIAL_CACHE``; CUDD grows it while its hit
-            # rate is high): dd's default of 262144 slots is half of the
-            # start-up time of a tiny game.
+            # (``loose_up_to``): a small game starts quickly, a large one
+            # grows as before.  The computed table starts small too
+            # (``_INITIAL_CACHE``; CUDD grows it while its hit rate is
+            # high): allocating dd's default would dominate a tiny game.
             total = _memory_estimate()
             self.bdd = self._mod.BDD(memory_estimate=min(_INITIAL_MEMORY, total),
                                      initial_cache_size=_INITIAL_CACHE)
@@ -137,8 +137,8 @@ class Manager:
     def reordering_paused(self):
         """Dynamic reordering off inside the block, restored after.
 
-        Sifting during strategy construction costs more than it saves
-        (measured in ``docs/performance.md``, "Solver techniques measured").
+        Sifting during strategy construction costs more than it saves: the
+        strategy's BDDs are built once and not iterated on.
         """
         if self.name != "cudd":
             yield
@@ -201,11 +201,6 @@ class Manager:
         """Sift the variable order once, now (CUDD's ``Cudd_ReduceHeap``)."""
         self._mod.reorder(self.bdd)
 
-    def side_store(self):
-        """A :class:`SideStore` for this manager, or None where the backend
-        has none (``dd.autoref``)."""
-        return SideStore(self) if self.name == "cudd" else None
-
     def statistics(self) -> dict:
         """Backend statistics: nodes, peak nodes (live ones and all in the
         unique table, dead ones included), reorderings (when known)."""
@@ -221,47 +216,10 @@ class Manager:
         return out
 
 
-class SideStore:
-    """BDDs kept aside in a second CUDD manager that never reorders.
-
-    CUDD's sifting moves every live node of its manager; BDDs held for later
-    (the fixpoint's iterates kept as hints and layers) are then moved
-    again at every reordering without being used meanwhile.  Copied here
-    (``Cudd_bddTransfer``) they cost nothing to sift, and come back with
-    :meth:`get` when needed.
-    """
-
-    def __init__(self, mgr: Manager):
-        self._mgr = mgr
-        self._main = mgr.bdd
-        self._mod = mgr._mod
-        self.bdd = mgr._mod.BDD(memory_estimate=_INITIAL_MEMORY,
-                                initial_cache_size=_INITIAL_CACHE)
-        # The main manager's current order, so that the first copies are cheap.
-        main = mgr.bdd
-        self.bdd.declare(*sorted(main.vars, key=main.level_of_var))
-        self.bdd.configure(reordering=False)
-
-    def put(self, u):
-        """``u`` (or None) copied into the store."""
-        return None if u is None else self._copy(u, self.bdd)
-
-    def get(self, u):
-        """A stored BDD (or None) copied back into the main manager."""
-        return None if u is None else self._copy(u, self._main)
-
-    def _copy(self, u, target):
-        # Reordering paused: the nodes a copy creates in the main manager
-        # would otherwise set off its sifting, with everything copied back
-        # so far alive.
-        with self._mgr.reordering_paused():
-            return self._mod.copy_bdd(u, target)
-
-
 REORDERING_BUDGET_MIN_SECONDS = 5.0
 REORDERING_BUDGET_FRACTION = 0.75
-"""See :meth:`Manager.check_reordering_budget`; measured in
-docs/performance.md, "Reordering budget"."""
+"""See :meth:`Manager.check_reordering_budget`: past this share of the time,
+sifting has stopped paying for itself."""
 _BUDGET_CHECK_SECONDS = 0.5
 
 _INITIAL_MEMORY = 2**30   # dd's own default estimate
@@ -286,8 +244,8 @@ def _memory_estimate() -> int:
 
 
 def _load(backend: str):
-    if backend not in ("auto", "cudd", "autoref"):
-        raise ValueError(f"unknown BDD backend {backend!r}; choose auto, cudd or autoref")
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown BDD backend {backend!r}; choose one of {', '.join(BACKENDS)}")
     if backend in ("auto", "cudd"):
         try:
             import dd.cudd as mod

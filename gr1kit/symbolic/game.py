@@ -3,7 +3,8 @@
 Variable order: each bit is followed by its primed copy (``b``, ``b'``),
 variables in declaration order; CUDD's dynamic reordering (sifting) then
 moves them, each pair ``b``, ``b'`` as one group (``group_pairs``, on by
-default: measured in ``docs/performance.md``, "Solver techniques measured").  Integers use the ``offset`` bit layout of
+default: a bit and its primed copy are used together, so sifting them
+apart only costs).  Integers use the ``offset`` bit layout of
 :mod:`gr1kit.logic.bitblast`; their range constraint joins env init and env
 safety (both copies) for env variables and sys init and sys safety for sys
 variables, so out-of-range patterns are never reachable.
@@ -17,7 +18,7 @@ from ..logic.bitblast import IntLayout, blast_formula, range_constraint
 from ..logic.spec import GR1Spec, PARTS
 from .backend import Manager, make_manager
 
-__all__ = ["Game", "encode_spec", "formula_to_bdd"]
+__all__ = ["Game", "encode_spec", "formula_to_bdd", "declare_in_order"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -172,7 +173,7 @@ def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto"
     With ``group_pairs`` (CUDD only) each bit and its primed copy form a
     group that dynamic reordering moves as one block, so they stay
     adjacent.  ``tick()``, if given, is called every so often (where the
-    reordering budget is checked); :func:`~gr1kit.symbolic.fixpoint.solve_gr1`
+    reordering budget is checked); :func:`~gr1kit.symbolic.solver.solve_gr1`
     uses it to start a rival while the encoding runs.
     """
     if mgr is None:
@@ -231,3 +232,17 @@ def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto"
         env_type=env_type, sys_type=sys_type,
         conjunct_bdds=conj_bdds,
     )
+
+
+def declare_in_order(mgr: Manager, spec: GR1Spec, variables) -> None:
+    """Declare the bits of ``spec``'s ``variables`` in ``mgr`` in that order.
+
+    A variable's bits, each followed by its primed copy, in their own
+    order; :func:`encode_spec` then declares them again (a no-op) and
+    groups each bit with its primed copy.  The solver's rival declares
+    them in reverse, so that encoding and sifting start from another order.
+    """
+    layout = IntLayout(spec.variables)
+    for v in variables:
+        for b in ([v.name] if v.is_bool else layout.bits(v.name)):
+            mgr.bdd.declare(b, b + "'")

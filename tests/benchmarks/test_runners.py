@@ -186,44 +186,6 @@ def test_gr1kit_driver_jobs_and_workers_memory():
     assert got[1]["workers_peak_rss_mb"] == 0 < got[2]["workers_peak_rss_mb"]
 
 
-def test_order_probe_applies_a_saved_order(tmp_path):
-    """``order_probe.py`` saves the order, applies one given to it (the
-    levels are the given ones at the end of a game too small to sift),
-    declares the variables in reverse on request, and refuses an order of
-    another game's variables."""
-    probe = REPO / "benchmarks" / "order_probe.py"
-    spec = tmp_path / "copy.slugsin"
-    spec.write_text(COPY)
-    saved = tmp_path / "saved.json"
-    r = _run(probe, spec, "--save", saved)
-    assert r.returncode == 0, r.stderr
-    out = json.loads(r.stdout)
-    assert out["realizable"] is True and out["order_seconds"] is None
-    doc = json.loads(saved.read_text())
-    assert doc["enc_order"] == ["a", "a'", "b", "b'"]
-    wanted = tmp_path / "wanted.json"
-    wanted.write_text(json.dumps({"fin_order": ["b", "b'", "a", "a'"]}))
-    again = tmp_path / "again.json"
-    r = _run(probe, spec, "--order-from", wanted, "--save", again)
-    assert r.returncode == 0, r.stderr
-    assert json.loads(r.stdout)["realizable"] is True
-    assert json.loads(again.read_text())["fin_order"] == ["b", "b'", "a", "a'"]
-    r = _run(probe, spec, "--declare", "reversed", "--save", again)
-    assert r.returncode == 0, r.stderr
-    assert json.loads(again.read_text())["enc_order"] == ["b", "b'", "a", "a'"]
-    # the environment's liveness reading the output b: b is declared first
-    live_b = tmp_path / "live_b.slugsin"
-    live_b.write_text(COPY.replace("[ENV_LIVENESS]\na\n", "[ENV_LIVENESS]\nb\n"))
-    r = _run(probe, live_b, "--declare", "env-live-first", "--save", again)
-    assert r.returncode == 0, r.stderr
-    assert json.loads(again.read_text())["enc_order"] == ["b", "b'", "a", "a'"]
-    other = tmp_path / "other.json"
-    other.write_text(json.dumps({"fin_order": ["a", "a'", "c", "c'"]}))
-    r = _run(probe, spec, "--order-from", other)
-    assert r.returncode == 1
-    assert "variables of another game" in r.stderr
-
-
 def test_verify_scale_goes_on_from_its_journal(tmp_path):
     script = REPO / "benchmarks" / "verify_scale.py"
     bench, store, scratch = _bench(tmp_path), tmp_path / "scale", tmp_path / "scratch"

@@ -17,7 +17,8 @@ from gr1kit.check import verify_certificate, verify_strategy
 from gr1kit.tasks import load_spec
 from gr1kit.symbolic import certificate, extract_explicit, solve_gr1, synthesize_strategy
 from gr1kit.symbolic.backend import export_dag
-from gr1kit.symbolic.strategy import certificate_functions, reachable_states
+from gr1kit.symbolic.certificates import certificate_functions
+from gr1kit.symbolic.strategy import reachable_states
 from specgen import specs
 
 BENCH = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "benchmarks")
@@ -206,12 +207,12 @@ def test_auto_output_functions_choose_per_goal(monkeypatch):
     # "auto": the small kind for a goal whose relation has fewer nodes than
     # the threshold, the fast kind for the others; a certificate the
     # checker accepts either way.
-    from gr1kit.symbolic import strategy as strategy_module
+    from gr1kit.symbolic import certificates as certificate_module
     spec = _bench_spec("genbuf/genbuf_10.slugsin")
     strat = synthesize_strategy(solve_gr1(spec, "standard"))
     sizes = sorted(len(r) for r in strat.relations)
     threshold = sizes[len(sizes) // 2]
-    monkeypatch.setattr(strategy_module, "SMALL_FUNCTIONS_NODES", threshold)
+    monkeypatch.setattr(certificate_module, "SMALL_FUNCTIONS_NODES", threshold)
     mgr = strat.game.mgr
     with mgr.reordering_paused():
         inv = reachable_states(strat)
@@ -223,27 +224,22 @@ def test_auto_output_functions_choose_per_goal(monkeypatch):
             assert small != fast, j      # else the choice would not show
             want = "small" if len(rel) < threshold else "fast"
             assert auto == (small if want == "small" else fast), j
-            assert strategy_module.function_kind(strat, j) == want, j
-            assert strategy_module.function_kind(strat, j, "fast") == "fast", j
+            assert certificate_module.function_kind(strat, j) == want, j
+            assert certificate_module.function_kind(strat, j, "fast") == "fast", j
             kinds.add(want)
     assert kinds == {"small", "fast"}
     res = verify_certificate(spec, certificate(strat), "standard")
     assert res.ok, res.describe()
 
 
-@pytest.mark.parametrize("solve, done", [
-    # the kept iterates in a side store from the start, copied back
-    ({"offload": 0.0}, lambda it: it.get("offloaded") == 1),
-    # two processes from the first goal on, some layers from the partner
-    ({"jobs": 2, "fork_after": 0.0}, lambda it: it["processes"] == 2),
-], ids=["offloaded", "two_processes"])
-def test_strategy_from_a_changed_solve_is_verified(solve, done):
-    # The strategy built from those layers passes the z3 checker, explicit
+def test_strategy_from_a_solve_in_two_processes_is_verified():
+    # Two processes from the first goal on, some layers from the partner:
+    # the strategy built from those layers passes the z3 checker, explicit
     # and as a certificate.
-    from gr1kit.symbolic import encode_spec, solve_game
+    from gr1kit.symbolic import SolveOptions, encode_spec, solve_game
     spec = _bench_spec("genbuf/genbuf_5.slugsin")
-    sol = solve_game(encode_spec(spec), "standard", **solve)
-    assert done(sol.iterations) and sol.realizable
+    sol = solve_game(encode_spec(spec), "standard", SolveOptions(jobs=2, fork_after=0.0))
+    assert sol.iterations["processes"] == 2 and sol.realizable
     strat = synthesize_strategy(sol)
     explicit = extract_explicit(strat, 100_000)
     assert explicit.complete
@@ -255,9 +251,9 @@ def test_strategy_from_a_changed_solve_is_verified(solve, done):
 def _pipeline_in_a_pool_worker(path):
     # Run in a daemonic multiprocessing worker, which may not have children:
     # every stage asked for two processes must fall back to one.
-    from gr1kit.symbolic import encode_spec, solve_game
+    from gr1kit.symbolic import SolveOptions, encode_spec, solve_game
     spec = load_spec(path)
-    sol = solve_game(encode_spec(spec), "standard", jobs=2, fork_after=0.0)
+    sol = solve_game(encode_spec(spec), "standard", SolveOptions(jobs=2, fork_after=0.0))
     strat = synthesize_strategy(sol, jobs=2)
     cert = certificate(strat, jobs=2)
     res = verify_certificate(spec, cert, "standard", jobs=2)
@@ -277,9 +273,10 @@ def test_strategy_workers_are_the_first_to_go_when_memory_runs_out(monkeypatch, 
     process when memory runs out (its goals would be computed here)."""
     import time
 
+    from gr1kit.symbolic import processes
     from gr1kit.symbolic import strategy as mod
     path = "/proc/self/oom_score_adj"
-    if not os.path.exists(path) or mod.no_children():
+    if not os.path.exists(path) or processes.no_children():
         pytest.skip("needs Linux's oom_score_adj and fork")
     sol = solve_gr1(_bench_spec("genbuf/genbuf_3.slugsin"), "standard")
     serial = synthesize_strategy(sol, jobs=1).relations

@@ -135,7 +135,7 @@ def test_functions_option_offers_exactly_the_solvers_kinds():
     # code); they must stay the solver's.
     import argparse
     from gr1kit.cli import build_parser
-    from gr1kit.symbolic.strategy import FUNCTION_KINDS
+    from gr1kit.symbolic.certificates import FUNCTION_KINDS
     sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
     opt = next(a for a in sub.choices["check"]._actions if a.dest == "functions")
     assert tuple(opt.choices) == FUNCTION_KINDS and opt.default == "auto"
@@ -268,9 +268,9 @@ def test_parallel_reaches_the_solver(capsys, monkeypatch):
     seen = []
     real = symbolic.solve_gr1
 
-    def spy(*args, **kw):
-        seen.append(kw.get("parallel", "missing"))
-        return real(*args, **kw)
+    def spy(spec, semantics, options, **kw):
+        seen.append(options.parallel)
+        return real(spec, semantics, options, **kw)
     monkeypatch.setattr(symbolic, "solve_gr1", spy)
     for extra in ([], ["--parallel", "goals"], ["--parallel", "orders"]):
         code, out, err = run(capsys, "check", EXAMPLE, "--json", *extra)

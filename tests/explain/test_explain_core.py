@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
 from gr1kit.formats.structuredslugs import parse_structuredslugs
-from gr1kit.symbolic import encode_spec, solve_game, solve_gr1
+from gr1kit.symbolic import SolveOptions, encode_spec, solve_game, solve_gr1
 from gr1kit.symbolic.unrealizable import (RealizabilityOracle, diagnose, env_vacuous,
                                           quickxplain, subgame, winning_set)
 from gr1kit.testing import gr1_specs
@@ -22,6 +22,7 @@ from explicit_oracle import Oracle
 # hundreds; the backends agree (tests/symbolic/test_symbolic_backends.py) and
 # the benchmark tests below use CUDD.
 BACKEND = "autoref"
+OPTIONS = SolveOptions(backend=BACKEND)
 # dd.cudd's manager can assert "nodes still referenced" when collected with
 # its BDDs (lead's encoding; reported); it is noise, not a failure here.
 pytestmark = pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
@@ -74,12 +75,12 @@ def test_subgame_is_the_reencoded_subspec(spec, data):
     game = encode_spec(spec, backend=BACKEND)
     sub = subgame(game, chosen)
     z = winning_set(sub)
-    again = solve_gr1(keep_only(spec, chosen), backend=BACKEND)
+    again = solve_gr1(keep_only(spec, chosen), options=OPTIONS)
     n = len(game.x) + len(game.y)
     assert sub.bdd.count(z, nvars=n) == again.game.bdd.count(again.winning, nvars=n)
     for sem in ("standard", "robotics"):
         oracle = RealizabilityOracle(game, sem)
-        assert oracle.is_realizable(chosen) == solve_gr1(keep_only(spec, chosen), sem, backend=BACKEND).realizable
+        assert oracle.is_realizable(chosen) == solve_gr1(keep_only(spec, chosen), sem, OPTIONS).realizable
 
 
 @SETTINGS
@@ -129,10 +130,10 @@ def test_random_cores(semantics):
         assert set(d.core) <= set(sys_ids(spec))
         kept = d.core + d.background
         # By the solver, on the re-encoded sub-specification ...
-        assert not solve_gr1(keep_only(spec, kept), semantics, backend=BACKEND).realizable
+        assert not solve_gr1(keep_only(spec, kept), semantics, OPTIONS).realizable
         for c in d.core:
             assert solve_gr1(keep_only(spec, [k for k in kept if k != c]), semantics,
-                             backend=BACKEND).realizable
+                             OPTIONS).realizable
         # ... and by the explicit oracle.
         assert not Oracle(keep_only(spec, kept)).realizable(semantics)
         for c in d.core:

@@ -1,17 +1,21 @@
 """The symbolic solver against the explicit-state oracle on random games."""
 import os
 import random
+from dataclasses import replace
 
 import pytest
 from hypothesis import example, given, settings, strategies as st
 
 from gr1kit.logic.bitblast import value_of_bits
-from gr1kit.symbolic import (extract_explicit, reachable_states, solve_gr1,
+from gr1kit.symbolic import (SolveOptions, extract_explicit, reachable_states, solve_gr1,
                              synthesize_strategy)
-from gr1kit.symbolic.strategy import certificate_functions
+from gr1kit.symbolic.certificates import certificate_functions
 from gr1kit.testing import gr1_specs
 from sym_oracle import ExplicitGame, evaluate
 from zoo import zoo_spec
+
+ONE = SolveOptions(jobs=1)
+TWO_AT_ONCE = SolveOptions(jobs=2, fork_after=0.0)   # the second process from the first goal
 
 
 def _oracle_state(game, a, prime=""):
@@ -82,24 +86,29 @@ def test_strategy_relation_is_the_rank_rule(spec):
     # own iterates; every way of collecting the moves (one disjunction, or
     # three apart above strategy._MANY_LAYERS layers, each added up one
     # piece at a time or, above strategy._BALANCED_NODES, as a balanced
-    # tree; the layers conjoined with the allowed moves first or not,
-    # strategy._NARROW_FIRST) is checked.
+    # tree; the layers conjoined with the allowed moves first or not, the
+    # choice strategy._narrow_first makes per specification) is checked.
+    from gr1kit.symbolic import goal_layers
     from gr1kit.symbolic import strategy as m
     sol = solve_gr1(spec)
     if not sol.realizable:
         return
-    saved = m._MANY_LAYERS, m._BALANCED_NODES, m._NARROW_FIRST
+    strat = synthesize_strategy(sol)
+    game = sol.game
+    saved = m._MANY_LAYERS, m._BALANCED_NODES
     ways = []
     try:
-        for m._NARROW_FIRST in (None, True, False):
-            m._MANY_LAYERS, m._BALANCED_NODES = saved[:2]
-            ways.append(synthesize_strategy(sol).relations)
-            m._MANY_LAYERS = 0
-            for m._BALANCED_NODES in (saved[1], 0):
-                ways.append(synthesize_strategy(sol).relations)
+        with game.mgr.reordering_paused():
+            z_next = game.prime(sol.winning)
+            allowed = game.sys_trans & sol.winning
+            layers = [goal_layers(sol, j) for j in range(len(game.sys_live))]
+            for narrow in (True, False):
+                for m._MANY_LAYERS, m._BALANCED_NODES in (
+                        saved, (0, saved[1]), (0, 0)):
+                    ways.append(tuple(m._goal_relation(game, j, ls, z_next, allowed, narrow)
+                                      for j, ls in enumerate(layers)))
     finally:
-        m._MANY_LAYERS, m._BALANCED_NODES, m._NARROW_FIRST = saved
-    strat = synthesize_strategy(sol)
+        m._MANY_LAYERS, m._BALANCED_NODES = saved
     assert ways == [strat.relations] * len(ways)
     oracle = ExplicitGame(spec)
     z = oracle.winning()
@@ -225,8 +234,9 @@ def test_fixpoint_recycling_changes_nothing(spec):
     Z and the same iterates as the textbook iteration (and as the oracle)."""
     from gr1kit.symbolic import encode_spec, goal_layers, solve_game
     game = encode_spec(spec)
-    plain = solve_game(game, recycle=False, keep_layers=False, reuse=False)
-    warm = solve_game(game, recycle=True, keep_layers=True)
+    plain = solve_game(game, options=SolveOptions(recycle=False, keep_layers=False,
+                                                  reuse=False))
+    warm = solve_game(game, options=SolveOptions(recycle=True, keep_layers=True))
     assert plain.winning == warm.winning
     assert plain.iterations["goals_reused"] == 0
     assert warm.iterations["X"] <= plain.iterations["X"]
@@ -234,7 +244,8 @@ def test_fixpoint_recycling_changes_nothing(spec):
         assert goal_layers(warm, j) == goal_layers(plain, j)
     assert symbolic_winning_states(warm) == ExplicitGame(spec).winning()
     for recycle in (False, True):   # reuse alone, and reuse without recycling
-        other = solve_game(game, recycle=recycle, keep_layers=True, reuse=not recycle)
+        other = solve_game(game, options=SolveOptions(recycle=recycle, keep_layers=True,
+                                                      reuse=not recycle))
         assert other.winning == plain.winning
         for j in range(len(game.sys_live)):
             assert goal_layers(other, j) == goal_layers(plain, j)
@@ -286,38 +297,6 @@ def test_layers_are_the_textbook_iterates(spec):
         assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
 
 
-@settings(max_examples=40)
-@given(gr1_specs(max_bits=5))
-@example(zoo_spec("integer_counter"))
-@example(zoo_spec("one_helpful_wait"))
-def test_offloaded_iterates_change_nothing(spec):
-    """With the kept iterates in a side store from the start (offload=0),
-    Z, the verdict and every goal's layers are the textbook iteration's."""
-    from gr1kit.symbolic import encode_spec, goal_layers, solve_game
-    game = encode_spec(spec)
-    sol = solve_game(game, offload=0.0)
-    assert ("offloaded" in sol.iterations) == (game.mgr.name == "cudd")
-    plain = solve_game(game, offload=float("inf"))
-    assert "offloaded" not in plain.iterations
-    assert sol.winning == plain.winning and sol.realizable == plain.realizable
-    assert {k: v for k, v in sol.iterations.items() if k != "offloaded"} == plain.iterations
-    for j, goal in enumerate(game.sys_live):
-        assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
-
-
-def test_offload_without_a_side_store_keeps_everything_in_the_manager():
-    # dd.autoref has no side store: offload=0 then changes nothing.
-    from gr1kit.symbolic import encode_spec, goal_layers, solve_game
-    game = encode_spec(zoo_spec("integer_counter"), backend="autoref")
-    sol = solve_game(game, offload=0.0)
-    assert "offloaded" not in sol.iterations
-    plain = solve_game(game, offload=float("inf"))
-    assert sol.winning == plain.winning
-    for j in range(len(game.sys_live)):
-        assert goal_layers(sol, j) == goal_layers(plain, j)
-
-
 def test_one_helpful_wait_stops_an_x_at_y():
     """The zoo game above reaches the X = Y stop in a step after which Y
     still grows (so the prime kept for that X is used)."""
@@ -333,19 +312,27 @@ def test_one_helpful_wait_stops_an_x_at_y():
 @settings(max_examples=40)
 @given(gr1_specs(max_bits=5))
 @example(zoo_spec("free_output"))
-def test_cpre_with_and_without_prequantifying_matches_oracle(spec):
-    # fixpoint._PREQUANTIFY (on by default; speed_variants.py variant
-    # no_prequantify clears it): the bits sys_trans does not read
-    # quantified first, or all in the relational product.
-    from gr1kit.symbolic import fixpoint
-    want = ExplicitGame(spec).winning()
-    was = fixpoint._PREQUANTIFY
-    try:
-        for pre in (True, False):
-            fixpoint._PREQUANTIFY = pre
-            assert symbolic_winning_states(solve_gr1(spec)) == want, pre
-    finally:
-        fixpoint._PREQUANTIFY = was
+def test_cpre_is_the_textbook_cpre_and_matches_oracle(spec):
+    # cpre quantifies the primed sys bits sys_trans does not read from its
+    # target first: the same set as forall x'. (rho_e -> exists y'.
+    # (rho_s & T)) on the targets of the X iterations, and the oracle's Z.
+    from gr1kit.symbolic import encode_spec, goal_layers, solve_game
+    from gr1kit.symbolic.fixpoint import cpre
+    game = encode_spec(spec)
+    mgr = game.mgr
+    sol = solve_game(game)
+    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    z_p = game.prime(sol.winning)
+    targets = [z_p, mgr.true, mgr.false]
+    for j, goal in enumerate(game.sys_live):
+        targets.append(goal & z_p)
+        for y, xs in goal_layers(sol, j):
+            targets += [(goal & z_p) | game.prime(y)]
+            targets += [~env & game.prime(x) for env, x in zip(game.env_live, xs)]
+    for t in targets:
+        textbook = mgr.forall(game.xp, ~game.env_trans
+                              | mgr.exist(game.yp, game.sys_trans & t))
+        assert cpre(game, t) == textbook
 
 
 @settings(max_examples=40)
@@ -357,17 +344,17 @@ def test_recycled_x_without_final_sets_starts_from_z(spec, keep):
     # X iterations start from Z.  Hint: the goal's iterates at Z = true, cut
     # to ``keep`` layers (an upper bound, proofs/gr1-fixpoint.md 1 (c)).
     from gr1kit.symbolic import encode_spec, solve_game
-    from gr1kit.symbolic.fixpoint import _mu_y
+    from gr1kit.symbolic.fixpoint import mu_y
     game = encode_spec(spec)
     z = solve_game(game).winning
     mgr = game.mgr
     n_env = len(game.env_live)
     for goal in game.sys_live:
         first = []
-        _mu_y(game, mgr.true, goal, {"Y": 0, "X": 0}, first)
+        mu_y(game, mgr.true, goal, {"Y": 0, "X": 0}, first)
         plain, warm = [], []
-        want = _mu_y(game, z, goal, {"Y": 0, "X": 0}, plain)
-        got = _mu_y(game, z, goal, {"Y": 0, "X": 0}, warm,
+        want = mu_y(game, z, goal, {"Y": 0, "X": 0}, plain)
+        got = mu_y(game, z, goal, {"Y": 0, "X": 0}, warm,
                     hint=(first[:keep], [None] * n_env))
         assert got == want and warm == plain
 
@@ -380,7 +367,8 @@ def test_reused_goals_are_exercised(name):
     spec = zoo_spec(name)
     game = encode_spec(spec)
     sol = solve_game(game)
-    plain = solve_game(game, recycle=False, keep_layers=False, reuse=False)
+    plain = solve_game(game, options=SolveOptions(recycle=False, keep_layers=False,
+                                                  reuse=False))
     assert sol.iterations["goals_reused"] >= 1
     assert sol.winning == plain.winning
     assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
@@ -454,27 +442,27 @@ def test_two_processes_change_nothing(spec):
     iteration's, and Z is the oracle's."""
     from gr1kit.symbolic import encode_spec, goal_layers, solve_game
     game = encode_spec(spec)
-    sol = solve_game(game, jobs=2, fork_after=0.0)
+    sol = solve_game(game, options=TWO_AT_ONCE)
     n = len(game.sys_live)
     assert sol.iterations["processes"] == (2 if n >= 2 else 1)
-    plain = solve_game(game, jobs=1)
+    plain = solve_game(game, options=ONE)
     assert plain.iterations["processes"] == 1
     assert sol.winning == plain.winning and sol.realizable == plain.realizable
     for j, goal in enumerate(game.sys_live):
         assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
     assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
     # Without layers to send back, the same Z.
-    bare = solve_game(game, jobs=2, fork_after=0.0, keep_layers=False)
+    bare = solve_game(game, options=SolveOptions(jobs=2, fork_after=0.0, keep_layers=False))
     assert bare.winning == plain.winning and bare.layers is None
 
 
 def _failing_partner(when):
-    """A stand-in for ``fixpoint._partner_main`` that fails at ``when``:
+    """A stand-in for ``processes._partner_main`` that fails at ``when``:
     ``"start"`` (exits before any goal), ``"round"`` (an error at its first
     goal of the second round) or ``"layers"`` (an error when asked for the
     layers)."""
-    from gr1kit.symbolic import fixpoint
-    real = fixpoint._partner_main
+    from gr1kit.symbolic import processes
+    real = processes._partner_main
 
     class Conn:
         """The partner's end of the pipe, noting when a round message came."""
@@ -508,16 +496,16 @@ def _failing_partner(when):
 
 @pytest.mark.parametrize("when", ["start", "round", "layers"])
 def test_a_failed_partner_leaves_its_goals_here(monkeypatch, when):
+    from gr1kit.symbolic import encode_spec, goal_layers, processes, solve_game
     from gr1kit.tasks import load_spec
-    from gr1kit.symbolic import encode_spec, fixpoint, goal_layers, solve_game
     here = os.path.dirname(os.path.abspath(__file__))
     spec = load_spec(os.path.join(here, "..", "..", "..", "shared", "benchmarks", "genbuf",
                                   "genbuf_5.slugsin"))
     game = encode_spec(spec)
-    plain = solve_game(game, jobs=1)
+    plain = solve_game(game, options=ONE)
     assert plain.iterations["Z"] >= 2     # so that there is a second round
-    monkeypatch.setattr(fixpoint, "_partner_main", _failing_partner(when))
-    sol = solve_game(game, jobs=2, fork_after=0.0)
+    monkeypatch.setattr(processes, "_partner_main", _failing_partner(when))
+    sol = solve_game(game, options=TWO_AT_ONCE)
     assert sol.iterations["processes"] == 2
     assert sol.winning == plain.winning and sol.realizable
     for j in range(len(game.sys_live)):
@@ -526,7 +514,7 @@ def test_a_failed_partner_leaves_its_goals_here(monkeypatch, when):
 
 def test_fixpoint_jobs():
     from gr1kit.symbolic import encode_spec
-    from gr1kit.symbolic.fixpoint import fixpoint_jobs
+    from gr1kit.symbolic.solver import fixpoint_jobs
     two = encode_spec(zoo_spec("integer_counter"))
     one = encode_spec(zoo_spec("one_helpful_wait"))
     assert fixpoint_jobs(two.mgr, 2, 2) == 2
@@ -547,7 +535,7 @@ def test_no_fork_means_one_process(monkeypatch, tmp_path, race):
     # in one process and leaves no directory, with a partner or a rival.
     import multiprocessing
     import tempfile
-    from gr1kit.symbolic import encode_spec, fixpoint, goal_layers, solve_game
+    from gr1kit.symbolic import encode_spec, goal_layers, processes, solve_game
     real = multiprocessing.get_context
 
     class NoFork:
@@ -565,14 +553,14 @@ def test_no_fork_means_one_process(monkeypatch, tmp_path, race):
             proc.start = start
             return proc
 
-    monkeypatch.setattr(fixpoint.multiprocessing, "get_context", lambda m: NoFork(real(m)))
+    monkeypatch.setattr(processes.multiprocessing, "get_context", lambda m: NoFork(real(m)))
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     spec = zoo_spec("late_goal")
     game = encode_spec(spec)
-    sol = solve_game(game, jobs=2, fork_after=0.0, race_spec=spec if race else None)
+    sol = solve_game(game, options=TWO_AT_ONCE, race_spec=spec if race else None)
     assert sol.iterations["processes"] == 1 and "rival_won" not in sol.iterations
     assert list(tmp_path.iterdir()) == []
-    plain = solve_game(game, jobs=1)
+    plain = solve_game(game, options=ONE)
     assert sol.winning == plain.winning
     for j in range(len(game.sys_live)):
         assert goal_layers(sol, j) == goal_layers(plain, j)
@@ -589,33 +577,23 @@ def test_forked_helpers_are_the_first_to_go_when_memory_runs_out(tmp_path):
     """A partner or a rival (forked by ``_fork``) asks the kernel to pick
     it before this process when memory runs out; this process is left
     as it was."""
-    from gr1kit.symbolic import fixpoint
+    from gr1kit.symbolic import processes
     path = "/proc/self/oom_score_adj"
-    if not os.path.exists(path) or fixpoint.no_children():
+    if not os.path.exists(path) or processes.no_children():
         pytest.skip("needs Linux's oom_score_adj and fork")
     with open(path) as f:
         mine = int(f.read())
-    conn, proc = fixpoint._fork(_report_oom_score, (), str(tmp_path), duplex=False)
+    conn, proc = processes._fork(_report_oom_score, (), str(tmp_path), duplex=False)
     try:
         assert conn.recv() == 1000
     finally:
-        fixpoint._stop(proc, conn, str(tmp_path), ask=False)
+        processes._stop(proc, conn, str(tmp_path), ask=False)
     with open(path) as f:
         assert int(f.read()) == mine
 
 
-class _RivalFirst:
-    """The parent waits for a racing rival's answer, so that the rival wins
-    (a context manager rather than monkeypatch: hypothesis runs many
-    examples per test)."""
-
-    def __enter__(self):
-        from gr1kit.symbolic import fixpoint
-        self._old, fixpoint._WAIT_FOR_RIVAL = fixpoint._WAIT_FOR_RIVAL, True
-
-    def __exit__(self, *exc):
-        from gr1kit.symbolic import fixpoint
-        fixpoint._WAIT_FOR_RIVAL = self._old
+# The parent waits for a racing rival's answer, so that the rival wins.
+RIVAL_FIRST = SolveOptions(jobs=2, fork_after=0.0, wait_for_rival=True)
 
 
 @settings(max_examples=30, deadline=None)
@@ -631,16 +609,15 @@ def test_a_rival_that_wins_the_race_changes_nothing(spec, semantics):
     and Z is the oracle's."""
     from gr1kit.symbolic import encode_spec, goal_layers, solve_game
     game = encode_spec(spec)
-    with _RivalFirst():
-        sol = solve_game(game, semantics, jobs=2, fork_after=0.0, race_spec=spec)
-        bare = solve_game(game, semantics, jobs=2, fork_after=0.0, race_spec=spec,
-                          keep_layers=False, parallel="orders")
+    sol = solve_game(game, semantics, RIVAL_FIRST, race_spec=spec)
+    bare = solve_game(game, semantics, replace(RIVAL_FIRST, keep_layers=False, parallel="orders"),
+                      race_spec=spec)
     if game.mgr.name != "cudd":
         assert sol.iterations["processes"] == 1
         return
     assert sol.iterations["processes"] == 2 and sol.iterations["rival_won"] == 1
     assert bare.iterations["rival_won"] == 1 and bare.layers is None
-    plain = solve_game(game, semantics, jobs=1)
+    plain = solve_game(game, semantics, ONE)
     assert sol.winning == plain.winning == bare.winning
     assert sol.realizable == plain.realizable == bare.realizable
     assert sol.env_vacuous == plain.env_vacuous
@@ -649,29 +626,25 @@ def test_a_rival_that_wins_the_race_changes_nothing(spec, semantics):
     assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
 
 
-class _RaceAtOnce:
-    """``solve_gr1`` races from its first tick (the race's threshold at 0),
-    and records whether ``solve_game`` was handed a rival started while
-    the game was encoded (a context manager: hypothesis runs many examples
-    per test)."""
+class _SeeRival:
+    """Record whether ``solve_gr1`` handed ``solve_game`` a rival started
+    while the game was encoded (a context manager: hypothesis runs many
+    examples per test)."""
 
     def __enter__(self):
-        from gr1kit.symbolic import fixpoint
+        from gr1kit.symbolic import solver
         self.handed = []
-        real = self._real = fixpoint.solve_game
-        self._old = fixpoint.PARALLEL_FIXPOINT_SECONDS
+        real = self._real = solver.solve_game
 
         def spy(*args, **kw):
             self.handed.append(kw.get("rival") is not None)
             return real(*args, **kw)
-        fixpoint.solve_game = spy
-        fixpoint.PARALLEL_FIXPOINT_SECONDS = 0.0
+        solver.solve_game = spy
         return self
 
     def __exit__(self, *exc):
-        from gr1kit.symbolic import fixpoint
-        fixpoint.solve_game = self._real
-        fixpoint.PARALLEL_FIXPOINT_SECONDS = self._old
+        from gr1kit.symbolic import solver
+        solver.solve_game = self._real
 
 
 @settings(max_examples=25, deadline=None)
@@ -680,19 +653,20 @@ class _RaceAtOnce:
 @example(zoo_spec("init_choice"), "robotics")
 def test_a_rival_started_while_encoding_changes_nothing(spec, semantics):
     """``solve_gr1`` starts its rival during the encoding (here at its
-    first tick; a spec with no conjunction to tick on forks it before the
-    first goal); let win, it gives the oracle's Z and verdict, and every
-    goal's layers are the textbook iteration's in the order taken on."""
+    first tick, fork_after=0; a spec with no conjunction to tick on forks
+    it before the first goal); let win, it gives the oracle's Z and
+    verdict, and every goal's layers are the textbook iteration's in the
+    order taken on."""
     from gr1kit.symbolic import goal_layers
-    with _RivalFirst(), _RaceAtOnce() as race:
-        sol = solve_gr1(spec, semantics, jobs=2)
+    with _SeeRival() as race:
+        sol = solve_gr1(spec, semantics, RIVAL_FIRST)
     game = sol.game
     if game.mgr.name != "cudd":
         assert sol.iterations["processes"] == 1 and race.handed == [False]
         return
     assert sol.iterations["processes"] == 2 and sol.iterations["rival_won"] == 1
     assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
-    plain = solve_gr1(spec, semantics, jobs=1)
+    plain = solve_gr1(spec, semantics, ONE)
     assert sol.realizable == plain.realizable and sol.env_vacuous == plain.env_vacuous
     for j, goal in enumerate(game.sys_live):
         assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
@@ -707,10 +681,10 @@ def test_the_rival_starts_during_the_encoding(monkeypatch, tmp_path):
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     before = set(multiprocessing.active_children())
     spec = zoo_spec("integer_counter")
-    with _RivalFirst(), _RaceAtOnce() as race:
-        kept = solve_gr1(spec, jobs=2)
-        bare = solve_gr1(spec, jobs=2, keep_layers=False)
-        one = solve_gr1(spec, jobs=1)
+    with _SeeRival() as race:
+        kept = solve_gr1(spec, options=RIVAL_FIRST)
+        bare = solve_gr1(spec, options=replace(RIVAL_FIRST, keep_layers=False))
+        one = solve_gr1(spec, options=replace(RIVAL_FIRST, jobs=1))
     if kept.game.mgr.name != "cudd":
         pytest.skip("racing needs dd.cudd")
     assert race.handed == [True, False, False]
@@ -730,15 +704,16 @@ def test_a_realizability_check_races_only_after_a_long_encoding(
     no process and no directory is left."""
     import multiprocessing
     import tempfile
-    from gr1kit.symbolic import fixpoint
+    from gr1kit.symbolic import solver
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
-    monkeypatch.setattr(fixpoint, "RACE_ENCODING_SECONDS",
+    monkeypatch.setattr(solver, "RACE_ENCODING_SECONDS",
                         0.0 if long_encoding else float("inf"))
     before = set(multiprocessing.active_children())
     spec = zoo_spec("integer_counter")
-    with _RivalFirst(), _RaceAtOnce() as race:
-        sol = solve_gr1(spec, keep_layers=False, jobs=2)
-        goals = solve_gr1(spec, keep_layers=False, jobs=2, parallel="goals")
+    with _SeeRival() as race:
+        sol = solve_gr1(spec, options=replace(RIVAL_FIRST, keep_layers=False))
+        goals = solve_gr1(spec, options=replace(RIVAL_FIRST, keep_layers=False,
+                                                parallel="goals"))
     assert set(multiprocessing.active_children()) <= before
     assert list(tmp_path.iterdir()) == []
     assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
@@ -760,13 +735,12 @@ def test_a_failure_after_the_rival_started_stops_it(monkeypatch, tmp_path, where
     and no directory is left, and the error reaches the caller."""
     import multiprocessing
     import tempfile
-    from gr1kit.symbolic import encode_spec, fixpoint
+    from gr1kit.symbolic import encode_spec, processes, solver
     if encode_spec(zoo_spec("late_goal")).mgr.name != "cudd":
         pytest.skip("racing needs dd.cudd")
-    monkeypatch.setattr(fixpoint, "_rival_main", _rival_stand_in("slow"))
+    monkeypatch.setattr(processes, "_rival_main", _rival_stand_in("slow"))
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
-    monkeypatch.setattr(fixpoint, "PARALLEL_FIXPOINT_SECONDS", 0.0)
-    real_encode = fixpoint.encode_spec
+    real_encode = solver.encode_spec
     started = []
 
     class Stop(Exception):
@@ -782,12 +756,12 @@ def test_a_failure_after_the_rival_started_stops_it(monkeypatch, tmp_path, where
 
     def solve(*args, **kw):
         raise Stop
-    monkeypatch.setattr(fixpoint, "encode_spec", encode)
+    monkeypatch.setattr(solver, "encode_spec", encode)
     if where == "solve":
-        monkeypatch.setattr(fixpoint, "solve_game", solve)
+        monkeypatch.setattr(solver, "solve_game", solve)
     before = set(multiprocessing.active_children())
     with pytest.raises(Stop):
-        solve_gr1(zoo_spec("late_goal"), jobs=2)
+        solve_gr1(zoo_spec("late_goal"), options=SolveOptions(jobs=2, fork_after=0.0))
     assert started and started[0] >= 1          # the rival was running
     assert set(multiprocessing.active_children()) <= before
     assert list(tmp_path.iterdir()) == []
@@ -796,17 +770,18 @@ def test_a_failure_after_the_rival_started_stops_it(monkeypatch, tmp_path, where
 def test_a_rival_handed_to_a_solve_that_does_not_race_is_stopped(monkeypatch, tmp_path):
     import multiprocessing
     import tempfile
-    from gr1kit.symbolic import encode_spec, fixpoint, solve_game
+    from gr1kit.symbolic import encode_spec, processes, solve_game
     spec = zoo_spec("late_goal")
     game = encode_spec(spec)
     if game.mgr.name != "cudd":
         pytest.skip("racing needs dd.cudd")
-    monkeypatch.setattr(fixpoint, "_rival_main", _rival_stand_in("slow"))
+    monkeypatch.setattr(processes, "_rival_main", _rival_stand_in("slow"))
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     before = set(multiprocessing.active_children())
-    rival = fixpoint._Rival(spec, "standard", True, True, True, True)
+    rival = processes.OrderRace(lambda: None)
     with pytest.raises(ValueError, match="racing solve"):
-        solve_game(game, jobs=2, race_spec=spec, parallel="goals", rival=rival)
+        solve_game(game, options=SolveOptions(jobs=2, parallel="goals"), race_spec=spec,
+                   rival=rival)
     assert set(multiprocessing.active_children()) <= before
     assert list(tmp_path.iterdir()) == []
 
@@ -828,20 +803,19 @@ def test_a_rival_that_wins_gives_a_verified_strategy():
     from it, is verified by z3 and matches the plain solve's automaton."""
     from gr1kit.check import verify_strategy
     spec = zoo_spec("integer_counter")
-    with _RivalFirst(), _RaceAtOnce():
-        sol = solve_gr1(spec, jobs=2)
+    sol = solve_gr1(spec, options=RIVAL_FIRST)
     if sol.game.mgr.name == "cudd":
         assert sol.iterations["rival_won"] == 1
     ex = extract_explicit(synthesize_strategy(sol))
     assert ex.complete
     res = verify_strategy(spec, ex.doc)
     assert res.ok, res
-    plain = extract_explicit(synthesize_strategy(solve_gr1(spec, jobs=1)))
+    plain = extract_explicit(synthesize_strategy(solve_gr1(spec, options=ONE)))
     assert len(ex.doc["states"]) == len(plain.doc["states"])
 
 
 def _rival_stand_in(how):
-    """A stand-in for ``fixpoint._rival_main``: ``"slow"`` never answers
+    """A stand-in for ``processes._rival_main``: ``"slow"`` never answers
     (the parent wins), ``"exit"`` dies at once, ``"error"`` reports an
     error."""
     import time as _time
@@ -862,19 +836,19 @@ def test_a_rival_that_loses_or_fails_changes_nothing(monkeypatch, tmp_path, how)
     directory is left."""
     import multiprocessing
     import tempfile
-    from gr1kit.symbolic import encode_spec, fixpoint, goal_layers, solve_game
+    from gr1kit.symbolic import encode_spec, goal_layers, processes, solve_game
     spec = zoo_spec("late_goal")
     game = encode_spec(spec)
     if game.mgr.name != "cudd":
         pytest.skip("racing needs dd.cudd")
-    monkeypatch.setattr(fixpoint, "_rival_main", _rival_stand_in(how))
+    monkeypatch.setattr(processes, "_rival_main", _rival_stand_in(how))
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     before = set(multiprocessing.active_children())
-    sol = solve_game(game, jobs=2, fork_after=0.0, race_spec=spec)
+    sol = solve_game(game, options=TWO_AT_ONCE, race_spec=spec)
     assert sol.iterations["processes"] == 2 and sol.iterations["rival_won"] == 0
     assert set(multiprocessing.active_children()) <= before
     assert list(tmp_path.iterdir()) == []
-    plain = solve_game(game, jobs=1)
+    plain = solve_game(game, options=ONE)
     assert sol.winning == plain.winning and sol.realizable == plain.realizable
     for j in range(len(game.sys_live)):
         assert goal_layers(sol, j) == goal_layers(plain, j)
@@ -882,7 +856,7 @@ def test_a_rival_that_loses_or_fails_changes_nothing(monkeypatch, tmp_path, how)
 
 def test_race_defaults_and_bad_arguments():
     from gr1kit.symbolic import encode_spec, solve_game
-    from gr1kit.symbolic.fixpoint import race_jobs
+    from gr1kit.symbolic.solver import race_jobs
     spec = zoo_spec("integer_counter")
     game = encode_spec(spec)
     cpus = os.cpu_count() or 1
@@ -892,13 +866,12 @@ def test_race_defaults_and_bad_arguments():
     assert race_jobs(encode_spec(spec, backend="autoref").mgr, 2) == 1
     # The default: race when the layers are kept, share the goals when not
     # (forked at once, the rival made to win: visible in the counts).
-    with _RivalFirst():
-        kept = solve_game(game, jobs=2, fork_after=0.0, race_spec=spec)
-        bare = solve_game(game, jobs=2, fork_after=0.0, race_spec=spec, keep_layers=False)
+    kept = solve_game(game, options=RIVAL_FIRST, race_spec=spec)
+    bare = solve_game(game, options=replace(RIVAL_FIRST, keep_layers=False), race_spec=spec)
     if game.mgr.name == "cudd":
         assert kept.iterations["rival_won"] == 1
         assert "rival_won" not in bare.iterations and bare.iterations["processes"] == 2
     with pytest.raises(ValueError, match="race_spec"):
-        solve_game(game, parallel="orders")
+        solve_game(game, options=SolveOptions(parallel="orders"))
     with pytest.raises(ValueError, match="unknown parallel"):
-        solve_game(game, race_spec=spec, parallel="both")
+        solve_game(game, options=SolveOptions(parallel="both"), race_spec=spec)

@@ -7,7 +7,7 @@ from gr1kit.check import verify_certificate, verify_strategy
 from gr1kit.formats.slugsin import dump_slugsin, parse_slugsin
 from gr1kit.symbolic import (available_backends, certificate, dump_symbolic_strategy,
                              extract_explicit, load_symbolic_strategy, make_manager,
-                             reachable_states, solve_gr1, synthesize_strategy)
+                             reachable_states, SolveOptions, solve_gr1, synthesize_strategy)
 from sym_oracle import ExplicitGame
 from zoo import ZOO, zoo_spec
 
@@ -61,7 +61,8 @@ def test_certificate_invariant_choices():
 def test_verdicts(name, backend):
     spec = zoo_spec(name)
     expected = ZOO[name][1]
-    got = tuple(solve_gr1(spec, sem, backend=backend).realizable for sem in SEMANTICS)
+    options = SolveOptions(backend=backend)
+    got = tuple(solve_gr1(spec, sem, options).realizable for sem in SEMANTICS)
     assert got == expected
     oracle = ExplicitGame(spec)
     assert tuple(oracle.realizable(sem) for sem in SEMANTICS) == expected
@@ -131,8 +132,8 @@ def test_output_function_kinds_agree_where_the_choice_matters(name):
     # on every winning state with an admissible input that has a move.
     # The certificate's with the reachable invariant pick it too on the
     # reachable states.
-    from gr1kit.symbolic.strategy import (certificate_functions, output_functions,
-                                          strategy_care_set)
+    from gr1kit.symbolic.certificates import certificate_functions
+    from gr1kit.symbolic.strategy import output_functions, strategy_care_set
     got = _zoo_strategy(name)
     if got is None:
         return

@@ -1,0 +1,353 @@
+"""The explicit strategy: the reachable part of a symbolic strategy
+enumerated as a Mealy automaton (``docs/formats/strategy.md``).
+
+States are valuations of ``x, y`` with a goal counter; from each, one
+successor per input env safety allows, its outputs chosen by the goal's
+output functions (:func:`~gr1kit.symbolic.strategy.output_functions`).
+The enumeration is breadth-first over batches of states, evaluated with
+numpy (:mod:`gr1kit.symbolic.batch`).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from .backend import let
+from .strategy import SymbolicStrategy, output_functions, variables_doc
+
+__all__ = ["ExplicitStrategy", "extract_explicit"]
+
+
+@dataclass(frozen=True)
+class ExplicitStrategy:
+    """An explicit Mealy automaton (``docs/formats/strategy.md``).
+
+    ``doc`` is the JSON document; ``complete`` is False when ``max_states``
+    stopped the enumeration (``doc`` is then None).
+    """
+
+    doc: dict | None
+    complete: bool
+    states: int
+    seconds: float
+    reason: str = ""
+
+
+def _strategy_doc(game, sol, init_ids, states) -> dict:
+    return {
+        "format": "gr1kit-strategy", "version": 1,
+        "spec": game.spec.name, "semantics": sol.semantics,
+        "variables": variables_doc(game.spec),
+        "goals": len(game.sys_live),
+        "initial": init_ids,
+        "states": states,
+    }
+
+
+def extract_explicit(strategy: SymbolicStrategy, max_states: int = 100_000,
+                     progress=None) -> ExplicitStrategy:
+    """Enumerate the reachable part of ``strategy`` as a Mealy automaton.
+
+    Only states reachable from the initial states under the strategy are
+    built.  Stops (``complete=False``, with the reason) once more than
+    ``max_states`` states or ``50 * max_states`` transitions are found.
+    Dynamic reordering is paused throughout (the first BDD operation after
+    the strategy would otherwise sift a table full of strategy relations,
+    however soon the enumeration stops).
+    """
+    with strategy.game.mgr.reordering_paused():
+        return _extract_explicit(strategy, max_states, progress)
+
+
+def _extract_explicit(strategy, max_states, progress):
+    t0 = time.perf_counter()
+    game = strategy.game
+    sol = strategy.solution
+    mgr = game.mgr
+    bdd = mgr.bdd
+    cur_bits = game.x + game.y
+
+    if sol.semantics == "robotics":
+        init = game.env_init & game.sys_init
+        n_init = bdd.count(init, nvars=len(cur_bits)) if init != mgr.false else 0
+        if n_init > max_states:
+            return ExplicitStrategy(None, False, int(n_init), time.perf_counter() - t0,
+                                    f"{int(n_init)} initial states exceed --max-states {max_states}")
+        initial = [dict(a) for a in bdd.pick_iter(init, care_vars=set(cur_bits))]
+    else:
+        env_only = mgr.exist(game.y, game.env_init)
+        n_init = bdd.count(env_only, nvars=len(game.x)) if env_only != mgr.false else 0
+        if n_init > max_states:
+            return ExplicitStrategy(None, False, int(n_init), time.perf_counter() - t0,
+                                    f"{int(n_init)} initial inputs exceed --max-states {max_states}")
+        initial = []
+        good = game.env_init & game.sys_init & sol.winning
+        for xa in bdd.pick_iter(env_only, care_vars=set(game.x)):
+            u = let(bdd, xa, good)
+            ya = bdd.pick(u, care_vars=set(game.y))
+            if ya is None:
+                raise AssertionError("realizable, yet an env init has no winning sys init")
+            a = dict(xa)
+            a.update(ya)
+            initial.append(a)
+
+    return _extract_batched(strategy, initial, max_states, progress, t0)
+
+
+_BATCH_MAX_INPUT_BITS = 16
+_TRANSITIONS_PER_STATE = 50
+_BATCH_ROWS = 1 << 17
+_COUNT_ROWS = 1 << 20   # (projection, input) pairs per evaluation of env safety
+
+
+def _extract_batched(strategy, initial, max_states, progress, t0):
+    """Breadth-first enumeration with numpy: a frontier batch's (state,
+    admissible input) pairs form one matrix on which the output functions
+    and the goals are evaluated a BDD height at a time (:mod:`gr1kit.symbolic.batch`).
+    Admissible inputs come from evaluating env safety on every input (at
+    most 2^16) or, for more input bits, from its BDD; either way once per
+    distinct projection of the state onto env safety's support.  Stops
+    beyond ``max_states`` states or ``50 * max_states`` transitions."""
+    # numpy on first use: a realizability check never imports it.
+    import numpy as np
+
+    from .batch import CompiledBDDs, minterm_columns, pack_words
+
+    game = strategy.game
+    sol = strategy.solution
+    bdd = game.bdd
+    nx, ny = len(game.x), len(game.y)
+    n_goals = len(game.sys_live)
+    cols3 = list(game.x) + list(game.y) + list(game.xp)
+    cols4 = cols3 + list(game.yp)
+    env_c = CompiledBDDs(bdd, {"env": game.env_trans}, cols3)
+    # The output functions of goal j cost a pass over its relation per bit:
+    # compiled when a state with goal j is first expanded, so that a run
+    # stopped early by --max-states pays only for the goals it reached.
+    out_c, goal_c = [None] * n_goals, [None] * n_goals
+
+    def compiled(j):
+        if out_c[j] is None:
+            funcs = output_functions(strategy, j, small=False)
+            out_c[j] = (CompiledBDDs(bdd, dict(funcs), cols3), [b for b, _ in funcs])
+            goal_c[j] = CompiledBDDs(bdd, {"J": game.sys_live[j]}, cols4)
+        return out_c[j], goal_c[j]
+    support = bdd.support(game.env_trans)
+    env_cols = [k for k, b in enumerate(game.x + game.y) if b in support]
+    small_inputs = nx <= _BATCH_MAX_INPUT_BITS
+    n_in = (1 << nx) if small_inputs else 64
+    inputs_t = (((np.arange(n_in)[None, :] >> np.arange(nx)[:, None]) & 1).astype(bool)
+                if small_inputs else None)
+    inputs_w = pack_words(inputs_t) if small_inputs and n_in % 64 == 0 else None
+    max_transitions = _TRANSITIONS_PER_STATE * max_states
+    # Admissible inputs depend on a state only through env safety's support:
+    # per distinct projection, their number (known as soon as a state is
+    # found) and, when the state is expanded, the inputs themselves.
+    n_admissible = {}    # projection key -> number of admissible inputs
+    inputs_of = {}       # projection key -> (nx, k) bool matrix, or a BDD to enumerate
+
+    def projections(S):
+        """Per row of ``S``, the key of its projection; and one row per key."""
+        proj = S[:, env_cols] if env_cols else np.zeros((len(S), 0), dtype=bool)
+        pkeys = np.packbits(proj, axis=1) if env_cols else np.zeros((len(S), 1), np.uint8)
+        pview = np.ascontiguousarray(pkeys).view(np.dtype((np.void, pkeys.shape[1]))).ravel()
+        uniq, p_first, p_inv = np.unique(pview, return_index=True, return_inverse=True)
+        keys = [u.tobytes() for u in uniq]
+        return keys, p_first, p_inv.ravel()
+
+    def count_inputs(S):
+        """Number of admissible inputs of every row of ``S`` (cached by projection)."""
+        keys, p_first, p_inv = projections(S)
+        new = [k for k, key in enumerate(keys) if key not in n_admissible]
+        if small_inputs:
+            # Env safety evaluated on every input, a batch's worth of columns
+            # at a time, built packed: a state bit is a constant word.
+            chunk = max(1, _COUNT_ROWS // n_in)
+            for c0 in range(0, len(new), chunk):
+                part = new[c0:c0 + chunk]
+                reps = S[p_first[part]]
+                # (rows, cols): the admissible (projection, input) pairs, in
+                # order, for the whole chunk at once, not a mask over every
+                # input per projection, which copies far more.
+                if inputs_w is None:
+                    E = np.vstack([np.repeat(reps.T, n_in, axis=1),
+                                   np.tile(inputs_t, (1, len(part)))])
+                    ok = env_c.evaluate(E)["env"]
+                    rows, cols = np.nonzero(ok.reshape(len(part), n_in))
+                else:
+                    W = inputs_w.shape[1]
+                    state_w = np.repeat(np.where(reps.T, ~np.uint64(0), np.uint64(0)), W, axis=1)
+                    E = np.vstack([state_w, np.tile(inputs_w, (1, len(part)))])
+                    ok_w = env_c.evaluate_words(E)["env"]
+                    # Few inputs are admissible: only the words with a bit
+                    # set are unpacked.
+                    nz = np.flatnonzero(ok_w)
+                    bits = np.unpackbits(ok_w[nz].view(np.uint8).reshape(-1, 8), axis=1,
+                                         bitorder="little")
+                    w_i, b_i = np.nonzero(bits)
+                    rows, cols = np.divmod(nz[w_i] * 64 + b_i, n_in)
+                per = np.bincount(rows, minlength=len(part))
+                for k, idx, n_ok in zip(part, np.split(cols, np.cumsum(per)[:-1]), per.tolist()):
+                    inputs_of[keys[k]] = inputs_t[:, idx]
+                    n_admissible[keys[k]] = n_ok
+        else:
+            # Counted on the BDD now, enumerated only if the state is expanded.
+            for k in new:
+                row = S[p_first[k]]
+                a = {game.x[c] if c < nx else game.y[c - nx]: bool(row[c]) for c in env_cols}
+                u = let(bdd, a, game.env_trans)
+                # Capped beyond the budget (any count above it stops the
+                # enumeration): 2^nx need not fit the int64 counts below.
+                n_admissible[keys[k]] = (min(int(bdd.count(u, nvars=nx)), max_transitions + 1)
+                                         if u != bdd.false else 0)
+                inputs_of[keys[k]] = u
+        per_key = np.array([n_admissible[key] for key in keys], dtype=np.int64)
+        return keys, p_inv, per_key[p_inv]
+
+    def admissible(key):
+        xs = inputs_of[key]
+        if not isinstance(xs, np.ndarray):
+            xs = inputs_of[key] = minterm_columns(bdd, xs, game.xp)
+        return xs
+
+    def too_many():
+        return ExplicitStrategy(None, False, len(bits_of), time.perf_counter() - t0,
+                                f"more than {max_transitions} transitions"
+                                f" ({_TRANSITIONS_PER_STATE} x --max-states)")
+
+    width = nx + ny
+    key_bytes = (width + 7) // 8
+
+    def keys_of(rows, goals):
+        """One key per (valuation, goal): the bits packed, then the goal in
+        two bytes; a uint64 where that fits in 8 bytes (np.unique sorts
+        those far quicker than byte strings), else a byte string."""
+        packed = np.packbits(rows, axis=1)
+        gbytes = goals.astype(">u2").view(np.uint8).reshape(-1, 2)
+        if key_bytes + 2 <= 8:
+            buf = np.zeros((len(rows), 8), dtype=np.uint8)
+            buf[:, :key_bytes] = packed
+            buf[:, key_bytes:key_bytes + 2] = gbytes
+            return buf.view(np.uint64).ravel()
+        buf = np.ascontiguousarray(np.hstack([packed, gbytes]))
+        return buf.view(np.dtype((np.void, buf.shape[1]))).ravel()
+
+    ids = {}
+    bits_of = []       # list of bool rows (np arrays) per state
+    goal_of = []
+    for a in initial:
+        row = np.array([bool(a[b]) for b in game.x + game.y], dtype=bool)
+        key = keys_of(row[None, :], np.zeros(1, dtype=np.int64)).tolist()[0]
+        if key not in ids:
+            ids[key] = len(bits_of)
+            bits_of.append(row)
+            goal_of.append(0)
+    init_ids = list(range(len(bits_of)))
+    successors = [None] * len(bits_of)
+    # Every state found will be expanded, so the transitions of all states
+    # found so far are a lower bound of the automaton's: stop as soon as it
+    # passes the bound, before paying for the outputs of those transitions.
+    # A batch is as many states as have about _BATCH_ROWS transitions in
+    # all (their admissible inputs are counted when they are found), not
+    # _BATCH_ROWS / 2^nx: states may admit a few of many inputs, and tiny
+    # batches spend the time in Python per BDD node.
+    n_trans = []       # per state: number of admissible inputs
+    if bits_of:
+        n_trans.extend(count_inputs(np.array(bits_of, dtype=bool)
+                                    .reshape(len(bits_of), width))[2].tolist())
+    known_transitions = sum(n_trans)
+    if known_transitions > max_transitions:
+        return too_many()
+    head = 0
+    while head < len(bits_of):
+        if len(bits_of) > max_states:
+            return ExplicitStrategy(None, False, len(bits_of), time.perf_counter() - t0,
+                                    f"more than {max_states} reachable states (--max-states)")
+        end, rows_in = head + 1, n_trans[head]
+        while end < len(bits_of) and rows_in + n_trans[end] <= _BATCH_ROWS:
+            rows_in += n_trans[end]
+            end += 1
+        # Sorted by goal, the batch's transitions are one slice per goal
+        # (a view, where a mask per goal would copy them).
+        batch = sorted(range(head, end), key=goal_of.__getitem__)
+        head = end
+        S = np.array([bits_of[i] for i in batch], dtype=bool).reshape(len(batch), width)
+        G = np.array([goal_of[i] for i in batch], dtype=np.int64)
+        # One column per (state, admissible input); rows x, y, then x'.
+        keys, p_inv, counts = count_inputs(S)
+        per_proj = [admissible(key) for key in keys]
+        state_idx = np.repeat(np.arange(len(batch)), counts)
+        X = (np.hstack([per_proj[p] for p in p_inv.ravel()]) if len(batch)
+             else np.zeros((nx, 0), dtype=bool))
+        M = np.ascontiguousarray(np.vstack([S.T[:, state_idx], X]))
+        g = G[state_idx]
+        Y = np.zeros((ny, M.shape[1]), dtype=bool)
+        g2 = g.copy()
+        # Goal j's transitions are the slice starts[j]:starts[j + 1].
+        starts = np.searchsorted(g, np.arange(n_goals + 1)).tolist()
+        for j in range(n_goals):
+            if starts[j] == starts[j + 1]:
+                continue
+            sel = slice(starts[j], starts[j + 1])
+            (comp, order), goal_j = compiled(j)
+            Mj = M[:, sel]
+            vals = comp.evaluate(Mj)
+            Yj = (np.stack([vals[b] for b in order]) if order
+                  else np.zeros((0, Mj.shape[1]), dtype=bool))
+            Y[:, sel] = Yj
+            reached = goal_j.evaluate(np.vstack([Mj, Yj]))["J"]
+            g2[sel] = np.where(reached, (j + 1) % n_goals, j)
+        nxt = np.vstack([M[width:width + nx], Y]).T
+        uniq, first, inv = np.unique(keys_of(nxt, g2), return_index=True, return_inverse=True)
+        uid = np.empty(len(uniq), dtype=np.int64)
+        n_before = len(bits_of)
+        for k, key in enumerate(uniq.tolist()):   # ints, or void scalars -> bytes
+            sid = ids.get(key)
+            if sid is None:
+                sid = len(bits_of)
+                if sid >= max_states:
+                    return ExplicitStrategy(None, False, sid + 1, time.perf_counter() - t0,
+                                            f"more than {max_states} reachable states"
+                                            " (--max-states)")
+                ids[key] = sid
+                bits_of.append(nxt[first[k]].copy())
+                goal_of.append(int(g2[first[k]]))
+                successors.append(None)
+            uid[k] = sid
+        fresh = [k for k in range(len(uniq)) if uid[k] >= n_before]
+        if fresh:
+            rows = nxt[first[fresh]]
+            counts_new = count_inputs(rows)[2].tolist()
+            n_trans.extend(counts_new)
+            known_transitions += sum(counts_new)
+            if known_transitions > max_transitions:
+                return too_many()
+        dst = uid[inv.ravel()].tolist()
+        # rows are grouped by source state, in batch order
+        bounds = [0] + np.cumsum(counts).tolist()
+        for k, sid in enumerate(batch):
+            successors[sid] = dst[bounds[k]:bounds[k + 1]]
+        if progress is not None:
+            progress(f"{head} states expanded, {len(bits_of)} found")
+    if len(bits_of) > max_states:
+        return ExplicitStrategy(None, False, len(bits_of), time.perf_counter() - t0,
+                                f"more than {max_states} reachable states (--max-states)")
+    # Valuations decoded column by column: integers LSB first, from lo.
+    B = np.array(bits_of, dtype=bool).reshape(len(bits_of), width)
+    col = {b: k for k, b in enumerate(game.x + game.y)}
+    names, columns = [], []
+    for v in game.spec.variables:
+        names.append(v.name)
+        if v.is_bool:
+            columns.append(B[:, col[v.name]].tolist())
+        else:
+            ks = [col[b] for b in game.layout.bits(v.name)]
+            weights = np.int64(1) << np.arange(len(ks), dtype=np.int64)
+            columns.append((B[:, ks].astype(np.int64) @ weights + v.lo).tolist())
+    rows = zip(*columns) if columns else [()] * len(bits_of)
+    states = [{"id": sid, "valuation": dict(zip(names, row)), "goal": goal_of[sid],
+               "successors": successors[sid]} for sid, row in enumerate(rows)]
+    return ExplicitStrategy(_strategy_doc(game, sol, init_ids, states), True, len(states),
+                            time.perf_counter() - t0)
+
+
