@@ -40,9 +40,10 @@ from dataclasses import dataclass, field
 
 from ..logic.bitblast import value_of_bits
 from .backend import let
-from .unrealizable import SYS_PARTS, subgame, winning_set
+from .fixpoint import winning_set
 from .game import Game
 from .strategy import variables_doc
+from .unrealizable import SYS_PARTS, subgame
 
 __all__ = ["CounterStrategy", "CounterRun", "RunStep", "ExplicitCounterStrategy",
            "counter_strategy", "losing_initial", "counter_run", "extract_counter",

@@ -52,11 +52,11 @@ import dataclasses
 import time
 from dataclasses import dataclass, field
 
+from .fixpoint import check_semantics, env_vacuous, initial_ok, winning_set
 from .game import Game
-from .fixpoint import SEMANTICS, cpre, env_vacuous, initial_ok
 
 __all__ = ["CLASSES", "SYS_PARTS", "ENV_PARTS", "Diagnosis", "RealizabilityOracle",
-           "subgame", "winning_set", "env_vacuous", "quickxplain", "diagnose"]
+           "subgame", "quickxplain", "diagnose"]
 
 #: The failure classes, in the order they are tested.
 CLASSES = ("realizable", "vacuous", "unsatisfiable_init", "safety", "liveness")
@@ -122,49 +122,6 @@ def subgame(game: Game, sys_ids=None, env_ids=None) -> Game:
         conjunct_bdds={k: v for k, v in bdds.items() if k in kept})
 
 
-def winning_set(game: Game, start=None):
-    """The system's winning set ``Z`` of ``game``, iterated down from ``start``.
-
-    The same nested fixpoint as :func:`~gr1kit.symbolic.fixpoint.solve_game`
-    (``nu Z. /\\_j mu Y. \\/_i nu X. Cpre((J_j & Z') | Y' | (!J^e_i & X'))``).
-
-    Parameters
-    ----------
-    start : BDD, optional
-        Any superset of the greatest fixpoint (default ``true``); the result
-        is the same, reached in fewer iterations when ``start`` is close.
-    """
-    mgr = game.mgr
-    z = mgr.true if start is None else start
-    while True:
-        z_old = z
-        for goal in game.sys_live:
-            z = z & _mu_y(game, z, goal)
-        if z == z_old:
-            return z
-
-
-def _mu_y(game, z, goal):
-    mgr = game.mgr
-    reach = goal & game.prime(z)
-    y = mgr.false
-    while True:
-        start = reach | game.prime(y)
-        y_new = y
-        for env_goal in game.env_live:
-            not_env = ~env_goal
-            x = z
-            while True:
-                x_new = cpre(game, start | (not_env & game.prime(x)))
-                if x_new == x:
-                    break
-                x = x_new
-            y_new = y_new | x
-        if y_new == y:
-            return y
-        y = y_new
-
-
 def quickxplain(background: tuple, candidates: tuple, fails) -> tuple:
     """A subset-minimal ``C`` of ``candidates`` with ``fails(background + C)``.
 
@@ -223,9 +180,7 @@ class RealizabilityOracle:
     """
 
     def __init__(self, game: Game, semantics: str = "standard"):
-        if semantics not in SEMANTICS:
-            raise ValueError(f"unknown semantics {semantics!r}; choose one of"
-                             f" {', '.join(SEMANTICS)}")
+        check_semantics(semantics)
         self.game = game
         self.semantics = semantics
         self._init_ids = frozenset(c.id for c in game.spec.sys_init)

@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 
 from gr1kit.formats.structuredslugs import parse_structuredslugs
 from gr1kit.symbolic import SolveOptions, encode_spec, solve_game, solve_gr1
-from gr1kit.symbolic.unrealizable import (RealizabilityOracle, diagnose, env_vacuous,
-                                          quickxplain, subgame, winning_set)
+from gr1kit.symbolic.fixpoint import env_vacuous, winning_set
+from gr1kit.symbolic.unrealizable import RealizabilityOracle, diagnose, quickxplain, subgame
 from gr1kit.testing import gr1_specs
 
 from explicit_oracle import Oracle
