@@ -46,7 +46,7 @@ from shapely.ops import linemerge
 from ..errors import InputError
 from ..formats.jsonspec import spec_from_document
 from ..logic.ast import Var, postorder
-from .encode import IntEncoding
+from .z3_encoding import IntEncoding
 from .explicit import verify_strategy
 
 __all__ = ["HISTORY_OBLIGATIONS", "Obligation", "HistoryResult", "check_resynthesis",
