@@ -182,17 +182,17 @@ def _take(ends, side):
 # -- a second process sharing the goals ---------------------------------------
 
 class GoalSharer:
-    """A forked process computing some goals for the rest of a solve.
+    """A forked process (the partner) computing some goals for the rest of a solve.
 
     Forked at goal ``k`` of a round with ``goals.mine[k:]`` still to do
     (``goals`` is the solver's per-goal memory: its ``run``, ``keep_only``
     and ``layers``): in that round this process takes goals from the front
-    of those (:meth:`share`) and the sharer from the back (starting with
+    of those (:meth:`share`) and the partner from the back (starting with
     the last, its own from the start), until they meet (a shared pair of
-    counters), each tightening its own ``Z``; the sharer keeps the goals it
+    counters), each tightening its own ``Z``; the partner keeps the goals it
     took (:attr:`goals`), with their hints, for the rest of the solve.  Then
     each round :meth:`start_round` sends the round's ``Z`` and
-    :meth:`end_round` receives the sharer's own tightened ``Z`` (None if it
+    :meth:`end_round` receives the partner's own tightened ``Z`` (None if it
     failed; the caller then computes its goals).  :meth:`layers` fetches
     the goals' layers at the end.  Messages go through a pipe, BDDs as
     DDDMP files in a private directory.
@@ -208,15 +208,15 @@ class GoalSharer:
         self._rounds = 0
         ctx = multiprocessing.get_context("fork")
         # ends[0]: the next index this process takes; ends[1]: the next the
-        # sharer takes (counting down).  Done when they cross.  The last
-        # goal is the sharer's from the start, so that it has one even if
+        # partner takes (counting down).  Done when they cross.  The last
+        # goal is the partner's from the start, so that it has one even if
         # this process would be quicker to take them all.
         self.ends = ctx.Array("i", [0, len(self.left) - 2])
         self.conn, self.proc = _fork(_partner_main, (goals, self.left, self.ends, z),
                                      self.tmp)
 
     def share(self, goals, z, said):
-        """This process's side of the round the sharer was forked in."""
+        """This process's side of the round the partner was forked in."""
         taken = []
         while True:
             i = _take(self.ends, 0)
@@ -256,7 +256,7 @@ class GoalSharer:
             self._send(("round", _put(self.mgr.bdd, z, path)))
 
     def end_round(self, iters):
-        """The sharer's ``Z`` at the end of the round; its iteration counts
+        """The partner's ``Z`` at the end of the round; its iteration counts
         are added to ``iters``."""
         got = self._receive()
         if got is None:
@@ -267,7 +267,7 @@ class GoalSharer:
         return _get(self.mgr.bdd, ref)
 
     def layers(self):
-        """Goal -> layers, loaded here; None if the sharer failed."""
+        """Goal -> layers, loaded here; None if the partner failed."""
         if self.alive:
             self._send(("layers",))
         got = self._receive()
@@ -332,8 +332,8 @@ def _partner_main(conn, parent_end, goals, left, ends, z, tmp):
 # -- a second process racing another variable order ---------------------------
 
 class OrderRace:
-    """A forked process solving the same specification from another
-    variable order.
+    """A forked process (the rival) solving the same specification from
+    another variable order.
 
     It runs ``solve()`` (the solver passes a one-process solve in a manager
     of its own, with the variables declared in reverse) and, when done,
