@@ -7,12 +7,13 @@ options and result), ``processes`` (the solver's forked helpers),
 ``certificates`` (the checker's certificate), ``unrealizable`` (why a
 specification fails: cores) and ``counter`` (the environment's side).
 """
+from ..logic.semantics import SEMANTICS
 from .backend import available_backends, make_manager
 from .certificates import FUNCTION_KINDS, certificate, function_kind
 from .counter import (CounterRun, CounterStrategy, counter_run, counter_strategy,
                       extract_counter)
 from .explicit import ExplicitStrategy, extract_explicit
-from .fixpoint import SEMANTICS, cpre, goal_layers
+from .fixpoint import cpre, goal_layers
 from .game import Game, encode_spec
 from .solver import Solution, SolveOptions, solve_game, solve_gr1
 from .strategy import (SymbolicStrategy, dump_symbolic_strategy, load_symbolic_strategy,

@@ -20,7 +20,7 @@ gives them at the final ``Z`` for strategies and certificates.
 :func:`mu_y` change no result and why the certificate built from the
 iterates proves the strategy.
 
-Initial conditions (``semantics``):
+Initial conditions (``semantics``, :mod:`gr1kit.logic.semantics`):
 
 ``standard``
     ``forall x. (exists y. env_init) -> exists y. (env_init & sys_init & Z)``
@@ -37,21 +37,13 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from ..logic.semantics import check_semantics
 from .game import Game
 
 if TYPE_CHECKING:
     from .solver import Solution
 
-__all__ = ["SEMANTICS", "check_semantics", "cpre", "mu_y", "winning_set", "initial_ok",
-           "env_vacuous", "goal_layers"]
-
-SEMANTICS = ("standard", "robotics")
-
-
-def check_semantics(semantics: str) -> None:
-    """Raise ``ValueError`` unless ``semantics`` is one of :data:`SEMANTICS`."""
-    if semantics not in SEMANTICS:
-        raise ValueError(f"unknown semantics {semantics!r}; choose one of {', '.join(SEMANTICS)}")
+__all__ = ["cpre", "mu_y", "winning_set", "initial_ok", "env_vacuous", "goal_layers"]
 
 
 def cpre(game: Game, target):

@@ -22,7 +22,8 @@ from typing import Callable
 
 from ..logic.spec import GR1Spec
 from .backend import BACKENDS, Manager, make_manager
-from .fixpoint import check_semantics, env_vacuous, initial_ok, mu_y
+from ..logic.semantics import check_semantics
+from .fixpoint import env_vacuous, initial_ok, mu_y
 from .game import Game, declare_in_order, encode_spec
 from .processes import GoalSharer, OrderRace, no_children
 

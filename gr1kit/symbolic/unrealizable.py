@@ -52,7 +52,8 @@ import dataclasses
 import time
 from dataclasses import dataclass, field
 
-from .fixpoint import check_semantics, env_vacuous, initial_ok, winning_set
+from ..logic.semantics import check_semantics
+from .fixpoint import env_vacuous, initial_ok, winning_set
 from .game import Game
 
 __all__ = ["CLASSES", "SYS_PARTS", "ENV_PARTS", "Diagnosis", "RealizabilityOracle",
