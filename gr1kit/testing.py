@@ -27,7 +27,8 @@ from .logic.ast import (ARITH_OPS, COMPARE_OPS, FALSE, TRUE, Arith, Compare,
 from .logic.parser import is_name
 from .logic.spec import GR1Spec, PARTS, Source, Variable, make_conjuncts, validate_spec
 
-__all__ = ["names", "formulas", "terms", "variables", "gr1_specs", "bits_of"]
+__all__ = ["names", "formulas", "terms", "variables", "gr1_specs", "bits_of",
+           "small_variables", "small_gr1_specs"]
 
 _NAME_PATTERN = r"[A-Za-z_][A-Za-z0-9_@.]{0,5}"
 
@@ -245,6 +246,113 @@ def gr1_specs(draw, max_bits: int = 6, integers: bool = True,
     name = draw(st.from_regex(r"[a-z][a-z0-9_-]{0,8}", fullmatch=True))
     return validate_spec(GR1Spec(variables=vs, name=name, **parts))
 
+
+
+@st.composite
+def small_variables(draw) -> tuple:
+    """Variables named as in a hand-written game: ``e0``, ``e1``, ``s0``, ...
+
+    Guaranteed: one or two env Booleans ``e0``, ``e1``, then one to three
+    sys Booleans ``s0``, ``s1``, ``s2``, then in about half the draws one
+    integer ``n`` of two or three values from ``-1``, ``0`` or ``1`` on,
+    owned by either player (so an env variable may follow the sys ones);
+    at most 7 bits in all.
+    """
+    n_env = draw(st.integers(1, 2))
+    n_sys = draw(st.integers(1, 3))
+    vs = [Variable(f"e{k}", "env") for k in range(n_env)]
+    vs += [Variable(f"s{k}", "sys") for k in range(n_sys)]
+    if draw(st.booleans()):
+        lo = draw(st.integers(-1, 1))
+        hi = lo + draw(st.integers(1, 2))
+        vs.append(Variable("n", draw(st.sampled_from(["env", "sys"])), lo, hi))
+    return tuple(vs)
+
+
+def _small_atoms(vs, current, primed) -> st.SearchStrategy:
+    """Atoms over the names ``current`` unprimed and ``primed`` primed:
+    Booleans; an integer against a constant from one below its range to
+    one above; an integer's next value against its value plus -1, 0 or 1."""
+    out = []
+    for v in vs:
+        if v.is_bool:
+            out += [st.just(Var(v.name, p)) for p, names in ((False, current), (True, primed))
+                    if v.name in names]
+    for v in vs:
+        if v.is_bool:
+            continue
+        for t in [Var(v.name, p) for p, names in ((False, current), (True, primed))
+                  if v.name in names]:
+            out.append(st.builds(lambda op, c, t=t: Compare(op, t, Num(c)),
+                                 st.sampled_from(COMPARE_OPS), st.integers(v.lo - 1, v.hi + 1)))
+        if v.name in current and v.name in primed:
+            out.append(st.builds(
+                lambda op, d, v=v: Compare(op, Var(v.name, True),
+                                           Arith("+" if d >= 0 else "-", Var(v.name),
+                                                 Num(abs(d)))),
+                st.sampled_from(["=", "<=", ">="]), st.integers(-1, 1)))
+    return st.one_of(out) if out else st.just(TRUE)
+
+
+def _small_formulas(atoms) -> st.SearchStrategy:
+    return st.recursive(
+        atoms,
+        lambda kids: st.one_of(
+            st.builds(Not, kids),
+            st.builds(conj, kids, kids),
+            st.builds(disj, kids, kids),
+            st.builds(Implies, kids, kids),
+            st.builds(Iff, kids, kids),
+            st.builds(Xor, kids, kids)),
+        max_leaves=4)
+
+
+@st.composite
+def small_gr1_specs(draw, max_conjuncts: int = 2) -> GR1Spec:
+    """Small games over :func:`small_variables`, named ``random``.
+
+    Their formulas have at most 4 atoms each: Booleans, integer bounds
+    just inside and just outside the range, and unit steps such as
+    ``n' = n + 1`` (where a part may read both copies of ``n``).  Small
+    enough for an explicit-state oracle that enumerates every state.
+
+    Parameters
+    ----------
+    max_conjuncts : int
+        Per part; each part may be empty.
+
+    Guaranteed: the spec passes ``validate_spec``; env init speaks of env
+    variables only; no prime in init parts; env safety and env liveness
+    prime env variables only; in about half the draws at least one system
+    goal; default ids ``SECTION:N``; ``parse_formula(to_text(f)) == f``
+    for every formula ``f``.
+
+    Examples
+    --------
+    >>> from hypothesis import given
+    >>> @given(small_gr1_specs())
+    ... def test_small(spec):
+    ...     assert len(spec.variables) <= 6 and spec.name == "random"
+    >>> test_small()
+    """
+    vs = draw(small_variables())
+    every = {v.name for v in vs}
+    env = {v.name for v in vs if v.owner == "env"}
+    scope = {   # part: (names read unprimed, names read primed)
+        "env_init": (env, ()),
+        "sys_init": (every, ()),
+        "env_safety": (every, env),
+        "sys_safety": (every, every),
+        "env_liveness": (every, env),
+        "sys_liveness": (every, every),
+    }
+    parts = {}
+    for part, (current, primed) in scope.items():
+        least = 1 if part == "sys_liveness" and draw(st.booleans()) else 0
+        n = draw(st.integers(least, max_conjuncts))
+        fs = [draw(_small_formulas(_small_atoms(vs, current, primed))) for _ in range(n)]
+        parts[part] = make_conjuncts(part, fs)
+    return validate_spec(GR1Spec(variables=vs, name="random", **parts))
 
 def _sources() -> st.SearchStrategy:
     text = st.text(st.characters(codec="utf-8", exclude_categories=("Cs",)), max_size=20)

@@ -1,4 +1,4 @@
-"""Shared test setup: make tests/ importable (zoo, oracles) and set
+"""Shared test setup: make tests/ importable (zoo, oracle) and set
 hypothesis profiles (``HYPOTHESIS_PROFILE=ci`` is the default; ``dev``
 runs more examples)."""
 import os

@@ -13,12 +13,13 @@ import copy
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from explicit_game import Game, judge_strategy, strategy_from_certificate
 from gr1kit.check import verify_certificate
 from gr1kit.check.certificate import read_certificate
 from gr1kit.errors import SchemaError
 from gr1kit.logic import GR1Spec, Variable, make_conjuncts, parse_formula
-from specgen import realizable_spec, specs
+from gr1kit.testing import small_gr1_specs
+from oracle import (Game, certificate_document, judge_strategy, realizable_spec,
+                    strategy_from_certificate)
 
 
 def _mutate(cert, rnd):
@@ -46,19 +47,20 @@ def _mutate(cert, rnd):
 
 @settings(max_examples=40, deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(specs(), st.sampled_from(["standard", "robotics"]), st.randoms(use_true_random=False))
+@given(small_gr1_specs(), st.sampled_from(["standard", "robotics"]),
+       st.randoms(use_true_random=False))
 def test_certificates_accepted_and_mutants_judged(spec, semantics, rnd):
     spec, game = realizable_spec(spec, semantics)
-    cert = game.certificate(semantics)
+    cert = certificate_document(game, semantics)
     res = verify_certificate(spec, cert, semantics)
     assert res.ok, res.describe()
     # Without the initial map z3 decides forall-exists with quantifiers.
-    plain = game.certificate(semantics, with_initial=False)
+    plain = certificate_document(game, semantics, with_initial=False)
     assert verify_certificate(spec, plain, semantics).ok
     for _ in range(3):
         kind, mutant = _mutate(cert, rnd)
         got = verify_certificate(spec, mutant, semantics)
-        strategy = strategy_from_certificate(spec, game, mutant, semantics)
+        strategy = strategy_from_certificate(game, mutant, semantics)
         oracle = judge_strategy(spec, strategy, semantics)
         if got.ok:   # soundness: an accepted certificate defines a winning strategy
             assert oracle.behaviour_ok, (kind, oracle.reasons)
@@ -83,7 +85,7 @@ def _spec():
 def test_named_failures(semantics):
     spec = _spec()
     game = Game(spec)
-    cert = game.certificate(semantics)
+    cert = certificate_document(game, semantics)
     assert verify_certificate(spec, cert, semantics).ok
     # An empty invariant breaks the initial obligation.
     bad = copy.deepcopy(cert)
@@ -118,7 +120,7 @@ def test_named_failures(semantics):
 ])
 def test_malformed_certificate(mutate, path):
     spec = _spec()
-    cert = Game(spec).certificate("standard")
+    cert = certificate_document(Game(spec), "standard")
     mutate(cert)
     with pytest.raises(SchemaError) as err:
         read_certificate(cert, spec)
@@ -127,7 +129,7 @@ def test_malformed_certificate(mutate, path):
 
 def test_sets_must_not_read_primed_bits():
     spec = _spec()
-    cert = Game(spec).certificate("standard")
+    cert = certificate_document(Game(spec), "standard")
     cert["nodes"].append(["a", True, 0, 1])
     cert["invariant"] = len(cert["nodes"]) + 1
     res = verify_certificate(spec, cert, "standard")
@@ -148,7 +150,7 @@ def _split_spec():
 
 def test_safety_failures_name_the_part_of_a_conjunction():
     spec = _split_spec()
-    cert = Game(spec).certificate("standard")
+    cert = certificate_document(Game(spec), "standard")
     assert verify_certificate(spec, cert, "standard").ok
     bad = copy.deepcopy(cert)
     for g in bad["goals"]:
@@ -164,7 +166,7 @@ def test_safety_failures_name_the_part_of_a_conjunction():
 @pytest.mark.parametrize("broken", [False, True])
 def test_goals_in_parallel_give_the_same_result(broken):
     spec = _spec()
-    cert = Game(spec).certificate("standard")
+    cert = certificate_document(Game(spec), "standard")
     if broken:
         for b in cert["goals"][1]["outputs"]:
             cert["goals"][1]["outputs"][b] = 0

@@ -5,8 +5,8 @@ import json
 
 import pytest
 
-from explicit_game import Game
 from gr1kit.cli import main
+from oracle import Game, certificate_document, strategy_document
 
 SPEC = """[INPUT]
 a
@@ -26,7 +26,7 @@ def _files(tmp_path, broken=False):
     spec_path = tmp_path / "follow.structuredslugs"
     spec_path.write_text(SPEC)
     spec = load_spec(str(spec_path))
-    doc = Game(spec).strategy("standard")
+    doc = strategy_document(Game(spec), "standard")
     if broken:
         for s in doc["states"]:
             s["valuation"]["b"] = not s["valuation"]["a"]
@@ -59,7 +59,7 @@ def test_verify_json(tmp_path, capsys):
 def test_verify_certificate(tmp_path, capsys):
     spec, _, parsed = _files(tmp_path)
     cert = tmp_path / "c.json"
-    cert.write_text(json.dumps(Game(parsed).certificate("robotics")))
+    cert.write_text(json.dumps(certificate_document(Game(parsed), "robotics")))
     assert main(["verify", spec, str(cert)]) == 0
     assert "certificate, robotics" in capsys.readouterr().out
 
@@ -69,7 +69,7 @@ def test_verify_certificate_jobs(tmp_path, capsys):
     spec_path.write_text(SPEC + "b | !a\n")        # two sys goals: two goals to share out
     from gr1kit.tasks import load_spec
     cert = tmp_path / "c.json"
-    cert.write_text(json.dumps(Game(load_spec(str(spec_path))).certificate("standard")))
+    cert.write_text(json.dumps(certificate_document(Game(load_spec(str(spec_path))), "standard")))
     assert main(["verify", "--json", "--jobs", "2", str(spec_path), str(cert)]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["ok"] and doc["stats"]["jobs"] == 2 and doc["stats"]["goals"] == 2

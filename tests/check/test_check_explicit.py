@@ -6,10 +6,10 @@ import json
 
 import pytest
 
-from explicit_game import Game
 from gr1kit.check import ExtraObligations, verify_document, verify_strategy
 from gr1kit.errors import SchemaError, VerificationFailed
 from gr1kit.logic import GR1Spec, Source, Variable, make_conjuncts, parse_formula
+from oracle import Game, strategy_document
 
 
 def spec_of(variables, **parts):
@@ -32,7 +32,7 @@ def follow_spec():
 
 
 def good(spec, semantics="standard"):
-    doc = Game(spec).strategy(semantics)
+    doc = strategy_document(Game(spec), semantics)
     assert doc is not None
     return doc
 

@@ -7,7 +7,6 @@ import json
 
 import pytest
 
-from explicit_game import Game
 from test_check_cli import SPEC
 from gr1kit.check import journal as journal_module
 from gr1kit.check import verify_certificate, verify_document
@@ -16,6 +15,7 @@ from gr1kit.check.journal import check_key
 from gr1kit.cli import main
 from gr1kit.errors import BudgetExceeded, InputError
 from gr1kit.logic import GR1Spec, Variable, make_conjuncts, parse_formula
+from oracle import Game, certificate_document, strategy_document
 
 
 def _spec(safety="a' -> n' != n"):
@@ -36,7 +36,7 @@ def _lines(path):
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_recorded_goals_are_not_checked_again(tmp_path, jobs):
     spec = _spec()
-    cert = Game(spec).certificate("standard")
+    cert = certificate_document(Game(spec), "standard")
     path = tmp_path / "j.jsonl"
     first = verify_certificate(spec, cert, "standard", journal=path, jobs=jobs)
     assert first.ok
@@ -64,7 +64,7 @@ def test_recorded_goals_are_not_checked_again(tmp_path, jobs):
 
 def test_failed_goals_are_not_recorded_and_fail_again(tmp_path):
     spec = _spec()
-    cert = Game(spec).certificate("standard")
+    cert = certificate_document(Game(spec), "standard")
     for b in cert["goals"][1]["outputs"]:
         cert["goals"][1]["outputs"][b] = 0       # n' = 0: breaks safety in goal 1
     path = tmp_path / "j.jsonl"
@@ -79,7 +79,7 @@ def test_failed_goals_are_not_recorded_and_fail_again(tmp_path):
 
 def test_a_journal_of_another_check_is_refused_and_kept(tmp_path):
     spec = _spec()
-    cert = Game(spec).certificate("standard")
+    cert = certificate_document(Game(spec), "standard")
     path = tmp_path / "j.jsonl"
     verify_certificate(spec, cert, "standard", journal=path)
     before = path.read_text()
@@ -94,7 +94,7 @@ def test_a_journal_of_another_check_is_refused_and_kept(tmp_path):
 
 def test_the_key_covers_the_checker(monkeypatch):
     spec = _spec()
-    cert = read_certificate(Game(spec).certificate("standard"), spec)
+    cert = read_certificate(certificate_document(Game(spec), "standard"), spec)
     key = check_key(spec, cert)
     assert check_key(spec, cert) == key
     monkeypatch.setattr(journal_module, "_CHECKER_DIGEST", "another checker")
@@ -103,7 +103,7 @@ def test_the_key_covers_the_checker(monkeypatch):
 
 def test_a_cut_last_line_is_dropped(tmp_path):
     spec = _spec()
-    cert = Game(spec).certificate("standard")
+    cert = certificate_document(Game(spec), "standard")
     path = tmp_path / "j.jsonl"
     verify_certificate(spec, cert, "standard", journal=path)
     head, first, _ = _lines(path)
@@ -121,7 +121,7 @@ def test_a_cut_last_line_is_dropped(tmp_path):
 ])
 def test_malformed_journals(tmp_path, text, message):
     spec = _spec()
-    cert = Game(spec).certificate("standard")
+    cert = certificate_document(Game(spec), "standard")
     path = tmp_path / "j.jsonl"
     if text is None or text == "goal 7":
         verify_certificate(spec, cert, "standard", journal=path)
@@ -137,7 +137,7 @@ def test_malformed_journals(tmp_path, text, message):
 def test_no_journal_for_an_explicit_strategy(tmp_path):
     spec = _spec()
     with pytest.raises(InputError, match="certificates only"):
-        verify_document(spec, Game(spec).strategy("standard"), "standard",
+        verify_document(spec, strategy_document(Game(spec), "standard"), "standard",
                         journal=tmp_path / "j.jsonl")
     assert not (tmp_path / "j.jsonl").exists()
 
@@ -147,7 +147,7 @@ def test_cli_journal(tmp_path, capsys, monkeypatch):
     spec_path = tmp_path / "follow.structuredslugs"
     spec_path.write_text(SPEC)
     cert = tmp_path / "c.json"
-    cert.write_text(json.dumps(Game(load_spec(str(spec_path))).certificate("standard")))
+    cert.write_text(json.dumps(certificate_document(Game(load_spec(str(spec_path))), "standard")))
     path = tmp_path / "j.jsonl"
     args = ["verify", str(spec_path), str(cert), "--journal", str(path)]
     assert main(args) == 0
@@ -179,8 +179,8 @@ def test_progress_says_how_long_the_rest_will_take():
                                                                    "2 h 5 min")
     spec = _spec()
     seen = []
-    assert verify_certificate(spec, Game(spec).certificate("standard"), "standard", jobs=1,
-                              progress=seen.append).ok
+    cert = certificate_document(Game(spec), "standard")
+    assert verify_certificate(spec, cert, "standard", jobs=1, progress=seen.append).ok
     assert seen[0].startswith("certificate: goal 1/2 checked; about ") and seen[0].endswith(
         " left")
     assert seen[1] == "certificate: goal 2/2 checked"

@@ -1,7 +1,7 @@
 """Mutation tests: the z3 checker agrees with the explicit oracle on broken strategies.
 
 Correct strategies of random small specifications (built by the explicit
-oracle of ``explicit_game.py``) are accepted; each is then broken by one of
+oracle of ``tests/oracle``) are accepted; each is then broken by one of
 five mutations (drop a transition, flip a valuation bit, redirect an edge,
 drop an initial state, change a goal number) and the checker's verdict --
 and the set of obligations it names -- must equal the oracle's, which
@@ -16,11 +16,11 @@ import random
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from explicit_game import Game, judge_strategy
 from gr1kit.check import OBLIGATIONS, verify_strategy
 from gr1kit.check import explicit as explicit_module
 from gr1kit.logic import GR1Spec, Variable, make_conjuncts, parse_formula
-from specgen import realizable_spec, specs
+from gr1kit.testing import small_gr1_specs
+from oracle import Game, judge_strategy, realizable_spec, strategy_document
 
 MUTATIONS = ("drop_transition", "flip_bit", "flip_sys_bit", "redirect_edge",
              "redirect_same_input", "drop_initial", "change_goal")
@@ -113,10 +113,10 @@ def _categories(judgement) -> set:
 
 @settings(max_examples=60, deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(specs(), SEMANTICS, st.data())
+@given(small_gr1_specs(), SEMANTICS, st.data())
 def test_checker_verdict_equals_oracle_on_mutants(spec, semantics, data):
     spec, game = realizable_spec(spec, semantics)
-    doc = game.strategy(semantics)
+    doc = strategy_document(game, semantics)
     assert judge_strategy(spec, doc, semantics).ok
     result = verify_strategy(spec, doc, semantics)
     assert result.ok, result.describe()
@@ -160,7 +160,7 @@ def _tracking_spec():
 def test_every_mutation_kind_can_break_a_strategy(semantics):
     spec = _tracking_spec()
     game = Game(spec)
-    doc = game.strategy(semantics)
+    doc = strategy_document(game, semantics)
     assert verify_strategy(spec, doc, semantics).ok
     broke = {}
     for kind in MUTATIONS:

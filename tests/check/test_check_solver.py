@@ -12,13 +12,13 @@ import os
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from explicit_game import Game
 from gr1kit.check import verify_certificate, verify_strategy
 from gr1kit.tasks import load_spec
 from gr1kit.symbolic import certificate, extract_explicit, solve_gr1, synthesize_strategy
 from gr1kit.symbolic.backend import export_dag
 from gr1kit.symbolic.strategy import certificate_functions, reachable_states
-from specgen import specs
+from gr1kit.testing import small_gr1_specs
+from oracle import Game
 
 BENCH = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "benchmarks")
 
@@ -36,10 +36,10 @@ def _check_both(spec, semantics, max_states=100_000):
 
 @settings(max_examples=40, deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(specs(), st.sampled_from(["standard", "robotics"]))
+@given(small_gr1_specs(), st.sampled_from(["standard", "robotics"]))
 def test_solver_output_verifies_on_random_specs(spec, semantics):
     sol, res_e, res_c = _check_both(spec, semantics)
-    assert sol.realizable == Game(spec).is_realizable(semantics)
+    assert sol.realizable == Game(spec).realizable(semantics)
     if sol.realizable:
         assert res_e is not None and res_e.ok, res_e.describe()
         assert res_c.ok, res_c.describe()

@@ -1,7 +1,7 @@
 """Classification and unrealizable cores (gr1kit.symbolic.core).
 
 The core is checked three ways: by the lead's solver on the re-encoded
-sub-specification, by this directory's explicit-state oracle (enumeration,
+sub-specification, by the explicit-state oracle (tests/oracle: enumeration,
 no BDDs), and against the class the oracle assigns.
 """
 import itertools
@@ -15,8 +15,7 @@ from gr1kit.symbolic import encode_spec, solve_game, solve_gr1
 from gr1kit.symbolic.core import (RealizabilityOracle, diagnose, env_vacuous, quickxplain,
                                   subgame, winning_set)
 from gr1kit.testing import gr1_specs
-
-from explicit_oracle import Oracle
+from oracle import Game
 
 # dd.autoref: a CUDD manager costs ~0.1 s to allocate, and these tests build
 # hundreds; the backends agree (tests/symbolic/test_symbolic_backends.py) and
@@ -134,15 +133,15 @@ def test_random_cores(semantics):
             assert solve_gr1(keep_only(spec, [k for k in kept if k != c]), semantics,
                              backend=BACKEND).realizable
         # ... and by the explicit oracle.
-        assert not Oracle(keep_only(spec, kept)).realizable(semantics)
+        assert not Game(keep_only(spec, kept)).realizable(semantics)
         for c in d.core:
-            assert Oracle(keep_only(spec, [k for k in kept if k != c])).realizable(semantics)
+            assert Game(keep_only(spec, [k for k in kept if k != c])).realizable(semantics)
         # The class is what enumeration says.
         init = [c.id for c in spec.sys_init]
         safety = [c.id for c in spec.sys_safety]
-        if semantics == "standard" and not Oracle(keep_only(spec, init)).realizable(semantics):
+        if semantics == "standard" and not Game(keep_only(spec, init)).realizable(semantics):
             want = "unsatisfiable_init"
-        elif not Oracle(keep_only(spec, init + safety)).realizable(semantics):
+        elif not Game(keep_only(spec, init + safety)).realizable(semantics):
             want = "safety"
         else:
             want = "liveness"

@@ -1,7 +1,7 @@
 """Counter-strategies and counter-runs (gr1kit.symbolic.counter).
 
 The explicit counter-strategy is judged by enumeration and graph algorithms
-(``explicit_oracle.judge_counterstrategy``): against every system strategy
+(``oracle.judge_counterstrategy``): against every system strategy
 of the *full* specification it forces a deadlock or a violation of
 ``GF env -> GF sys``.
 """
@@ -13,11 +13,10 @@ from hypothesis import HealthCheck, assume, given, settings
 from gr1kit.formats.structuredslugs import parse_structuredslugs
 from gr1kit.symbolic import encode_spec, solve_game
 from gr1kit.symbolic.core import diagnose, subgame
-from gr1kit.symbolic.counter import (counter_run, counter_strategy, extract_counter,
-                                     losing_initial)
+from gr1kit.symbolic.counter import (counter_run, counter_strategy, encode_values,
+                                     extract_counter, losing_initial)
 from gr1kit.testing import gr1_specs
-
-from explicit_oracle import Oracle, evaluate, judge_counterstrategy
+from oracle import Game, evaluate, judge_counterstrategy, valuations
 
 BACKEND = "autoref"   # see test_explain_core.py
 pytestmark = pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
@@ -34,13 +33,12 @@ def test_env_winning_set_is_the_complement(spec):
         z = solve_game(game, sem).winning
         assert counter_strategy(game, sem).winning == ~z
         # and the complement of the oracle's winning set, state by state
-        oracle = Oracle(spec)
+        oracle = Game(spec)
         zo = oracle.winning()
         w = counter_strategy(game, sem).winning
-        from gr1kit.symbolic.counter import encode_values
-        for n, (e, s) in enumerate(oracle.states):
-            a = encode_values(game, {**e, **s})
-            assert (game.bdd.let(a, w) == game.bdd.true) == (n not in zo)
+        for s in oracle.states:
+            a = encode_values(game, oracle.dicts[s])
+            assert (game.bdd.let(a, w) == game.bdd.true) == (s not in zo)
 
 
 def _check_run(spec, run):
@@ -61,7 +59,7 @@ def _check_run(spec, run):
         nxt_env = run.final_input
         assert all(evaluate(c.formula, cur, {**nxt_env, **run.steps[-1].sys})
                    for c in spec.env_safety)
-        for s2 in Oracle(spec).sys_vals:
+        for s2 in valuations(spec.sys_vars):
             assert not all(evaluate(c.formula, cur, {**nxt_env, **s2}) for c in spec.sys_safety)
     else:
         assert run.end == "loop"

@@ -9,6 +9,7 @@ import pytest
 from gr1kit.check.unsat import env_init_core, env_step_core, init_core, init_witness
 from gr1kit.cli import main
 from gr1kit.formats.structuredslugs import parse_structuredslugs
+from oracle import judge_counterstrategy
 
 pytestmark = pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
 
@@ -171,7 +172,6 @@ def test_explain_writes_counterstrategy_json_and_dot(tmp_path, capsys):
     assert doc["format"] == "gr1kit-counterstrategy" and doc["core"] == ["SYS_LIVENESS:1"]
     assert open(dot).read().startswith("digraph counterstrategy {")
     from gr1kit.tasks import load_spec
-    from explicit_oracle import judge_counterstrategy
     assert judge_counterstrategy(load_spec(_bench("unrealizable1.slugsin")), doc) is None
 
 

@@ -10,26 +10,24 @@ from gr1kit.symbolic import (extract_explicit, reachable_states, solve_gr1,
                              synthesize_strategy)
 from gr1kit.symbolic.strategy import certificate_functions
 from gr1kit.testing import gr1_specs
-from sym_oracle import ExplicitGame, evaluate
+from oracle import Game, evaluate
 from zoo import zoo_spec
 
 
 def _oracle_state(game, a, prime=""):
-    """The oracle state of assignment ``a`` (its primed bits with
-    ``prime="'"``), or None when a value is out of range."""
-    spec = game.spec
-    val = {}
-    for v in spec.variables:
+    """The oracle state (values in declaration order) of assignment ``a``
+    (its primed bits with ``prime="'"``), or None when a value is out of
+    range."""
+    state = []
+    for v in game.spec.variables:
         if v.is_bool:
-            val[v.name] = a[v.name + prime]
+            state.append(a[v.name + prime])
         else:
-            bits = [a[b + prime] for b in game.layout.bits(v.name)]
-            val[v.name] = value_of_bits(bits, v.lo)
-            if not v.lo <= val[v.name] <= v.hi:
+            value = value_of_bits([a[b + prime] for b in game.layout.bits(v.name)], v.lo)
+            if not v.lo <= value <= v.hi:
                 return None
-    x = tuple(sorted((v.name, val[v.name]) for v in spec.env_vars))
-    y = tuple(sorted((v.name, val[v.name]) for v in spec.sys_vars))
-    return (x, y)
+            state.append(value)
+    return tuple(state)
 
 
 def symbolic_states(game, u):
@@ -64,11 +62,10 @@ def symbolic_moves(game, rel):
 @example(zoo_spec("integer_chase"), "standard")
 @example(zoo_spec("init_choice"), "robotics")
 def test_verdict_and_winning_set_match_oracle(spec, semantics):
-    oracle = ExplicitGame(spec)
-    z = oracle.winning()
+    oracle = Game(spec)
     sol = solve_gr1(spec, semantics)
-    assert symbolic_winning_states(sol) == z
-    assert sol.realizable == oracle.realizable(semantics, z)
+    assert symbolic_winning_states(sol) == oracle.winning()
+    assert sol.realizable == oracle.realizable(semantics)
 
 
 @settings(max_examples=60)
@@ -101,20 +98,18 @@ def test_strategy_relation_is_the_rank_rule(spec):
         m._MANY_LAYERS, m._BALANCED_NODES, m._NARROW_FIRST = saved
     strat = synthesize_strategy(sol)
     assert ways == [strat.relations] * len(ways)
-    oracle = ExplicitGame(spec)
-    z = oracle.winning()
+    oracle = Game(spec)
     for j, rel in enumerate(strat.relations):
-        assert symbolic_moves(sol.game, rel) == oracle.strategy_moves(j, z), j
+        assert symbolic_moves(sol.game, rel) == oracle.strategy_moves(j), j
 
 
 def _solved_with_oracle(spec):
-    """``(solution, strategy, oracle, oracle's Z)`` of a realizable
-    ``spec`` (standard semantics), else None."""
+    """``(solution, strategy, oracle)`` of a realizable ``spec``
+    (standard semantics), else None."""
     sol = solve_gr1(spec)
     if not sol.realizable:
         return None
-    oracle = ExplicitGame(spec)
-    return sol, synthesize_strategy(sol), oracle, oracle.winning()
+    return sol, synthesize_strategy(sol), Game(spec)
 
 
 @settings(max_examples=60)
@@ -127,14 +122,14 @@ def test_reachable_states_match_oracle(spec, rnd):
     got = _solved_with_oracle(spec)
     if got is None:
         return
-    sol, strat, oracle, z = got
+    sol, strat, oracle = got
     game = sol.game
-    assert symbolic_states(game, reachable_states(strat)) == oracle.reachable(z)
+    assert symbolic_states(game, reachable_states(strat)) == oracle.reachable()
     start = rnd.sample(oracle.states, min(2, len(oracle.states)))
     bdd = game.mgr.false
     for s in start:
         bdd = bdd | _state_bdd(game, s)
-    assert symbolic_states(game, reachable_states(strat, bdd)) == oracle.reachable(z, start)
+    assert symbolic_states(game, reachable_states(strat, bdd)) == oracle.reachable(start)
 
 
 @settings(max_examples=60)
@@ -148,33 +143,37 @@ def test_certificate_functions_pick_oracle_moves(spec):
     got = _solved_with_oracle(spec)
     if got is None:
         return
-    sol, strat, oracle, z = got
+    sol, strat, oracle = got
     game = sol.game
     bdd = game.bdd
     reach = reachable_states(strat)
-    for inv, states in ((reach, oracle.reachable(z)), (sol.winning, z)):
-        asked = sorted((s, x) for s in states for x in oracle.inputs[s])
+    for inv, states in ((reach, oracle.reachable()), (sol.winning, oracle.winning())):
+        asked = sorted((s, x) for s in states for x, _ in oracle.moves[s])
         for j in range(len(strat.relations)):
-            allowed = oracle.strategy_moves(j, z)
+            allowed = oracle.strategy_moves(j)
             for kind in ("small", "fast"):
                 chosen = inv & game.env_trans
                 for b, f in certificate_functions(strat, inv, j, kind):
                     chosen = chosen & bdd.apply("equiv", bdd.var(b + "'"), f)
                 picked = symbolic_moves(game, chosen)
                 assert picked <= allowed, (j, kind)
-                assert sorted((s, t[0]) for s, t in picked) == asked, (j, kind)
+                assert sorted((s, _input(oracle, t)) for s, t in picked) == asked, (j, kind)
+
+
+def _input(oracle, t):
+    """The env values of oracle state ``t``."""
+    return tuple(t[i] for i in oracle.env)
 
 
 def _state_bdd(game, s):
     """The BDD of oracle state ``s``."""
-    lo = {v.name: v.lo for v in game.spec.variables if not v.is_bool}
     bits = {}
-    for name, value in s[0] + s[1]:
-        if name in lo:
-            bits.update((b, bool(((value - lo[name]) >> k) & 1))
-                        for k, b in enumerate(game.layout.bits(name)))
+    for v, value in zip(game.spec.variables, s):
+        if v.is_bool:
+            bits[v.name] = value
         else:
-            bits[name] = value
+            bits.update((b, bool(((value - v.lo) >> k) & 1))
+                        for k, b in enumerate(game.layout.bits(v.name)))
     return game.bdd.cube(bits)
 
 
@@ -188,7 +187,7 @@ def test_explicit_strategy_never_violates_safety_nor_gets_stuck(spec, semantics,
     ex = extract_explicit(synthesize_strategy(sol))
     assert ex.complete
     doc = ex.doc
-    oracle = ExplicitGame(spec)
+    oracle = Game(spec)
     states = doc["states"]
     env_names = [v.name for v in spec.env_vars]
     for _ in range(5):
@@ -198,8 +197,8 @@ def test_explicit_strategy_never_violates_safety_nor_gets_stuck(spec, semantics,
         for _step in range(15):
             cur = q["valuation"]
             # Every admissible input has exactly one successor.
-            allowed = {tuple(sorted(dict(x).items()))
-                       for x in oracle.inputs[_state_key(spec, cur)]}
+            allowed = {tuple(sorted(zip(oracle.env_names, x)))
+                       for x, _ in oracle.moves[tuple(cur[v.name] for v in spec.variables)]}
             offered = [tuple(sorted((n, states[s]["valuation"][n]) for n in env_names))
                        for s in q["successors"]]
             assert sorted(offered) == sorted(allowed)
@@ -209,12 +208,6 @@ def test_explicit_strategy_never_violates_safety_nor_gets_stuck(spec, semantics,
             for c in spec.sys_safety:
                 assert evaluate(c.formula, cur, nxt["valuation"]), c.id
             q = nxt
-
-
-def _state_key(spec, val):
-    x = tuple(sorted((v.name, val[v.name]) for v in spec.env_vars))
-    y = tuple(sorted((v.name, val[v.name]) for v in spec.sys_vars))
-    return (x, y)
 
 
 @settings(max_examples=40)
@@ -232,7 +225,7 @@ def test_fixpoint_recycling_changes_nothing(spec):
     assert warm.iterations["X"] <= plain.iterations["X"]
     for j in range(len(game.sys_live)):
         assert goal_layers(warm, j) == goal_layers(plain, j)
-    assert symbolic_winning_states(warm) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(warm) == Game(spec).winning()
     for recycle in (False, True):   # reuse alone, and reuse without recycling
         other = solve_game(game, recycle=recycle, keep_layers=True, reuse=not recycle)
         assert other.winning == plain.winning
@@ -281,7 +274,7 @@ def test_layers_are_the_textbook_iterates(spec):
     from gr1kit.symbolic import encode_spec, goal_layers, solve_game
     game = encode_spec(spec)
     sol = solve_game(game)
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(sol) == Game(spec).winning()
     for j, goal in enumerate(game.sys_live):
         assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
 
@@ -303,7 +296,7 @@ def test_offloaded_iterates_change_nothing(spec):
     assert {k: v for k, v in sol.iterations.items() if k != "offloaded"} == plain.iterations
     for j, goal in enumerate(game.sys_live):
         assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(sol) == Game(spec).winning()
 
 
 def test_offload_without_a_side_store_keeps_everything_in_the_manager():
@@ -338,7 +331,7 @@ def test_cpre_with_and_without_prequantifying_matches_oracle(spec):
     # no_prequantify clears it): the bits sys_trans does not read
     # quantified first, or all in the relational product.
     from gr1kit.symbolic import fixpoint
-    want = ExplicitGame(spec).winning()
+    want = Game(spec).winning()
     was = fixpoint._PREQUANTIFY
     try:
         for pre in (True, False):
@@ -383,7 +376,7 @@ def test_reused_goals_are_exercised(name):
     plain = solve_game(game, recycle=False, keep_layers=False, reuse=False)
     assert sol.iterations["goals_reused"] >= 1
     assert sol.winning == plain.winning
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(sol) == Game(spec).winning()
     for j in range(len(game.sys_live)):
         assert goal_layers(sol, j) == goal_layers(plain, j)
 
@@ -401,7 +394,7 @@ def test_grouped_bit_pairs_and_paused_reordering_change_nothing(spec, semantics)
     plain = solve_game(encode_spec(spec, group_pairs=False), semantics)
     assert grouped.realizable == plain.realizable
     z = symbolic_winning_states(grouped)
-    assert z == symbolic_winning_states(plain) == ExplicitGame(spec).winning()
+    assert z == symbolic_winning_states(plain) == Game(spec).winning()
     if grouped.realizable:
         game = grouped.game
         paused = synthesize_strategy(grouped)
@@ -432,14 +425,14 @@ def test_reordering_budget_changes_nothing(spec):
     """With the budget firing at once (reordering off from the first check
     on, wherever that falls) the solver gives the oracle's Z."""
     sol = _solve_with_budget_firing(spec)
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(sol) == Game(spec).winning()
 
 
 def test_reordering_budget_fires_in_the_encoding_and_fixpoint():
     sol = _solve_with_budget_firing(zoo_spec("integer_counter"))
     if sol.game.mgr.name == "cudd":
         assert sol.game.mgr.reordering_stopped is not None
-    assert symbolic_winning_states(sol) == ExplicitGame(zoo_spec("integer_counter")).winning()
+    assert symbolic_winning_states(sol) == Game(zoo_spec("integer_counter")).winning()
 
 
 @settings(max_examples=30, deadline=None)
@@ -462,7 +455,7 @@ def test_two_processes_change_nothing(spec):
     assert sol.winning == plain.winning and sol.realizable == plain.realizable
     for j, goal in enumerate(game.sys_live):
         assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(sol) == Game(spec).winning()
     # Without layers to send back, the same Z.
     bare = solve_game(game, jobs=2, fork_after=0.0, keep_layers=False)
     assert bare.winning == plain.winning and bare.layers is None
@@ -646,7 +639,7 @@ def test_a_rival_that_wins_the_race_changes_nothing(spec, semantics):
     assert sol.env_vacuous == plain.env_vacuous
     for j, goal in enumerate(game.sys_live):
         assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(sol) == Game(spec).winning()
 
 
 class _RaceAtOnce:
@@ -691,7 +684,7 @@ def test_a_rival_started_while_encoding_changes_nothing(spec, semantics):
         assert sol.iterations["processes"] == 1 and race.handed == [False]
         return
     assert sol.iterations["processes"] == 2 and sol.iterations["rival_won"] == 1
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(sol) == Game(spec).winning()
     plain = solve_gr1(spec, semantics, jobs=1)
     assert sol.realizable == plain.realizable and sol.env_vacuous == plain.env_vacuous
     for j, goal in enumerate(game.sys_live):
@@ -741,7 +734,7 @@ def test_a_realizability_check_races_only_after_a_long_encoding(
         goals = solve_gr1(spec, keep_layers=False, jobs=2, parallel="goals")
     assert set(multiprocessing.active_children()) <= before
     assert list(tmp_path.iterdir()) == []
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(sol) == Game(spec).winning()
     assert sol.realizable == goals.realizable and sol.layers is None
     if sol.game.mgr.name != "cudd":
         return

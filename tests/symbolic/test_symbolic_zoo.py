@@ -8,7 +8,7 @@ from gr1kit.formats.slugsin import dump_slugsin, parse_slugsin
 from gr1kit.symbolic import (available_backends, certificate, dump_symbolic_strategy,
                              extract_explicit, load_symbolic_strategy, make_manager,
                              reachable_states, solve_gr1, synthesize_strategy)
-from sym_oracle import ExplicitGame
+from oracle import Game
 from zoo import ZOO, zoo_spec
 
 NAMES = sorted(ZOO)
@@ -63,7 +63,7 @@ def test_verdicts(name, backend):
     expected = ZOO[name][1]
     got = tuple(solve_gr1(spec, sem, backend=backend).realizable for sem in SEMANTICS)
     assert got == expected
-    oracle = ExplicitGame(spec)
+    oracle = Game(spec)
     assert tuple(oracle.realizable(sem) for sem in SEMANTICS) == expected
 
 

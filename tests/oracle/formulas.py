@@ -1,13 +1,14 @@
-"""The test oracles' formula evaluator: a fold over the syntax tree with
-integers as integers (no bits, no BDDs, no z3).  Shared by every
-explicit-state oracle in tests/ so that all of them mean the same by a
-formula, and none of them shares code with the solver or the checker."""
+"""The oracle's formula evaluator: a fold over the syntax tree with
+integers as integers (no bits, no BDDs, no z3), so that the oracle shares
+no code with the solver or the checker that it judges."""
 from __future__ import annotations
+
+import itertools
 
 from gr1kit.logic.ast import (And, Arith, Compare, Const, Iff, Implies, Not, Num, Or,
                               Var, Xor, fold)
 
-__all__ = ["evaluate", "domain", "holds"]
+__all__ = ["evaluate", "domain", "holds", "valuations"]
 
 
 def evaluate(f, cur: dict, nxt: dict | None = None):
@@ -52,3 +53,10 @@ def domain(v) -> list:
 def holds(conjuncts, cur, nxt=None) -> bool:
     """Whether every conjunct holds on ``cur`` (and ``nxt``)."""
     return all(evaluate(c.formula, cur, nxt) for c in conjuncts)
+
+
+def valuations(variables) -> list:
+    """Every valuation of ``variables`` as a dict, in ``itertools.product`` order."""
+    names = [v.name for v in variables]
+    return [dict(zip(names, values))
+            for values in itertools.product(*[domain(v) for v in variables])]
