@@ -1,9 +1,10 @@
-"""Shared test setup: make tests/ importable (zoo, oracle) and set
-hypothesis profiles (``HYPOTHESIS_PROFILE=ci`` is the default; ``dev``
-runs more examples)."""
+"""Shared test setup: make tests/ importable (zoo, oracle), find ``../shared``
+and set hypothesis profiles (``HYPOTHESIS_PROFILE=ci`` is the default;
+``dev`` runs more examples)."""
 import os
 import sys
 
+import pytest
 from hypothesis import HealthCheck, settings
 
 sys.path.insert(0, os.path.dirname(__file__))
@@ -19,3 +20,22 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 from gr1kit.symbolic import _cudd_direct  # noqa: E402
 
 _cudd_direct.CHECK = True
+
+#: The repository root, and beside it ``shared/``: the benchmarks and corpora.
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SHARED = os.path.join(os.path.dirname(ROOT), "shared")
+
+
+def shared_path(*parts: str) -> str:
+    """Return the path of ``../shared/<parts>``; skip the calling test when it is absent.
+
+    Parameters
+    ----------
+    *parts : str
+        Path components below ``shared/``, e.g. ``"benchmarks", "genbuf"``.
+    """
+    path = os.path.join(SHARED, *parts)
+    if not os.path.exists(path):
+        pytest.skip(f"{path} is absent (the benchmarks and corpora live in shared/ "
+                    "beside the repository)")
+    return path

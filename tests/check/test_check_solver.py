@@ -12,6 +12,7 @@ import os
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
+from conftest import shared_path
 from gr1kit.check import verify_certificate, verify_strategy
 from gr1kit.tasks import load_spec
 from gr1kit.symbolic import certificate, extract_explicit, solve_gr1, synthesize_strategy
@@ -19,8 +20,6 @@ from gr1kit.symbolic.backend import export_dag
 from gr1kit.symbolic.strategy import certificate_functions, reachable_states
 from gr1kit.testing import small_gr1_specs
 from oracle import Game
-
-BENCH = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "benchmarks")
 
 
 def _check_both(spec, semantics, max_states=100_000):
@@ -53,9 +52,7 @@ SLUGS = ["firefighting.slugsin", "multi_robot_scenario.slugsin",
 
 @pytest.mark.parametrize("name", SLUGS)
 def test_slugs_examples_verify(name):
-    path = os.path.join(BENCH, "slugs_examples", name)
-    if not os.path.exists(path):
-        pytest.skip("benchmarks not present")
+    path = shared_path("benchmarks", "slugs_examples", name)
     sol, res_e, res_c = _check_both(load_spec(path), "standard")
     assert sol.realizable
     assert res_e.ok, res_e.describe()
@@ -65,9 +62,7 @@ def test_slugs_examples_verify(name):
 @pytest.mark.parametrize("name", ["amba_synt15/synt15_2.slugsin", "amba_jcss12/jcss12_2.slugsin",
                                   "genbuf/genbuf_2.slugsin", "grid_robot/grid_int_4.slugsin"])
 def test_small_amba_genbuf_certificates_verify(name):
-    path = os.path.join(BENCH, name)
-    if not os.path.exists(path):
-        pytest.skip("benchmarks not present")
+    path = shared_path("benchmarks", name)
     sol, res_e, res_c = _check_both(load_spec(path), "standard", max_states=2000)
     assert sol.realizable
     assert res_e is None or res_e.ok
@@ -78,7 +73,7 @@ def test_small_amba_genbuf_certificates_verify(name):
 @pytest.mark.parametrize("name", ["amba_synt15/synt15_5.slugsin", "genbuf/genbuf_5.slugsin",
                                   "amba_jcss12/jcss12_3.slugsin"])
 def test_larger_certificates_verify(name):
-    path = os.path.join(BENCH, name)
+    path = shared_path("benchmarks", name)
     sol, res_e, res_c = _check_both(load_spec(path), "standard", max_states=2000)
     assert sol.realizable and res_c.ok, res_c.describe()
 
@@ -101,9 +96,7 @@ MULTI_GOAL = ["genbuf/genbuf_3.slugsin", "amba_synt15/synt15_2.slugsin",
 
 
 def _bench_spec(name):
-    path = os.path.join(BENCH, name)
-    if not os.path.exists(path):
-        pytest.skip("benchmarks not present")
+    path = shared_path("benchmarks", name)
     return load_spec(path)
 
 
@@ -266,7 +259,7 @@ def _pipeline_in_a_pool_worker(path):
 
 def test_pipeline_in_a_pool_worker_stays_in_one_process():
     import multiprocessing
-    path = os.path.join(BENCH, "genbuf", "genbuf_5.slugsin")
+    path = shared_path("benchmarks", "genbuf", "genbuf_5.slugsin")
     with multiprocessing.get_context("fork").Pool(1) as pool:
         processes, realizable, ok, jobs = pool.apply(_pipeline_in_a_pool_worker, (path,))
     assert (processes, realizable, ok, jobs) == (1, True, True, 1)

@@ -7,6 +7,7 @@ import sys
 import pytest
 from hypothesis import given, strategies as st
 
+from conftest import shared_path
 from gr1kit.check import verify_strategy
 from gr1kit.cli import main
 from gr1kit.commands._common import dumps_document
@@ -97,10 +98,7 @@ def test_missing_file_and_bad_usage(capsys):
 def test_timeout_exit_3():
     # In a fresh interpreter: inside pytest, hypothesis's gc callbacks can
     # swallow the alarm's exception.
-    bench = os.path.join(HERE, "..", "..", "..", "shared", "benchmarks", "genbuf",
-                         "genbuf_20.slugsin")
-    if not os.path.exists(bench):
-        pytest.skip("benchmarks not present")
+    bench = shared_path("benchmarks", "genbuf", "genbuf_20.slugsin")
     p = subprocess.run([sys.executable, "-m", "gr1kit", "check", bench, "--timeout", "0.2",
                         "--json"], capture_output=True, text=True)
     assert p.returncode == 3 and "time budget" in p.stderr

@@ -14,12 +14,12 @@ import time
 
 import pytest
 
+from conftest import shared_path
 from gr1kit.commands._supervise import _Board, can_supervise, grace
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.join(HERE, "..", "..")
 EXAMPLE = os.path.join(ROOT, "docs", "examples", "robot_door.structuredslugs")
-BENCH = os.path.join(ROOT, "..", "shared", "benchmarks", "genbuf")
 
 pytestmark = pytest.mark.skipif(not can_supervise(), reason="the hard stop needs Linux")
 
@@ -109,9 +109,7 @@ def test_sigterm_stops_the_command_and_its_helpers(tmp_path):
 def _start_long_check(tmp_path, **popen):
     """``gr1kit check genbuf_30 --timeout 300`` started, not waited for: a
     solve that races two processes for a few seconds."""
-    spec = os.path.join(BENCH, "genbuf_30.slugsin")
-    if not os.path.exists(spec):
-        pytest.skip("benchmarks not present")
+    spec = shared_path("benchmarks", "genbuf", "genbuf_30.slugsin")
     return subprocess.Popen([sys.executable, "-m", "gr1kit", "check", spec, "--timeout",
                              "300", "--no-verify", "-q"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=_env(tmp_path), **popen)

@@ -2,10 +2,10 @@
 explanation a person would give, and the ``explain``/``play`` commands.
 """
 import json
-import os
 
 import pytest
 
+from conftest import shared_path
 from gr1kit.check.unsat import env_init_core, env_step_core, init_core, init_witness
 from gr1kit.cli import main
 from gr1kit.formats.structuredslugs import parse_structuredslugs
@@ -13,17 +13,9 @@ from oracle import judge_counterstrategy
 
 pytestmark = pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
 
-SLUGS = "/work/shared/benchmarks/slugs_examples"
-HERE = os.path.dirname(__file__)
-ROOT = os.path.join(HERE, "..", "..")
-
 
 def _bench(name):
-    for base in (os.path.join(ROOT, "benchmarks", "slugs_examples"), SLUGS):
-        p = os.path.join(base, name)
-        if os.path.exists(p):
-            return p
-    pytest.skip(f"benchmark {name} not available")
+    return shared_path("benchmarks", "slugs_examples", name)
 
 
 def explain(capsys, *argv):

@@ -4,12 +4,11 @@ import os
 
 import pytest
 
-from gr1kit.tasks import load_spec
+from conftest import SHARED
 from gr1kit.symbolic import solve_gr1
+from gr1kit.tasks import load_spec
 
-ROOT = os.environ.get("GR1KIT_BENCHMARKS",
-                      os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared",
-                                   "benchmarks"))
+ROOT = os.environ.get("GR1KIT_BENCHMARKS", os.path.join(SHARED, "benchmarks"))
 FILES = sorted(glob.glob(os.path.join(ROOT, "*", "*.slugsin"))
                + glob.glob(os.path.join(ROOT, "*", "*.structuredslugs")))
 UNREALIZABLE = {"unrealizable1.slugsin", "example_outermost_fixed_point_unrealizability.slugsin"}

@@ -5,6 +5,7 @@ import random
 import pytest
 from hypothesis import example, given, settings, strategies as st
 
+from conftest import shared_path
 from gr1kit.logic.bitblast import value_of_bits
 from gr1kit.symbolic import (extract_explicit, reachable_states, solve_gr1,
                              synthesize_strategy)
@@ -503,9 +504,7 @@ def _failing_partner(when):
 def test_a_failed_partner_leaves_its_goals_here(monkeypatch, when):
     from gr1kit.tasks import load_spec
     from gr1kit.symbolic import encode_spec, fixpoint, goal_layers, solve_game
-    here = os.path.dirname(os.path.abspath(__file__))
-    spec = load_spec(os.path.join(here, "..", "..", "..", "shared", "benchmarks", "genbuf",
-                                  "genbuf_5.slugsin"))
+    spec = load_spec(shared_path("benchmarks", "genbuf", "genbuf_5.slugsin"))
     game = encode_spec(spec)
     plain = solve_game(game, jobs=1)
     assert plain.iterations["Z"] >= 2     # so that there is a second round

@@ -4,6 +4,7 @@ import os
 
 import pytest
 
+from conftest import SHARED
 from gr1kit.cli import main
 from gr1kit.errors import InputError, SpecSemanticError
 from gr1kit.tasks import load_spec
@@ -11,9 +12,9 @@ from gr1kit.tasks.ltlmop import parse_regions_file, parse_spec_file, read_ltlmop
 from gr1kit.logic.printer import to_text
 from gr1kit.symbolic import solve_gr1
 
-CORPUS = "/work/shared/corpus/ltlmop"
+CORPUS = os.path.join(SHARED, "corpus", "ltlmop")
 PROJECTS = sorted(glob.glob(os.path.join(CORPUS, "**", "*.spec"), recursive=True))
-needs_corpus = pytest.mark.skipif(not PROJECTS, reason="LTLMoP corpus not present")
+needs_corpus = pytest.mark.skipif(not PROJECTS, reason=f"no LTLMoP corpus at {CORPUS}")
 
 
 @needs_corpus
