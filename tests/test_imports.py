@@ -172,3 +172,15 @@ def test_the_rules_bite(tmp_path):
     for sub in ("commands/a.py", "commands/b.py", "logic/c.py", "formats/d.py", "maps/e.py",
                 "check/f.py"):
         assert sub.replace("/", os.sep) in bad, (sub, bad)
+
+
+def test_the_oracle_shares_no_code_with_what_it_judges():
+    """tests/oracle imports nothing of gr1kit but gr1kit.logic, and neither dd nor z3."""
+    here = os.path.join(REPO, "tests", "oracle")
+    bad = []
+    for rel, path in _modules(here):
+        for mod, _ in _imports(path, ["oracle"]):
+            parts = mod.split(".")
+            if parts[0] in THIRD_PARTY_HOME or (parts[0] == "gr1kit" and parts[1:2] != ["logic"]):
+                bad.append(f"tests/oracle/{rel} imports {mod}")
+    assert not bad, "\n".join(bad)

@@ -15,7 +15,7 @@ __all__ = ["strategy_document", "certificate_document", "strategy_from_certifica
 
 
 def strategy_document(game, semantics="standard") -> dict | None:
-    """The Mealy strategy document of ``game``'s rank rule (None if unrealizable).
+    """Return the Mealy strategy document of ``game``'s rank rule (None if unrealizable).
 
     Memory is the goal; from each reachable (state, goal) the strategy
     answers every input env safety allows with :meth:`Game.choose`, and
@@ -56,7 +56,7 @@ def strategy_document(game, semantics="standard") -> dict | None:
 
 
 def _bit_names(game) -> dict:
-    """The certificate's bit names of each variable (``n@k`` for integers)."""
+    """Return the certificate's bit names of each variable (``n@k`` for integers)."""
     bits = {}
     for v in game.vars:
         bits[v.name] = ([v.name] if v.is_bool
@@ -65,7 +65,7 @@ def _bit_names(game) -> dict:
 
 
 def _encode(v, value, names) -> dict:
-    """The bits ``names`` of variable ``v`` at ``value`` (offset binary for integers)."""
+    """Return bits ``names`` of variable ``v`` at ``value`` (offset binary for integers)."""
     if v.is_bool:
         return {names[0]: bool(value)}
     return {b: bool(((value - v.lo) >> k) & 1) for k, b in enumerate(names)}
@@ -78,7 +78,7 @@ def _decode(v, bit_values) -> object:
 
 
 def certificate_document(game, semantics="standard", with_initial=True) -> dict | None:
-    """A certificate document built from the fixpoint sets (None if unrealizable).
+    """Build a certificate document from the fixpoint sets (None if unrealizable).
 
     The invariant is ``Z``, each goal's layers are :meth:`Game.goal_layers`
     and its outputs the moves of :meth:`Game.choose`; with
@@ -102,7 +102,7 @@ def certificate_document(game, semantics="standard", with_initial=True) -> dict 
                      for i in game.env)
 
     def output(s, i, b):
-        """Bit ``b`` of variable ``i`` in state ``s`` (False when there is no ``s``)."""
+        """Return bit ``b`` of variable ``i`` in state ``s`` (False without ``s``)."""
         if s is None:
             return False
         v = game.vars[i]
@@ -163,7 +163,7 @@ class _Dag:
         return got
 
     def build(self, order, f):
-        """Reference of the function ``f(assignment dict)`` over bits ``order``."""
+        """Return the reference of function ``f(assignment dict)`` over bits ``order``."""
         # Bottom-up over the full truth table (order is short in tests).
         level = [1 if f(dict(zip(order, values))) else 0
                  for values in itertools.product([False, True], repeat=len(order))]
@@ -181,7 +181,7 @@ def _var_json(v) -> dict:
 
 
 def strategy_from_certificate(game, cert, semantics="standard") -> dict:
-    """The explicit strategy a certificate defines (explored from its initial states).
+    """Explore the explicit strategy a certificate defines from its initial states.
 
     Reads the certificate's decision diagrams by evaluating them; memory is
     the goal; the answer is the certificate's output; the goal counter

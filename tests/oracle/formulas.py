@@ -12,7 +12,7 @@ __all__ = ["evaluate", "domain", "holds", "valuations"]
 
 
 def evaluate(f, cur: dict, nxt: dict | None = None):
-    """Value of formula/term ``f``; ``cur``/``nxt`` map names to values."""
+    """Return the value of formula/term ``f``; ``cur``/``nxt`` map names to values."""
     nxt = nxt or {}
 
     def combine(node, kids):
@@ -46,17 +46,17 @@ def evaluate(f, cur: dict, nxt: dict | None = None):
 
 
 def domain(v) -> list:
-    """The values of variable ``v``."""
+    """Return the values of variable ``v``."""
     return [False, True] if v.is_bool else list(range(v.lo, v.hi + 1))
 
 
 def holds(conjuncts, cur, nxt=None) -> bool:
-    """Whether every conjunct holds on ``cur`` (and ``nxt``)."""
+    """Return whether every conjunct holds on ``cur`` (and ``nxt``)."""
     return all(evaluate(c.formula, cur, nxt) for c in conjuncts)
 
 
 def valuations(variables) -> list:
-    """Every valuation of ``variables`` as a dict, in ``itertools.product`` order."""
+    """Return every valuation of ``variables`` as a dict, in ``itertools.product`` order."""
     names = [v.name for v in variables]
     return [dict(zip(names, values))
             for values in itertools.product(*[domain(v) for v in variables])]

@@ -55,7 +55,7 @@ class Game:
 
     # ------------------------------------------------------------ the moves
     def compose(self, x, y) -> tuple:
-        """The state with env values ``x`` and sys values ``y``."""
+        """Return the state with env values ``x`` and sys values ``y``."""
         val = [None] * len(self.vars)
         for m, i in enumerate(self.env):
             val[i] = x[m]
@@ -64,13 +64,13 @@ class Game:
         return tuple(val)
 
     def allows(self, s, x) -> bool:
-        """Whether env safety allows input ``x`` from state ``s``."""
+        """Return whether env safety allows input ``x`` from state ``s``."""
         # Env safety reads no primed sys variable (validate_spec).
         return holds(self.spec.env_safety, self.dicts[s], dict(zip(self.env_names, x)))
 
     def successors(self, s, x) -> list:
-        """``[(t, env_goals, sys_goals)]``: the states sys safety allows from
-        ``s`` after input ``x``, with the goals each transition meets (a
+        """Return ``[(t, env_goals, sys_goals)]``: the states sys safety allows
+        from ``s`` after input ``x``, with the goals each transition meets (a
         tuple of Booleans per liveness part, ``(True,)`` for an empty one)."""
         spec, cur = self.spec, self.dicts[s]
         out = []
@@ -83,21 +83,22 @@ class Game:
         return out
 
     def is_initial(self, s) -> bool:
-        """Whether ``s`` meets env init and sys init."""
+        """Return whether ``s`` meets env init and sys init."""
         return (holds(self.spec.env_init, self.dicts[s])
                 and holds(self.spec.sys_init, self.dicts[s]))
 
     def cpre(self, good) -> set:
-        """States from which, for every input env safety allows, some move
-        ``(t, env_goals, sys_goals)`` the system may make is ``good``."""
+        """Return the states from which, for every input env safety allows,
+        some move ``(t, env_goals, sys_goals)`` the system may make is
+        ``good``."""
         return {s for s, row in self.moves.items()
                 if all(any(good(t, eg, sg) for t, eg, sg in succ) for _, succ in row)}
 
     # ------------------------------------------------------- the fixpoints
     def _iterates(self, j, z, bound):
-        """``[(Y_r, [X_r_i])]``: goal ``j``'s ``mu Y`` at ``z``, every ``X``
-        the greatest fixpoint below ``bound``, up to the first ``Y`` that
-        does not grow."""
+        """Return ``[(Y_r, [X_r_i])]``: goal ``j``'s ``mu Y`` at ``z``, every
+        ``X`` the greatest fixpoint below ``bound``, up to the first ``Y``
+        that does not grow."""
         layers, y = [], frozenset()
         while True:
             xs = []
@@ -117,7 +118,7 @@ class Game:
             y = y_new
 
     def winning(self) -> frozenset:
-        """The system's winning states, by the fixpoint of Bloem et al.
+        """Return the system's winning states, by the fixpoint of Bloem et al.
         (JCSS 2012) with transition goals as written: each goal's ``Y`` at
         the same ``Z``, each ``X`` from every state.
 
@@ -140,9 +141,9 @@ class Game:
         return self._winning
 
     def goal_layers(self, j) -> list:
-        """``[(Y_r, [X_r_i])]`` of goal ``j`` at the winning set ``Z``, each
-        ``X`` intersected with ``Z`` as docs/solver.md defines them (the
-        last ``Y`` is ``Z``)."""
+        """Return ``[(Y_r, [X_r_i])]`` of goal ``j`` at the winning set ``Z``,
+        each ``X`` intersected with ``Z`` as docs/solver.md defines them
+        (the last ``Y`` is ``Z``)."""
         if j not in self._layers:
             z = self.winning()
             self._layers[j] = self._iterates(j, z, z)
@@ -150,12 +151,12 @@ class Game:
 
     # ---------------------------------------------------- the rank rule
     def rank(self, j, s) -> int:
-        """The least layer of goal ``j`` that holds winning state ``s``."""
+        """Return the least layer of goal ``j`` that holds winning state ``s``."""
         return next(r for r, (y, _) in enumerate(self.goal_layers(j)) if s in y)
 
     def rank_moves(self, j, s, succ) -> tuple:
-        """The moves among ``succ`` that the rank rule allows from winning
-        state ``s`` for goal ``j`` (docs/solver.md, "Strategies"), as three
+        """Return the moves among ``succ`` that the rank rule allows from
+        winning state ``s`` for goal ``j`` (docs/solver.md, "Strategies"), as three
         lists in the order of ``succ``: those into ``Z`` that meet the goal,
         those into layer ``r - 1``, and those that stay in ``X[r][i]`` while
         env liveness ``i`` fails (``r`` the rank of ``s``, ``i`` its mode:
@@ -170,9 +171,9 @@ class Game:
                 [t for t, eg, _ in succ if not eg[i] and t in xs[i]])
 
     def strategy_moves(self, j) -> set:
-        """``{(s, t)}``: every move the rank rule allows for goal ``j``, from
-        every winning state, under every input (allowed by env safety or
-        not)."""
+        """Return ``{(s, t)}``: every move the rank rule allows for goal ``j``,
+        from every winning state, under every input (allowed by env safety
+        or not)."""
         out = set()
         for s in self.winning():
             for x in self.inputs:
@@ -181,14 +182,14 @@ class Game:
         return out
 
     def choose(self, j, s, succ):
-        """The one move a Mealy strategy makes from ``s`` for goal ``j``
+        """Return the one move a Mealy strategy makes from ``s`` for goal ``j``
         among ``succ``: the first that meets the goal, else the first down
         a layer, else the first that waits."""
         goal, down, wait = self.rank_moves(j, s, succ)
         return (goal + down + wait)[0]
 
     def reachable(self, start=()) -> set:
-        """Winning states reached from the initial ones in ``Z`` (and from
+        """Return the winning states reached from the initial ones in ``Z`` (and from
         ``start``) by moves of any goal's rank rule under inputs env safety
         allows."""
         z = self.winning()
@@ -208,7 +209,7 @@ class Game:
 
     # ------------------------------------------------- the initial states
     def initial_states(self, semantics) -> list | None:
-        """The states a strategy starts from, or None when unrealizable.
+        """Return the states a strategy starts from, or None when unrealizable.
 
         ``robotics``: every state meeting env init and sys init, all of
         which must be winning.  ``standard``: for every input some state
@@ -231,7 +232,7 @@ class Game:
         return init
 
     def realizable(self, semantics="standard") -> bool:
-        """Whether the system wins under ``semantics``."""
+        """Return whether the system wins under ``semantics``."""
         return self.initial_states(semantics) is not None
 
 
@@ -240,8 +241,8 @@ def _goals(conjuncts, cur, nxt) -> tuple:
 
 
 def realizable_spec(spec, semantics) -> tuple:
-    """``(spec, game)``: ``spec`` with system conjuncts dropped from the end
-    (safety, then init, then liveness) until it is realizable.
+    """Return ``(spec, game)``: ``spec`` with system conjuncts dropped from
+    the end (safety, then init, then liveness) until it is realizable.
 
     Terminates: without system conjuncts every specification is realizable.
     """

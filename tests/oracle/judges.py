@@ -164,7 +164,7 @@ def judge_strategy(spec, doc, semantics="standard") -> Judgement:
 
 
 def judge_counterstrategy(spec, doc, semantics="standard") -> str | None:
-    """None if the explicit counter-strategy ``doc`` beats every system, else why not.
+    """Return None if counter-strategy ``doc`` beats every system, else why not.
 
     Checks, by enumeration and graph algorithms only: the initial states
     are what the semantics lets the system start from; every state's
