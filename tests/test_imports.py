@@ -1,9 +1,12 @@
 """Imports point down the pipeline (../shared/STYLE.md and the README's
 "Layout"): fail on one that points up, on dd or z3 imported outside their
-packages, on the command line reaching past the library's public faces, and
-on a benchmark using a private name."""
+packages, on the command line reaching past the library's public faces, on
+a benchmark using a private name, on the test oracle importing what it
+judges, and on a module that needs the optional matplotlib to be imported."""
 import ast
 import os
+import subprocess
+import sys
 
 import gr1kit
 
@@ -184,3 +187,15 @@ def test_the_oracle_shares_no_code_with_what_it_judges():
             if parts[0] in THIRD_PARTY_HOME or (parts[0] == "gr1kit" and parts[1:2] != ["logic"]):
                 bad.append(f"tests/oracle/{rel} imports {mod}")
     assert not bad, "\n".join(bad)
+
+
+def test_every_module_imports_without_matplotlib():
+    """The default run collects every module of gr1kit/ for its doctests:
+    none may need the optional matplotlib to be imported."""
+    code = ("import importlib, pkgutil, sys\n"
+            "sys.modules['matplotlib'] = None\n"     # import matplotlib now fails
+            "import gr1kit\n"
+            "for m in pkgutil.walk_packages(gr1kit.__path__, 'gr1kit.'):\n"
+            "    if m.name != 'gr1kit.__main__':\n"
+            "        importlib.import_module(m.name)\n")
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=REPO)

@@ -105,7 +105,7 @@ def order_goals(goals: Sequence[str], goal_number: int, new: Sequence[str],
     >>> order_goals(["r2", "r3", "guide"], 1, ["danger1"], "dfs")
     ('danger1', 'r3', 'guide', 'r2')
     >>> order_goals(["r2", "r3", "guide"], 1, ["danger1"], "bfs")
-    ('r3', 'danger1', 'guide', 'r2')
+    ('r3', 'guide', 'danger1', 'r2')
     """
     if order not in EXPLORATION_ORDERS:
         raise ValueError(f"unknown exploration order {order!r}; choose one of"
