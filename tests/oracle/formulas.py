@@ -1,48 +1,14 @@
-"""The oracle's formula evaluator: a fold over the syntax tree with
-integers as integers (no bits, no BDDs, no z3), so that the oracle shares
-no code with the solver or the checker that it judges."""
+"""What the oracle knows of formulas and variables: the value of a formula
+(gr1kit.logic's fold over the syntax tree, integers as integers: no bits,
+no BDDs, no z3, so nothing shared with the solver or the checker that the
+oracle judges), the domain of a variable, every valuation."""
 from __future__ import annotations
 
 import itertools
 
-from gr1kit.logic.ast import (And, Arith, Compare, Const, Iff, Implies, Not, Num, Or,
-                              Var, Xor, fold)
+from gr1kit.logic.evaluate import evaluate
 
 __all__ = ["evaluate", "domain", "holds", "valuations"]
-
-
-def evaluate(f, cur: dict, nxt: dict | None = None):
-    """Return the value of formula/term ``f``; ``cur``/``nxt`` map names to values."""
-    nxt = nxt or {}
-
-    def combine(node, kids):
-        if isinstance(node, Const):
-            return node.value
-        if isinstance(node, Var):
-            return (nxt if node.primed else cur)[node.name]
-        if isinstance(node, Num):
-            return node.value
-        if isinstance(node, Not):
-            return not kids[0]
-        if isinstance(node, And):
-            return all(kids)
-        if isinstance(node, Or):
-            return any(kids)
-        if isinstance(node, Xor):
-            return bool(kids[0]) != bool(kids[1])
-        if isinstance(node, Implies):
-            return (not kids[0]) or bool(kids[1])
-        if isinstance(node, Iff):
-            return bool(kids[0]) == bool(kids[1])
-        if isinstance(node, Arith):
-            return kids[0] + kids[1] if node.op == "+" else kids[0] - kids[1]
-        if isinstance(node, Compare):
-            a, b = kids
-            return {"=": a == b, "!=": a != b, "<": a < b, "<=": a <= b,
-                    ">": a > b, ">=": a >= b}[node.op]
-        raise TypeError(node)
-
-    return fold(f, combine)
 
 
 def domain(v) -> list:
