@@ -12,16 +12,15 @@ import os
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from explicit_game import Game
+from conftest import shared_path
 from gr1kit.check import verify_certificate, verify_strategy
 from gr1kit.tasks import load_spec
 from gr1kit.symbolic import certificate, extract_explicit, solve_gr1, synthesize_strategy
 from gr1kit.symbolic.backend import export_dag
 from gr1kit.symbolic.certificates import certificate_functions
 from gr1kit.symbolic.strategy import reachable_states
-from specgen import specs
-
-BENCH = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "benchmarks")
+from gr1kit.testing import small_gr1_specs
+from oracle import Game
 
 
 def _check_both(spec, semantics, max_states=100_000):
@@ -37,10 +36,10 @@ def _check_both(spec, semantics, max_states=100_000):
 
 @settings(max_examples=40, deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(specs(), st.sampled_from(["standard", "robotics"]))
+@given(small_gr1_specs(), st.sampled_from(["standard", "robotics"]))
 def test_solver_output_verifies_on_random_specs(spec, semantics):
     sol, res_e, res_c = _check_both(spec, semantics)
-    assert sol.realizable == Game(spec).is_realizable(semantics)
+    assert sol.realizable == Game(spec).realizable(semantics)
     if sol.realizable:
         assert res_e is not None and res_e.ok, res_e.describe()
         assert res_c.ok, res_c.describe()
@@ -54,9 +53,7 @@ SLUGS = ["firefighting.slugsin", "multi_robot_scenario.slugsin",
 
 @pytest.mark.parametrize("name", SLUGS)
 def test_slugs_examples_verify(name):
-    path = os.path.join(BENCH, "slugs_examples", name)
-    if not os.path.exists(path):
-        pytest.skip("benchmarks not present")
+    path = shared_path("benchmarks", "slugs_examples", name)
     sol, res_e, res_c = _check_both(load_spec(path), "standard")
     assert sol.realizable
     assert res_e.ok, res_e.describe()
@@ -66,9 +63,7 @@ def test_slugs_examples_verify(name):
 @pytest.mark.parametrize("name", ["amba_synt15/synt15_2.slugsin", "amba_jcss12/jcss12_2.slugsin",
                                   "genbuf/genbuf_2.slugsin", "grid_robot/grid_int_4.slugsin"])
 def test_small_amba_genbuf_certificates_verify(name):
-    path = os.path.join(BENCH, name)
-    if not os.path.exists(path):
-        pytest.skip("benchmarks not present")
+    path = shared_path("benchmarks", name)
     sol, res_e, res_c = _check_both(load_spec(path), "standard", max_states=2000)
     assert sol.realizable
     assert res_e is None or res_e.ok
@@ -79,7 +74,7 @@ def test_small_amba_genbuf_certificates_verify(name):
 @pytest.mark.parametrize("name", ["amba_synt15/synt15_5.slugsin", "genbuf/genbuf_5.slugsin",
                                   "amba_jcss12/jcss12_3.slugsin"])
 def test_larger_certificates_verify(name):
-    path = os.path.join(BENCH, name)
+    path = shared_path("benchmarks", name)
     sol, res_e, res_c = _check_both(load_spec(path), "standard", max_states=2000)
     assert sol.realizable and res_c.ok, res_c.describe()
 
@@ -102,9 +97,7 @@ MULTI_GOAL = ["genbuf/genbuf_3.slugsin", "amba_synt15/synt15_2.slugsin",
 
 
 def _bench_spec(name):
-    path = os.path.join(BENCH, name)
-    if not os.path.exists(path):
-        pytest.skip("benchmarks not present")
+    path = shared_path("benchmarks", name)
     return load_spec(path)
 
 
@@ -262,7 +255,7 @@ def _pipeline_in_a_pool_worker(path):
 
 def test_pipeline_in_a_pool_worker_stays_in_one_process():
     import multiprocessing
-    path = os.path.join(BENCH, "genbuf", "genbuf_5.slugsin")
+    path = shared_path("benchmarks", "genbuf", "genbuf_5.slugsin")
     with multiprocessing.get_context("fork").Pool(1) as pool:
         processes, realizable, ok, jobs = pool.apply(_pipeline_in_a_pool_worker, (path,))
     assert (processes, realizable, ok, jobs) == (1, True, True, 1)

@@ -4,7 +4,7 @@ from hypothesis import given, settings, strategies as st
 
 from gr1kit.symbolic import SolveOptions, available_backends, make_manager, solve_gr1
 from gr1kit.testing import gr1_specs
-from sym_oracle import ExplicitGame
+from oracle import Game
 from test_symbolic_oracle import symbolic_winning_states
 from zoo import zoo_spec
 
@@ -21,7 +21,7 @@ def test_a_kept_manager_solves_each_spec_as_a_fresh_one(specs, semantics):
         sol = solve_gr1(spec, semantics, SolveOptions(jobs=2, fork_after=0.0), mgr=mgr)
         assert sol.game.mgr is mgr
         assert "rival_won" not in sol.iterations
-        assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+        assert symbolic_winning_states(sol) == Game(spec).winning()
         fresh = solve_gr1(spec, semantics, SolveOptions(jobs=1))
         assert sol.realizable == fresh.realizable
         assert sol.env_vacuous == fresh.env_vacuous

@@ -6,12 +6,13 @@ from dataclasses import replace
 import pytest
 from hypothesis import example, given, settings, strategies as st
 
+from conftest import shared_path
 from gr1kit.logic.bitblast import value_of_bits
 from gr1kit.symbolic import (SolveOptions, extract_explicit, reachable_states, solve_gr1,
                              synthesize_strategy)
 from gr1kit.symbolic.certificates import certificate_functions
 from gr1kit.testing import gr1_specs
-from sym_oracle import ExplicitGame, evaluate
+from oracle import Game, evaluate
 from zoo import zoo_spec
 
 ONE = SolveOptions(jobs=1)
@@ -19,21 +20,19 @@ TWO_AT_ONCE = SolveOptions(jobs=2, fork_after=0.0)   # the second process from t
 
 
 def _oracle_state(game, a, prime=""):
-    """The oracle state of assignment ``a`` (its primed bits with
-    ``prime="'"``), or None when a value is out of range."""
-    spec = game.spec
-    val = {}
-    for v in spec.variables:
+    """The oracle state (values in declaration order) of assignment ``a``
+    (its primed bits with ``prime="'"``), or None when a value is out of
+    range."""
+    state = []
+    for v in game.spec.variables:
         if v.is_bool:
-            val[v.name] = a[v.name + prime]
+            state.append(a[v.name + prime])
         else:
-            bits = [a[b + prime] for b in game.layout.bits(v.name)]
-            val[v.name] = value_of_bits(bits, v.lo)
-            if not v.lo <= val[v.name] <= v.hi:
+            value = value_of_bits([a[b + prime] for b in game.layout.bits(v.name)], v.lo)
+            if not v.lo <= value <= v.hi:
                 return None
-    x = tuple(sorted((v.name, val[v.name]) for v in spec.env_vars))
-    y = tuple(sorted((v.name, val[v.name]) for v in spec.sys_vars))
-    return (x, y)
+            state.append(value)
+    return tuple(state)
 
 
 def symbolic_states(game, u):
@@ -68,11 +67,10 @@ def symbolic_moves(game, rel):
 @example(zoo_spec("integer_chase"), "standard")
 @example(zoo_spec("init_choice"), "robotics")
 def test_verdict_and_winning_set_match_oracle(spec, semantics):
-    oracle = ExplicitGame(spec)
-    z = oracle.winning()
+    oracle = Game(spec)
     sol = solve_gr1(spec, semantics)
-    assert symbolic_winning_states(sol) == z
-    assert sol.realizable == oracle.realizable(semantics, z)
+    assert symbolic_winning_states(sol) == oracle.winning()
+    assert sol.realizable == oracle.realizable(semantics)
 
 
 @settings(max_examples=60)
@@ -110,20 +108,18 @@ def test_strategy_relation_is_the_rank_rule(spec):
     finally:
         m._MANY_LAYERS, m._BALANCED_NODES = saved
     assert ways == [strat.relations] * len(ways)
-    oracle = ExplicitGame(spec)
-    z = oracle.winning()
+    oracle = Game(spec)
     for j, rel in enumerate(strat.relations):
-        assert symbolic_moves(sol.game, rel) == oracle.strategy_moves(j, z), j
+        assert symbolic_moves(sol.game, rel) == oracle.strategy_moves(j), j
 
 
 def _solved_with_oracle(spec):
-    """``(solution, strategy, oracle, oracle's Z)`` of a realizable
-    ``spec`` (standard semantics), else None."""
+    """``(solution, strategy, oracle)`` of a realizable ``spec``
+    (standard semantics), else None."""
     sol = solve_gr1(spec)
     if not sol.realizable:
         return None
-    oracle = ExplicitGame(spec)
-    return sol, synthesize_strategy(sol), oracle, oracle.winning()
+    return sol, synthesize_strategy(sol), Game(spec)
 
 
 @settings(max_examples=60)
@@ -136,14 +132,14 @@ def test_reachable_states_match_oracle(spec, rnd):
     got = _solved_with_oracle(spec)
     if got is None:
         return
-    sol, strat, oracle, z = got
+    sol, strat, oracle = got
     game = sol.game
-    assert symbolic_states(game, reachable_states(strat)) == oracle.reachable(z)
+    assert symbolic_states(game, reachable_states(strat)) == oracle.reachable()
     start = rnd.sample(oracle.states, min(2, len(oracle.states)))
     bdd = game.mgr.false
     for s in start:
         bdd = bdd | _state_bdd(game, s)
-    assert symbolic_states(game, reachable_states(strat, bdd)) == oracle.reachable(z, start)
+    assert symbolic_states(game, reachable_states(strat, bdd)) == oracle.reachable(start)
 
 
 @settings(max_examples=60)
@@ -157,33 +153,37 @@ def test_certificate_functions_pick_oracle_moves(spec):
     got = _solved_with_oracle(spec)
     if got is None:
         return
-    sol, strat, oracle, z = got
+    sol, strat, oracle = got
     game = sol.game
     bdd = game.bdd
     reach = reachable_states(strat)
-    for inv, states in ((reach, oracle.reachable(z)), (sol.winning, z)):
-        asked = sorted((s, x) for s in states for x in oracle.inputs[s])
+    for inv, states in ((reach, oracle.reachable()), (sol.winning, oracle.winning())):
+        asked = sorted((s, x) for s in states for x, _ in oracle.moves[s])
         for j in range(len(strat.relations)):
-            allowed = oracle.strategy_moves(j, z)
+            allowed = oracle.strategy_moves(j)
             for kind in ("small", "fast"):
                 chosen = inv & game.env_trans
                 for b, f in certificate_functions(strat, inv, j, kind):
                     chosen = chosen & bdd.apply("equiv", bdd.var(b + "'"), f)
                 picked = symbolic_moves(game, chosen)
                 assert picked <= allowed, (j, kind)
-                assert sorted((s, t[0]) for s, t in picked) == asked, (j, kind)
+                assert sorted((s, _input(oracle, t)) for s, t in picked) == asked, (j, kind)
+
+
+def _input(oracle, t):
+    """The env values of oracle state ``t``."""
+    return tuple(t[i] for i in oracle.env)
 
 
 def _state_bdd(game, s):
     """The BDD of oracle state ``s``."""
-    lo = {v.name: v.lo for v in game.spec.variables if not v.is_bool}
     bits = {}
-    for name, value in s[0] + s[1]:
-        if name in lo:
-            bits.update((b, bool(((value - lo[name]) >> k) & 1))
-                        for k, b in enumerate(game.layout.bits(name)))
+    for v, value in zip(game.spec.variables, s):
+        if v.is_bool:
+            bits[v.name] = value
         else:
-            bits[name] = value
+            bits.update((b, bool(((value - v.lo) >> k) & 1))
+                        for k, b in enumerate(game.layout.bits(v.name)))
     return game.bdd.cube(bits)
 
 
@@ -197,7 +197,7 @@ def test_explicit_strategy_never_violates_safety_nor_gets_stuck(spec, semantics,
     ex = extract_explicit(synthesize_strategy(sol))
     assert ex.complete
     doc = ex.doc
-    oracle = ExplicitGame(spec)
+    oracle = Game(spec)
     states = doc["states"]
     env_names = [v.name for v in spec.env_vars]
     for _ in range(5):
@@ -207,8 +207,8 @@ def test_explicit_strategy_never_violates_safety_nor_gets_stuck(spec, semantics,
         for _step in range(15):
             cur = q["valuation"]
             # Every admissible input has exactly one successor.
-            allowed = {tuple(sorted(dict(x).items()))
-                       for x in oracle.inputs[_state_key(spec, cur)]}
+            allowed = {tuple(sorted(zip(oracle.env_names, x)))
+                       for x, _ in oracle.moves[tuple(cur[v.name] for v in spec.variables)]}
             offered = [tuple(sorted((n, states[s]["valuation"][n]) for n in env_names))
                        for s in q["successors"]]
             assert sorted(offered) == sorted(allowed)
@@ -218,12 +218,6 @@ def test_explicit_strategy_never_violates_safety_nor_gets_stuck(spec, semantics,
             for c in spec.sys_safety:
                 assert evaluate(c.formula, cur, nxt["valuation"]), c.id
             q = nxt
-
-
-def _state_key(spec, val):
-    x = tuple(sorted((v.name, val[v.name]) for v in spec.env_vars))
-    y = tuple(sorted((v.name, val[v.name]) for v in spec.sys_vars))
-    return (x, y)
 
 
 @settings(max_examples=40)
@@ -242,7 +236,7 @@ def test_fixpoint_recycling_changes_nothing(spec):
     assert warm.iterations["X"] <= plain.iterations["X"]
     for j in range(len(game.sys_live)):
         assert goal_layers(warm, j) == goal_layers(plain, j)
-    assert symbolic_winning_states(warm) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(warm) == Game(spec).winning()
     for recycle in (False, True):   # reuse alone, and reuse without recycling
         other = solve_game(game, options=SolveOptions(recycle=recycle, keep_layers=True,
                                                       reuse=not recycle))
@@ -292,7 +286,7 @@ def test_layers_are_the_textbook_iterates(spec):
     from gr1kit.symbolic import encode_spec, goal_layers, solve_game
     game = encode_spec(spec)
     sol = solve_game(game)
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(sol) == Game(spec).winning()
     for j, goal in enumerate(game.sys_live):
         assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
 
@@ -321,7 +315,7 @@ def test_cpre_is_the_textbook_cpre_and_matches_oracle(spec):
     game = encode_spec(spec)
     mgr = game.mgr
     sol = solve_game(game)
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(sol) == Game(spec).winning()
     z_p = game.prime(sol.winning)
     targets = [z_p, mgr.true, mgr.false]
     for j, goal in enumerate(game.sys_live):
@@ -371,7 +365,7 @@ def test_reused_goals_are_exercised(name):
                                                   reuse=False))
     assert sol.iterations["goals_reused"] >= 1
     assert sol.winning == plain.winning
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(sol) == Game(spec).winning()
     for j in range(len(game.sys_live)):
         assert goal_layers(sol, j) == goal_layers(plain, j)
 
@@ -389,7 +383,7 @@ def test_grouped_bit_pairs_and_paused_reordering_change_nothing(spec, semantics)
     plain = solve_game(encode_spec(spec, group_pairs=False), semantics)
     assert grouped.realizable == plain.realizable
     z = symbolic_winning_states(grouped)
-    assert z == symbolic_winning_states(plain) == ExplicitGame(spec).winning()
+    assert z == symbolic_winning_states(plain) == Game(spec).winning()
     if grouped.realizable:
         game = grouped.game
         paused = synthesize_strategy(grouped)
@@ -420,14 +414,14 @@ def test_reordering_budget_changes_nothing(spec):
     """With the budget firing at once (reordering off from the first check
     on, wherever that falls) the solver gives the oracle's Z."""
     sol = _solve_with_budget_firing(spec)
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(sol) == Game(spec).winning()
 
 
 def test_reordering_budget_fires_in_the_encoding_and_fixpoint():
     sol = _solve_with_budget_firing(zoo_spec("integer_counter"))
     if sol.game.mgr.name == "cudd":
         assert sol.game.mgr.reordering_stopped is not None
-    assert symbolic_winning_states(sol) == ExplicitGame(zoo_spec("integer_counter")).winning()
+    assert symbolic_winning_states(sol) == Game(zoo_spec("integer_counter")).winning()
 
 
 @settings(max_examples=30, deadline=None)
@@ -450,7 +444,7 @@ def test_two_processes_change_nothing(spec):
     assert sol.winning == plain.winning and sol.realizable == plain.realizable
     for j, goal in enumerate(game.sys_live):
         assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(sol) == Game(spec).winning()
     # Without layers to send back, the same Z.
     bare = solve_game(game, options=SolveOptions(jobs=2, fork_after=0.0, keep_layers=False))
     assert bare.winning == plain.winning and bare.layers is None
@@ -498,9 +492,7 @@ def _failing_partner(when):
 def test_a_failed_partner_leaves_its_goals_here(monkeypatch, when):
     from gr1kit.symbolic import encode_spec, goal_layers, processes, solve_game
     from gr1kit.tasks import load_spec
-    here = os.path.dirname(os.path.abspath(__file__))
-    spec = load_spec(os.path.join(here, "..", "..", "..", "shared", "benchmarks", "genbuf",
-                                  "genbuf_5.slugsin"))
+    spec = load_spec(shared_path("benchmarks", "genbuf", "genbuf_5.slugsin"))
     game = encode_spec(spec)
     plain = solve_game(game, options=ONE)
     assert plain.iterations["Z"] >= 2     # so that there is a second round
@@ -623,7 +615,7 @@ def test_a_rival_that_wins_the_race_changes_nothing(spec, semantics):
     assert sol.env_vacuous == plain.env_vacuous
     for j, goal in enumerate(game.sys_live):
         assert goal_layers(sol, j) == _textbook_layers(game, sol.winning, goal)
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(sol) == Game(spec).winning()
 
 
 class _SeeRival:
@@ -665,7 +657,7 @@ def test_a_rival_started_while_encoding_changes_nothing(spec, semantics):
         assert sol.iterations["processes"] == 1 and race.handed == [False]
         return
     assert sol.iterations["processes"] == 2 and sol.iterations["rival_won"] == 1
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(sol) == Game(spec).winning()
     plain = solve_gr1(spec, semantics, ONE)
     assert sol.realizable == plain.realizable and sol.env_vacuous == plain.env_vacuous
     for j, goal in enumerate(game.sys_live):
@@ -716,7 +708,7 @@ def test_a_realizability_check_races_only_after_a_long_encoding(
                                                 parallel="goals"))
     assert set(multiprocessing.active_children()) <= before
     assert list(tmp_path.iterdir()) == []
-    assert symbolic_winning_states(sol) == ExplicitGame(spec).winning()
+    assert symbolic_winning_states(sol) == Game(spec).winning()
     assert sol.realizable == goals.realizable and sol.layers is None
     if sol.game.mgr.name != "cudd":
         return
