@@ -1,58 +1,46 @@
 #!/usr/bin/env python3
-"""Verify the certificates of the largest benchmark instances, over several runs.
+"""Make and verify the certificates of the largest benchmark instances, over several sittings.
 
-The z3 check of a large certificate (genbuf_70: 78 minutes on two cores;
-genbuf_80 and up: hours) does not fit in one sitting, nor always on one
-machine.  This runner keeps, per instance, the certificate (xz-compressed,
-about a tenth of its size) and the journal of its verification
-(`gr1kit verify --journal`, docs/formats/journal.md) in the store
-`benchmarks/scale/`, which is committed, so that each invocation goes on
-where the last one stopped, on this machine or on a fresh clone:
+The z3 check of a large certificate takes hours (genbuf_100: about 16 h
+of two cores), more than one sitting.  This runner keeps, per instance,
+the certificate and the journal of its verification (`gr1kit verify
+--journal`, docs/formats/journal.md) in a directory you name (`--out DIR`;
+by default `gr1kit-verify-scale` in the system's temporary directory, never
+inside the repository), so that each invocation goes on where the last
+one stopped:
 
 1. no certificate yet: `gr1kit check FILE --no-verify --certificate CERT`
    (synthesis and the certificate's export; written to a temporary name
-   and renamed when complete, so an interrupted export leaves none), then
-   compressed into the store;
-2. then `gr1kit verify FILE CERT --journal JOURNAL --timeout BUDGET`, on
-   the certificate decompressed into the scratch folder
-   `benchmarks/results/scale/` (git-ignored): the goals verified are
-   recorded in the store's journal as they finish; over the budget the
-   run stops (exit 3) and the next invocation goes on.
+   and renamed when complete, so an interrupted export leaves none);
+2. then `gr1kit verify FILE CERT --journal JOURNAL --timeout BUDGET`: the
+   goals verified are recorded in the journal as they finish; over the
+   budget the run stops (exit 3) and the next invocation goes on.
 
-Each step appends a row to the store's `log.csv` (UTC time, instance,
-step, exit code, wall seconds, peak RSS of gr1kit's main process, goals
-recorded / goals), and the
-last line printed per instance says where it stands: `verified` (exit 0 of a
-verify whose goals are all in the journal), `FAILED` (exit 4), or `N/M
-goals` so far.  The summed wall seconds of the goals in the journal are the
-verification's cost, whatever the number of sittings.  `--status` says
-`verified` only where log.csv has a verify step that exited 0 after the
-journal's last goal (the initial obligation and the certificate's shape
-are checked by each sitting, not kept in the journal).
+Each step appends a row to `DIR/log.csv` (UTC time, instance, step, exit
+code, wall seconds, peak RSS of gr1kit's main process, goals recorded /
+goals), and the last line printed per instance says where it stands:
+`verified` (exit 0 of a verify whose goals are all in the journal),
+`FAILED` (exit 4), or `N/M goals`.  The summed wall seconds of the goals
+in the journal are the verification's cost, whatever the number of
+sittings.  `--status` says `verified` only where log.csv has a verify step
+that exited 0 after the journal's last goal (the initial obligation and the
+certificate's shape are checked by each sitting, not kept in the journal).
 
-    .venv/bin/python benchmarks/verify_scale.py genbuf/genbuf_80 --budget 7200
-    .venv/bin/python benchmarks/verify_scale.py --certificate-only genbuf/genbuf_90
-    .venv/bin/python benchmarks/verify_scale.py --status genbuf/genbuf_80 genbuf/genbuf_90
-    .venv/bin/python benchmarks/verify_scale.py --remake --certificate-only genbuf/genbuf_90
+    .venv/bin/python benchmarks/verify_scale.py genbuf/genbuf_100 --out ~/scale --budget 7200
+    .venv/bin/python benchmarks/verify_scale.py --status genbuf/genbuf_100 --out ~/scale
+    .venv/bin/python benchmarks/verify_scale.py --certificate-only genbuf/genbuf_90 --out ~/scale
+    .venv/bin/python benchmarks/verify_scale.py --remake genbuf/genbuf_90 --out ~/scale
 
 The certificate is kept, not made again: making it again need not give
 the same file (the solver races two variable orders, and CUDD's
 reordering has a time budget), and the journal is bound to the file's
-content.  The store keeps the decompressed certificate's sha256 beside it
-(`.sha256`); a working copy in the scratch folder that differs from it
-is set aside and the store's unpacked.  A certificate made by another
-version of gr1kit stays valid (the checker reads it as a file); a
-journal is bound to the checker's source, so after a change to
-`gr1kit/check` or `gr1kit/logic` the journal is refused and this runner
-moves it out of the store, into the scratch folder (`JOURNAL.<key>`),
-and starts a new one.
-
-`--remake` makes the certificate again, after moving the store's copy and
-its journal into the scratch folder (`….replaced-<sha256 prefix>`; the
-store's copy also stays in git's history).  The z3 check's cost depends
-on the output functions a synthesis happens to choose: genbuf_90's
-second certificate had 1.63 M nodes against 2.18 M and its first goals
-took 268-423 s against 848 s (docs/verification.md, "genbuf_90's certificate made again").
+content.  A journal is also bound to the checker's source, so after a
+change to `gr1kit/check` or `gr1kit/logic` (or another z3) it is refused;
+this runner then moves it aside (`JOURNAL.<key prefix>`) and the next
+invocation starts a new one.  `--remake` makes the certificate again,
+after moving the old one and its journal aside (`….replaced-<sha256
+prefix>`): the z3 check's cost depends on the output functions a
+synthesis happens to choose.
 """
 from __future__ import annotations
 
@@ -62,9 +50,9 @@ import csv
 import datetime
 import hashlib
 import json
-import lzma
 import os
 import sys
+import tempfile
 import threading
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -73,95 +61,37 @@ sys.path.insert(0, HERE)
 
 from _proc import run_child  # noqa: E402
 
+__all__ = ["default_out", "main"]
+
 DEFAULT_BENCH = os.path.join(os.path.dirname(ROOT), "shared", "benchmarks")
 
 
-DEFAULT_STORE = os.path.join(HERE, "scale")
-DEFAULT_SCRATCH = os.path.join(HERE, "results", "scale")
+def default_out():
+    """The default folder: ``gr1kit-verify-scale`` in the temporary directory."""
+    return os.path.join(tempfile.gettempdir(), "gr1kit-verify-scale")
 
 
-def _paths(store, scratch, name):
-    """(compressed certificate in the store, working copy, journal)."""
+def _paths(out, name):
+    """(certificate, journal) of instance `name` in the folder `out`."""
     stem = name.replace("/", "__")
-    return (os.path.join(store, stem + ".certificate.json.xz"),
-            os.path.join(scratch, stem + ".certificate.json"),
-            os.path.join(store, stem + ".journal"))
+    return (os.path.join(out, stem + ".certificate.json"),
+            os.path.join(out, stem + ".journal"))
 
 
-def _digest(path, opener=lambda p: open(p, "rb")):
-    """sha256 (hex) of what ``opener(path)`` reads (the file's bytes)."""
+def _inside(path, root):
+    path, root = os.path.realpath(path), os.path.realpath(root)
+    return os.path.commonpath([path, root]) == root
+
+
+def _digest(path):
+    """sha256 (hex) of the file's bytes."""
     h = hashlib.sha256()
-    with opener(path) as fh:
+    with open(path, "rb") as fh:
         while True:
             block = fh.read(1 << 20)
             if not block:
                 return h.hexdigest()
             h.update(block)
-
-
-def _sums_path(packed):
-    """The store's record of the decompressed certificate's sha256, in
-    ``sha256sum``'s format (``xz -dc X.xz | sha256sum`` gives the same)."""
-    return packed[:-len(".xz")] + ".sha256"
-
-
-def _write_sum(packed, digest):
-    name = os.path.basename(packed)[:-len(".xz")]
-    with open(_sums_path(packed), "w", encoding="utf-8") as fh:
-        fh.write(f"{digest}  {name}\n")
-
-
-def _stored_sum(packed):
-    """sha256 of the store's certificate, decompressed: from its ``.sha256``
-    file, which is written (by decompressing once) where it is missing."""
-    path = _sums_path(packed)
-    if os.path.exists(path):
-        with open(path, encoding="utf-8") as fh:
-            return fh.read().split()[0]
-    digest = _digest(packed, lzma.open)
-    _write_sum(packed, digest)
-    return digest
-
-
-def _working_copy(name, packed, cert):
-    """Make ``cert`` the store's certificate, decompressed.
-
-    A working copy that differs from the store's (another machine's
-    certificate pulled into the store, say) is kept aside under
-    ``CERT.stale-<sha256 prefix>``, not overwritten, and the store's is
-    unpacked: the store's journal is bound to the store's certificate.
-    """
-    want = _stored_sum(packed)
-    if os.path.exists(cert):
-        have = _digest(cert)
-        if have == want:
-            return
-        aside = f"{cert}.stale-{have[:12]}"
-        os.replace(cert, aside)
-        print(f"{name}: the working copy of the certificate differs from the store's;"
-              f" kept as {aside}, the store's unpacked", flush=True)
-    _unpack(packed, cert)
-
-
-def _copy(src, dst, opener_in, opener_out):
-    """Copy ``src`` to ``dst`` through a temporary name, renamed when whole."""
-    part = dst + ".part"
-    with opener_in(src) as fin, opener_out(part) as fout:
-        while True:
-            block = fin.read(1 << 20)
-            if not block:
-                break
-            fout.write(block)
-    os.replace(part, dst)
-
-
-def _compress(cert, packed):
-    _copy(cert, packed, lambda p: open(p, "rb"),
-          lambda p: lzma.open(p, "wb", preset=6))
-
-
-def _unpack(packed, cert):
-    _copy(packed, cert, lambda p: lzma.open(p, "rb"), lambda p: open(p, "wb"))
 
 
 def _journal_state(journal):
@@ -206,7 +136,7 @@ def _now():
 
 
 def _last_verified(log, name, goals, since):
-    """The UTC time of the last row of `log` (the store's log.csv) in which
+    """The UTC time of the last row of `log` (the folder's log.csv) in which
     a verify step of `name` exited 0 with all `goals` recorded, no earlier
     than `since` (the journal's last goal), or None."""
     if not os.path.exists(log):
@@ -227,7 +157,7 @@ def _last_verified(log, name, goals, since):
 
 
 def _status(name, journal, log=None):
-    """Where an instance stands.  With `log` (the store's log.csv), a
+    """Where an instance stands.  With `log` (the folder's log.csv), a
     journal holding every goal is said verified only if a verify step
     ended with exit 0 after its last goal: the initial obligation and the
     certificate's shape are checked by that step, not kept in the journal."""
@@ -258,18 +188,17 @@ def _status(name, journal, log=None):
     return text
 
 
-def _set_aside(name, packed, cert, journal, scratch):
-    """Move an instance's certificate (store and working copy) and journal
-    into the scratch folder, each named with the certificate's sha256
-    prefix, so that the next step makes the certificate again."""
-    if not os.path.exists(packed) and not os.path.exists(cert):
+def _set_aside(name, cert, journal):
+    """Rename an instance's certificate and journal to ``….replaced-<sha256
+    prefix of the certificate>``, so that the next step makes the
+    certificate again."""
+    if not os.path.exists(cert):
         return
-    tag = (_stored_sum(packed) if os.path.exists(packed)
-           else _digest(cert))[:12]
+    tag = _digest(cert)[:12]
     moved = []
-    for src in (packed, _sums_path(packed), cert, journal):
+    for src in (cert, journal):
         if os.path.exists(src):
-            dst = os.path.join(scratch, f"{os.path.basename(src)}.replaced-{tag}")
+            dst = f"{src}.replaced-{tag}"
             os.replace(src, dst)
             moved.append(dst)
     print(f"{name}: the certificate {tag} and its journal set aside ({', '.join(moved)})",
@@ -304,14 +233,14 @@ def _watching(name, journal, every=10.0):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("instances", nargs="+", help="family/stem, e.g. genbuf/genbuf_80")
-    ap.add_argument("--benchmarks", default=DEFAULT_BENCH)
-    ap.add_argument("--store", default=DEFAULT_STORE,
-                    help="committed folder of compressed certificates, journals and log.csv"
-                         " (default benchmarks/scale)")
-    ap.add_argument("--scratch", default=DEFAULT_SCRATCH,
-                    help="folder for the decompressed certificates and refused journals"
-                         " (default benchmarks/results/scale, git-ignored)")
+    ap.add_argument("instances", nargs="+", help="family/stem, e.g. genbuf/genbuf_100")
+    ap.add_argument("--benchmarks", default=DEFAULT_BENCH,
+                    help="the benchmark folder (default ../shared/benchmarks next to the"
+                         " repository)")
+    ap.add_argument("--out", default=None, metavar="DIR",
+                    help="folder of the certificates, journals and log.csv, kept between"
+                         " sittings; outside the repository (default gr1kit-verify-scale"
+                         " in the temporary directory, which a reboot may empty)")
     ap.add_argument("--budget", type=float, default=3600,
                     help="seconds for this invocation's verify step (default 3600)")
     ap.add_argument("--check-timeout", type=float, default=3600,
@@ -321,34 +250,37 @@ def main(argv=None) -> int:
     ap.add_argument("--certificate-only", action="store_true",
                     help="make the missing certificates; verify nothing")
     ap.add_argument("--remake", action="store_true",
-                    help="make the certificate again: the store's certificate and journal"
-                         " are moved into the scratch folder first (a second synthesis"
-                         " need not give the same file, and may give a smaller one)")
+                    help="make the certificate again: the old certificate and its journal"
+                         " are renamed aside first (a second synthesis need not give the"
+                         " same file, and may give a smaller one)")
     args = ap.parse_args(argv)
-    os.makedirs(args.store, exist_ok=True)
-    os.makedirs(args.scratch, exist_ok=True)
+    out = args.out or default_out()
+    if _inside(out, ROOT):
+        print(f"{out}: inside the repository; --out must be a folder outside it",
+              file=sys.stderr)
+        return 2
+    os.makedirs(out, exist_ok=True)
+    log = os.path.join(out, "log.csv")
     gr1kit = [sys.executable, "-m", "gr1kit"]
     jobs = ["--jobs", str(args.jobs)] if args.jobs else []
     worst = 0
     for name in args.instances:
         spec = os.path.join(args.benchmarks, name + ".slugsin")
-        packed, cert, journal = _paths(args.store, args.scratch, name)
+        cert, journal = _paths(out, name)
         if args.status:
             try:
-                text = _status(name, journal, os.path.join(args.store, "log.csv"))
+                text = _status(name, journal, log)
             except (ValueError, TypeError) as exc:   # TypeError: a field's type edited
                 print(f"{journal}: not a journal gr1kit wrote ({exc})", file=sys.stderr)
                 worst = max(worst, 2)
                 continue
-            print(text + ("" if os.path.exists(packed) else " (no certificate yet)"))
+            print(text + ("" if os.path.exists(cert) else " (no certificate yet)"))
             continue
         if not os.path.exists(spec):
             print(f"{name}: no such benchmark {spec}", file=sys.stderr)
             return 2
         if args.remake:
-            _set_aside(name, packed, cert, journal, args.scratch)
-        if os.path.exists(packed):
-            _working_copy(name, packed, cert)
+            _set_aside(name, cert, journal)
         if not os.path.exists(cert):
             part = cert + ".part"
             cmd = gr1kit + ["check", spec, "--no-verify", "--certificate", part,
@@ -356,20 +288,16 @@ def main(argv=None) -> int:
                             "--timeout", str(args.check_timeout)] + jobs
             print(f"{name}: synthesis and certificate ({' '.join(cmd[2:])})", flush=True)
             res = run_child(cmd, args.check_timeout + 60, cwd=ROOT)
-            _log(args.store, [_now(), name, "certificate", res.returncode, round(res.wall, 1),
-                            round(res.peak_rss_mb, 1), "", ""])
+            _log(out, [_now(), name, "certificate", res.returncode, round(res.wall, 1),
+                       round(res.peak_rss_mb, 1), "", ""])
             if res.returncode != 0 or not os.path.exists(part):
                 print(f"{name}: certificate step exit {res.returncode}"
                       f" ({(res.stderr or '').strip()[-300:]})")
                 worst = max(worst, 1)
                 continue
             os.replace(part, cert)
-        if not os.path.exists(packed):
-            _compress(cert, packed)
-            _write_sum(packed, _digest(cert))
         if args.certificate_only:
-            print(f"{name}: certificate {packed} ({os.path.getsize(packed) / 2**20:.1f} MiB;"
-                  f" {os.path.getsize(cert) / 2**20:.1f} MiB decompressed in {cert})")
+            print(f"{name}: certificate {cert} ({os.path.getsize(cert) / 2**20:.1f} MiB)")
             continue
         cmd = gr1kit + ["verify", spec, cert, "--journal", journal, "--json", "-q",
                         "--timeout", str(args.budget)] + jobs
@@ -378,19 +306,16 @@ def main(argv=None) -> int:
             res = run_child(cmd, args.budget + 60, cwd=ROOT)
         if res.returncode == 2 and "belongs to another check" in (res.stderr or ""):
             st = _journal_state(journal)
-            aside = os.path.join(args.scratch, os.path.basename(journal))
-            aside = f"{aside}.{(st[0] or 'old')[:12]}" if st else aside + ".old"
+            aside = f"{journal}.{(st[0] or 'old')[:12]}" if st else journal + ".old"
             os.replace(journal, aside)
-            import z3
             print(f"{name}: the journal is another checker's (gr1kit/check, gr1kit/logic or"
-                  f" z3's version, here {z3.get_full_version()}, differ from those it was"
-                  f" made with; benchmarks/scale/README.md names its z3); moved to {aside};"
+                  f" z3's version differ from those it was made with); moved to {aside};"
                   " run again")
             worst = max(worst, 1)
             continue
         if res.returncode == 2:     # gr1kit's one-line error, e.g. a journal edited by hand
-            _log(args.store, [_now(), name, "verify", 2, round(res.wall, 1),
-                            round(res.peak_rss_mb, 1), "", ""])
+            _log(out, [_now(), name, "verify", 2, round(res.wall, 1),
+                       round(res.peak_rss_mb, 1), "", ""])
             lines = (res.stderr or "").strip().splitlines()
             print(f"{name}: verify step exit 2: {lines[-1] if lines else '(no message)'}",
                   file=sys.stderr)
@@ -398,8 +323,8 @@ def main(argv=None) -> int:
             continue
         st = _journal_state(journal)
         recorded, goals = (len(st[2]), st[1]) if st else (0, "")
-        _log(args.store, [_now(), name, "verify", res.returncode, round(res.wall, 1),
-                        round(res.peak_rss_mb, 1), recorded, goals])
+        _log(out, [_now(), name, "verify", res.returncode, round(res.wall, 1),
+                   round(res.peak_rss_mb, 1), recorded, goals])
         if res.returncode == 0:
             print(f"{name}: verified; "
                   + _status(name, journal).split(": ", 1)[1].removesuffix(" so far"))

@@ -9,9 +9,7 @@ from __future__ import annotations
 import csv
 import hashlib
 import json
-import lzma
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -186,21 +184,33 @@ def test_gr1kit_driver_jobs_and_workers_memory():
     assert got[1]["workers_peak_rss_mb"] == 0 < got[2]["workers_peak_rss_mb"]
 
 
+def _repo_files():
+    """The repository's files that git does not ignore, tracked or not."""
+    r = subprocess.run(["git", "-C", str(REPO), "ls-files", "--cached", "--others",
+                        "--exclude-standard"], capture_output=True, text=True)
+    if r.returncode != 0:
+        pytest.skip("not a git checkout")
+    return set(r.stdout.splitlines())
+
+
 def test_verify_scale_goes_on_from_its_journal(tmp_path):
     script = REPO / "benchmarks" / "verify_scale.py"
-    bench, store, scratch = _bench(tmp_path), tmp_path / "scale", tmp_path / "scratch"
-    args = ["toy/copy_1", "--benchmarks", bench, "--store", store, "--scratch", scratch,
-            "--budget", 100]
+    bench, out = _bench(tmp_path), tmp_path / "scale"
+    args = ["toy/copy_1", "--benchmarks", bench, "--out", out, "--budget", 100]
+    before = _repo_files()
     first = _run(script, *args)
     assert first.returncode == 0, first.stderr
+    assert "toy/copy_1: synthesis and certificate (gr1kit check " in first.stdout, first.stdout
     assert "toy/copy_1: verified; 1/1 goals recorded" in first.stdout
     assert first.stdout.rstrip().endswith("(summed over processes)"), first.stdout
+    cert, journal = out / "toy__copy_1.certificate.json", out / "toy__copy_1.journal"
+    assert json.loads(cert.read_text())["goals"] and journal.exists()
+    assert _repo_files() == before                  # nothing written into the tree
     status = _run(script, "--status", *args)
     assert status.returncode == 0 and status.stdout.strip().startswith(
         "toy/copy_1: 1/1 goals recorded"), status.stdout
     assert "; verified (the verify step logged at " in status.stdout, status.stdout
     # A journal edited by hand: one line on stderr naming it, exit 2, no traceback.
-    journal = store / "toy__copy_1.journal"
     kept = journal.read_text()
     for bad in (kept.replace('"at":"', '"at":"x', 1), kept + "{not json\n",
                 kept + "[1]\n"):
@@ -210,71 +220,69 @@ def test_verify_scale_goes_on_from_its_journal(tmp_path):
         assert broken.stderr.startswith(f"{journal}: not a journal gr1kit wrote ("), broken
         assert len(broken.stderr.strip().splitlines()) == 1, broken.stderr
     journal.write_text(kept)
-    packed = store / "toy__copy_1.certificate.json.xz"
-    cert, journal = scratch / "toy__copy_1.certificate.json", store / "toy__copy_1.journal"
-    assert lzma.decompress(packed.read_bytes()) == cert.read_bytes()
+    # The next sitting takes the certificate and the journal from the folder.
     made = cert.stat().st_mtime_ns
     again = _run(script, *args)
-    assert again.returncode == 0 and "synthesis" not in again.stdout
+    assert again.returncode == 0 and "synthesis" not in again.stdout, again.stdout
+    assert "toy/copy_1: verified; 1/1 goals recorded" in again.stdout
     assert cert.stat().st_mtime_ns == made             # the certificate is kept
-    # On a fresh clone only the store is there: the certificate is unpacked
-    # from it, not made again, and the journal goes on.
-    shutil.rmtree(scratch)
-    fresh = _run(script, *args)
-    assert fresh.returncode == 0 and "synthesis" not in fresh.stdout, fresh.stdout
-    assert lzma.decompress(packed.read_bytes()) == cert.read_bytes()
-    sums = store / "toy__copy_1.certificate.json.sha256"
-    assert sums.read_text() == (f"{hashlib.sha256(cert.read_bytes()).hexdigest()}"
-                                "  toy__copy_1.certificate.json\n")
-    # A working copy that is not the store's certificate (another one pulled
-    # into the store, say) is set aside, not used: the journal goes on.
-    theirs = cert.read_bytes()
-    cert.write_bytes(theirs.replace(b'"version"', b' "version"', 1))
-    stale = _run(script, *args)
-    assert stale.returncode == 0 and "differs from the store's" in stale.stdout, stale.stdout
-    assert cert.read_bytes() == theirs
-    [aside] = scratch.glob("toy__copy_1.certificate.json.stale-*")
-    assert aside.read_bytes() != theirs
-    with open(store / "log.csv", newline="") as fh:
+    with open(out / "log.csv", newline="") as fh:
         steps = [(r["step"], r["exit"], r["goals_recorded"]) for r in csv.DictReader(fh)]
-    assert steps == [("certificate", "0", ""), ("verify", "0", "1"), ("verify", "0", "1"),
-                     ("verify", "0", "1"), ("verify", "0", "1")]
-    # A journal of another checker is moved out of the store, not overwritten.
+    assert steps == [("certificate", "0", ""), ("verify", "0", "1"), ("verify", "0", "1")]
+    # A journal of another checker is moved aside, not overwritten.
     lines = journal.read_text().splitlines()
     head = json.loads(lines[0])
     head["key"] = "0" * 64
     journal.write_text("\n".join([json.dumps(head)] + lines[1:]) + "\n")
     moved = _run(script, *args)
     assert moved.returncode == 1 and "moved to" in moved.stdout
-    assert (scratch / "toy__copy_1.journal.000000000000").exists() and not journal.exists()
+    assert (out / "toy__copy_1.journal.000000000000").exists() and not journal.exists()
     status = _run(script, "--status", *args)
     assert "toy/copy_1: no journal yet" in status.stdout
     only = _run(script, "toy/copy_2", "--certificate-only", *args[1:])
     assert only.returncode == 0 and "toy/copy_2: certificate" in only.stdout
-    assert (store / "toy__copy_2.certificate.json.xz").exists()
-    assert not (store / "toy__copy_2.journal").exists()
-    # --remake: the store's certificate and journal go to the scratch folder,
-    # and a new certificate is made and verified.
+    assert (out / "toy__copy_2.certificate.json").exists()
+    assert not (out / "toy__copy_2.journal").exists()
+    # --remake: the certificate and its journal are renamed aside, and a new
+    # certificate is made and verified.
     _run(script, *args)
     old = hashlib.sha256(cert.read_bytes()).hexdigest()[:12]
     remade = _run(script, "--remake", *args)
     assert remade.returncode == 0, remade.stdout + remade.stderr
     assert "set aside" in remade.stdout and "synthesis" in remade.stdout
     assert "toy/copy_1: verified; 1/1 goals recorded" in remade.stdout
-    for name in ("toy__copy_1.certificate.json.xz", "toy__copy_1.certificate.json.sha256",
-                 "toy__copy_1.certificate.json", "toy__copy_1.journal"):
-        assert (scratch / f"{name}.replaced-{old}").exists(), name
-    assert packed.exists() and journal.exists()
-    assert lzma.decompress(packed.read_bytes()) == cert.read_bytes()
+    for name in ("toy__copy_1.certificate.json", "toy__copy_1.journal"):
+        assert (out / f"{name}.replaced-{old}").exists(), name
+    assert cert.exists() and journal.exists()
+    assert _repo_files() == before
+
+
+def test_verify_scale_writes_outside_the_repository(tmp_path):
+    """By default into the temporary directory; an ``--out`` inside the
+    repository is refused in one line, exit 2, before anything runs."""
+    script = REPO / "benchmarks" / "verify_scale.py"
+    bench = _bench(tmp_path)
+    env = dict(os.environ, TMPDIR=str(tmp_path / "tmp"))
+    (tmp_path / "tmp").mkdir()
+    r = subprocess.run([sys.executable, str(script), "toy/copy_1", "--benchmarks", str(bench),
+                        "--certificate-only"], capture_output=True, text=True, timeout=120,
+                       env=env)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "tmp" / "gr1kit-verify-scale" / "toy__copy_1.certificate.json").exists()
+    inside = REPO / "benchmarks" / "results" / "scale"
+    refused = _run(script, "toy/copy_1", "--benchmarks", bench, "--out", inside)
+    assert refused.returncode == 2 and refused.stdout == "", refused
+    assert refused.stderr == (f"{inside}: inside the repository; --out must be a folder"
+                              " outside it\n")
+    assert not inside.exists() or not any(inside.glob("toy__copy_1*"))
 
 
 def test_verify_scale_passes_on_gr1kit_refusing_a_journal(tmp_path):
     script = REPO / "benchmarks" / "verify_scale.py"
-    bench, store, scratch = _bench(tmp_path), tmp_path / "scale", tmp_path / "scratch"
-    args = ["toy/copy_1", "--benchmarks", bench, "--store", store, "--scratch", scratch,
-            "--budget", 100]
+    bench, out = _bench(tmp_path), tmp_path / "scale"
+    args = ["toy/copy_1", "--benchmarks", bench, "--out", out, "--budget", 100]
     assert _run(script, *args).returncode == 0
-    journal = store / "toy__copy_1.journal"
+    journal = out / "toy__copy_1.journal"
     kept = journal.read_text()
     for bad, where in ((kept + "{not json\n", "line 3, column 2: "),
                        (kept + "[1]\n", "line 3: ")):
@@ -289,7 +297,7 @@ def test_verify_scale_passes_on_gr1kit_refusing_a_journal(tmp_path):
         assert len(lines) == 1 and lines[0].startswith(
             f"toy/copy_1: verify step exit 2: gr1kit: {journal}: {where}"), sitting.stderr
         assert journal.read_text() == bad
-        with open(store / "log.csv", newline="", encoding="utf-8") as fh:
+        with open(out / "log.csv", newline="", encoding="utf-8") as fh:
             assert list(csv.DictReader(fh))[-1]["exit"] == "2"
 
 
@@ -311,7 +319,7 @@ def test_verify_scale_status_estimates_what_is_left(tmp_path):
              {"goal": 4, "seconds": 1.0, "at": "2026-01-02T03:04:05+00:00"}]
     journal.write_text("".join(json.dumps(r) + "\n" for r in rows))
     assert verify_scale._status("g/g_5", str(journal)).endswith("so far")
-    # With the store's log: all goals recorded is not yet verified; a
+    # With the folder's log: all goals recorded is not yet verified; a
     # verify step that exited 0 after the last goal, with every goal, is.
     log = tmp_path / "log.csv"
     head = "utc,instance,step,exit,wall_s,peak_rss_mib,goals_recorded,goals\n"
