@@ -54,12 +54,17 @@ from _proc import last_json_line, run_child  # noqa: E402
 from run_benchmarks import (DEFAULT_BENCHMARKS, DEFAULT_OUT, REPO,  # noqa: E402
                             parse_name)
 
-DEFAULT_PEER_PYTHON = Path(os.environ.get("PEERS_VENV", "/work/peers/venv")) / "bin" / "python"
+#: The peers' venv: ``$PEERS_VENV``, else ``peers/venv`` next to the repository
+#: (where ``benchmarks/install_peers.sh`` puts it).
+DEFAULT_PEER_PYTHON = (Path(os.environ["PEERS_VENV"]) if os.environ.get("PEERS_VENV")
+                       else REPO.parent / "peers" / "venv") / "bin" / "python"
 DEFAULT_FAMILIES = "genbuf,amba_synt15,amba_jcss12,grid_robot,slugs_examples"
 MODES = ("realizability", "strategy")
 DOC = REPO / "docs" / "performance.md"
-REF_BEGIN = "<!-- reference-numbers:begin -->"
-REF_END = "<!-- reference-numbers:end -->"
+#: The part of the docs page this script writes; the rest is hand-written.
+BLOCK_BEGIN = ("<!-- compare_peers:begin (written by benchmarks/compare_peers.py;"
+               " edit the script, not this section) -->")
+BLOCK_END = "<!-- compare_peers:end -->"
 
 #: ``--quick``: a few seconds' worth of each family.
 QUICK_MAX = {"genbuf": 5, "amba_synt15": 5, "amba_jcss12": 4, "grid_robot": 16,
@@ -95,7 +100,7 @@ def parse_args(argv=None):
     p.add_argument("--timeout", type=float, default=300.0, help="seconds per run")
     p.add_argument("--peer-python", type=Path, default=DEFAULT_PEER_PYTHON,
                    help="Python of the peers' venv (default $PEERS_VENV/bin/python,"
-                   " /work/peers/venv)")
+                   " else ../peers/venv/bin/python next to the repository)")
     p.add_argument("--with-check", action="store_true",
                    help="also time `gr1kit check --no-verify` (explicit enumeration"
                    " included) as tool gr1kit-check")
@@ -477,7 +482,7 @@ def machine_info(omega_tool, with_load=True):
             info["gr1kit tree"] = r.stdout.strip() + " (git describe at the end of the run)"
     if omega_tool is not None and omega_tool.available():
         om, _, odd = omega_tool.version().partition(" ")
-        info["omega"] = f"{om} (with dd {odd}, in {omega_tool.python.parent.parent})"
+        info["omega"] = f"{om} (with dd {odd}, in a venv of its own)"  # no machine path
     try:
         if not with_load:
             raise OSError
@@ -535,35 +540,38 @@ def markdown_table(summary, tools):
     return "\n".join(lines)
 
 
-DEFAULT_REFERENCE = f"""{REF_BEGIN}
-## Reference numbers quoted in the issue (not measured here)
-
-These are numbers from elsewhere, kept for orientation only; they were not
-produced by `compare_peers.py` and were not measured on the machine above.
-
-- The benchmark set's README (`shared/benchmarks/README.md`): "A published
-  dd-based solver reported AMBA (synt15) with 40 masters in about 16 s for the
-  winning set and 12 s for the strategy, on its authors' machine."  It also
-  says slugs did not finish `slugs_examples/basicEvasion` within 5 minutes on
-  a 2-core machine.
-- Issue 6's table of slugs / gr1c / omega times measured earlier on this kind
-  of machine: **not yet copied here** -- paste it between the markers of this
-  section; `compare_peers.py` keeps whatever is between them when it rewrites
-  the page.
-{REF_END}"""
-
-
 PICTURE = "performance-peers.png"   # next to the docs page, shown on it
+
+
+def _marked_block(text, path):
+    """(start, end) of the section between the markers in ``text``, end
+    past BLOCK_END; ValueError naming ``path`` when they are not there once
+    each and in order."""
+    begin = BLOCK_BEGIN.split(" (", 1)[0]
+    starts, ends = text.count(begin), text.count(BLOCK_END)
+    if starts != 1 or ends != 1 or text.index(begin) > text.index(BLOCK_END):
+        raise ValueError(f"{path}: expected one '{begin} ...' line and one '{BLOCK_END}'"
+                         f" line after it, found {starts} and {ends}; the script"
+                         " rewrites only the section between them")
+    return text.index(begin), text.index(BLOCK_END) + len(BLOCK_END)
 
 
 def write_docs(path, summary, tools, info, command, skipped_tools, args, started,
                picture=None):
-    old = path.read_text(encoding="utf-8") if path.exists() else ""
-    ref = DEFAULT_REFERENCE
-    if REF_BEGIN in old and REF_END in old:
-        # Keep the reference numbers and every hand-written section after
-        # them (e.g. "Solver techniques measured") as they are.
-        ref = old[old.index(REF_BEGIN):].rstrip("\n")
+    """Write the measured section of the docs page ``path``.
+
+    Only the section between ``BLOCK_BEGIN`` and ``BLOCK_END`` is
+    replaced, so the hand-written rest of the page stays as it is.  A
+    missing page is created with a title and the section.
+
+    Raises
+    ------
+    ValueError
+        If ``path`` exists without the markers (once each, in order):
+        the page is left untouched rather than overwritten.
+    """
+    old = path.read_text(encoding="utf-8") if path.exists() else None
+    span = _marked_block(old, path) if old is not None else None
     machine = "\n".join(f"- {k}: {v}" for k, v in info.items())
     gr = [r for r in summary if r["tool"] == "gr1kit" and r.get("ratio_vs_fastest_peer")]
     ratio_line = ""
@@ -588,22 +596,21 @@ def write_docs(path, summary, tools, info, command, skipped_tools, args, started
                     f" per mode, a colour per family, gr1kit solid, omega dashed]"
                     f"({picture.name})\n" if picture else "")
     jobs_line = ("gr1kit's fixpoint and strategy relations: "
-                 + ("its default process count (in mode `realizability` the fixpoint"
-                    " forks a second process once it has run 0.25 s that shares the"
-                    " goals, as `gr1kit check --realizability-only` does; in mode"
-                    " `strategy` it forks, at the same point, a rival that solves the"
-                    " game from another variable order, the first to finish giving the"
-                    " result, and the relations of large multi-goal games use up to one"
-                    " process per CPU, here 2;"
+                 + ("its default process count (in mode `realizability`, as"
+                    " `gr1kit check --realizability-only` does, a second process forked"
+                    " once the solve has run 0.25 s shares the goals, or, when the"
+                    " encoding takes a second or more, solves the game from another"
+                    " variable order, the first to finish giving the result; in mode"
+                    " `strategy` that rival always races, and the relations of large"
+                    " multi-goal games use up to one process per CPU (at most 4),"
+                    f" here {min(os.cpu_count() or 1, 4)};"
                     " omega uses one; the memory column is this process's, or the"
                     " largest process's for the relations)" if args.gr1kit_jobs is None
                     else f"{args.gr1kit_jobs} process(es) (`--gr1kit-jobs`)") + ".")
-    text = f"""# Performance: gr1kit and peer GR(1) solvers
+    block = f"""{BLOCK_BEGIN}
+### Measured: gr1kit and its peers
 
-This page is written by `benchmarks/compare_peers.py`; edit the script, not
-the measured section.  How to read the columns: `benchmarks/README.md`.
-
-## Measured here
+How to read the columns: `benchmarks/README.md`.
 
 Run started {started}; {args.repeats} run(s) per tool, instance and mode,
 alternating tools, each a fresh process; per-run limit {args.timeout:g} s.
@@ -635,10 +642,11 @@ Status words: `timeout` (over the limit), `unsupported` (omega: liveness with
 primed variables, i.e. transition goals, which omega's GR(1) solver does not
 take), `skipped` (a smaller instance of the same family timed out),
 `error`.
-
-{ref}
-"""
-    path.parent.mkdir(parents=True, exist_ok=True)
+{BLOCK_END}"""
+    if span is None:
+        text = f"# Performance: gr1kit and peer GR(1) solvers\n\n{block}\n"
+    else:
+        text = old[:span[0]] + block + old[span[1]:]
     path.write_text(text, encoding="utf-8")
 
 
@@ -734,6 +742,13 @@ def _finish(args, argv, tools, skipped, runs, tag, started, omega):
         if args.from_runs and args.command:
             command = "\n".join(args.command)
         info = machine_info(omega, with_load=not args.from_runs)
+        try:  # a page the script may not write gets neither section nor picture
+            if args.docs.exists():
+                _marked_block(args.docs.read_text(encoding="utf-8"), args.docs)
+        except ValueError as exc:
+            print(exc, file=sys.stderr)
+            return 2
+        args.docs.parent.mkdir(parents=True, exist_ok=True)
         picture = args.docs.parent / PICTURE
         try:
             write_plot(summary, picture)

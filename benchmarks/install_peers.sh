@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Install the peer GR(1) tools that benchmarks/compare_peers.py compares with.
 #
-# omega 0.4.0 goes into its OWN virtual environment (default /work/peers/venv,
-# override with PEERS_VENV=...), so that its pins never touch gr1kit's venv.
+# omega 0.4.0 goes into its OWN virtual environment (default peers/venv next to
+# the repository, override with PEERS_VENV=...), so that its pins never touch
+# gr1kit's venv.
 # omega solves GR(1) games on `dd` BDDs; we also install dd's CUDD wrapper when
 # pip can get a wheel for it, else omega falls back to dd.autoref (pure Python).
 #
@@ -10,7 +11,7 @@
 # compare_peers.py uses them only if `slugs` / `gr1c` are on PATH.
 set -euo pipefail
 
-PEERS_VENV="${PEERS_VENV:-/work/peers/venv}"
+PEERS_VENV="${PEERS_VENV:-$(cd "$(dirname "$0")/../.." && pwd)/peers/venv}"
 PYTHON="${PYTHON:-python3}"
 
 if [ ! -x "$PEERS_VENV/bin/python" ]; then

@@ -124,7 +124,7 @@ def test_runner_refuses_bad_options(tmp_path):
 def test_compare_peers_times_gr1kit_alone(tmp_path):
     root = _bench(tmp_path)
     out = tmp_path / "out"
-    doc = tmp_path / "performance.md"
+    doc = tmp_path / "docs" / "performance.md"   # a folder not there yet
     r = _run(PEERS, "--benchmarks", root, "--families", "toy", "--tools", "gr1kit",
              "--repeats", 2, "--timeout", 60, "--out", out, "--tag", "p", "--docs", doc)
     assert r.returncode == 0, r.stderr
@@ -141,18 +141,34 @@ def test_compare_peers_times_gr1kit_alone(tmp_path):
         assert float(s["min_s"]) <= float(s["median_s"]) <= float(s["max_s"])
         assert s["ratio_vs_fastest_peer"] == ""  # no peer ran
     text = doc.read_text()
-    assert "## Measured here" in text and "Reference numbers quoted in the issue" in text
+    assert text.startswith("# Performance")   # a missing page is made whole
+    assert "### Measured: gr1kit and its peers" in text and "| copy_2 |" in text
     # the plot is written next to the page and shown on it (matplotlib is in .[plot])
     pytest.importorskip("matplotlib")
-    assert (tmp_path / "performance-peers.png").stat().st_size > 0
+    picture = tmp_path / "docs" / "performance-peers.png"
+    assert picture.stat().st_size > 0
     assert "](performance-peers.png)" in text
-    # a second run keeps what was pasted between the reference markers
-    marker = "<!-- reference-numbers:end -->"
-    doc.write_text(text.replace(marker, "PASTED TABLE\n" + marker))
+    # A second run rewrites the marked section only: the hand-written text
+    # around it stays.
+    doc.write_text("# Mine\n\nHAND BEFORE\n\n" + text[text.index("<!-- compare_peers:begin"):]
+                   + "\nHAND AFTER\n")
     r = _run(PEERS, "--benchmarks", root, "--families", "toy", "--tools", "gr1kit",
              "--repeats", 1, "--match", "copy_1", "--out", out, "--tag", "q", "--docs", doc)
     assert r.returncode == 0, r.stderr
-    assert "PASTED TABLE" in doc.read_text()
+    again = doc.read_text()
+    assert again.startswith("# Mine\n\nHAND BEFORE\n\n<!-- compare_peers:begin")
+    assert again.endswith("<!-- compare_peers:end -->\n\nHAND AFTER\n"), again[-200:]
+    assert "| copy_1 |" in again and "| copy_2 |" not in again
+    # A page without the markers is refused, one line naming it, and left
+    # as it is, picture included.
+    doc.write_text("# Someone else's page\n")
+    drawn = picture.read_bytes()
+    r = _run(PEERS, "--benchmarks", root, "--families", "toy", "--tools", "gr1kit",
+             "--repeats", 1, "--match", "copy_1", "--out", out, "--tag", "s", "--docs", doc)
+    assert r.returncode == 2, r
+    assert r.stderr.strip().splitlines()[-1].startswith(f"{doc}: expected one"), r.stderr
+    assert doc.read_text() == "# Someone else's page\n"
+    assert picture.read_bytes() == drawn
 
 
 def test_omega_driver_reads_slugsin():
