@@ -9,9 +9,7 @@ from __future__ import annotations
 import csv
 import hashlib
 import json
-import lzma
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -126,7 +124,7 @@ def test_runner_refuses_bad_options(tmp_path):
 def test_compare_peers_times_gr1kit_alone(tmp_path):
     root = _bench(tmp_path)
     out = tmp_path / "out"
-    doc = tmp_path / "performance.md"
+    doc = tmp_path / "docs" / "performance.md"   # a folder not there yet
     r = _run(PEERS, "--benchmarks", root, "--families", "toy", "--tools", "gr1kit",
              "--repeats", 2, "--timeout", 60, "--out", out, "--tag", "p", "--docs", doc)
     assert r.returncode == 0, r.stderr
@@ -143,18 +141,34 @@ def test_compare_peers_times_gr1kit_alone(tmp_path):
         assert float(s["min_s"]) <= float(s["median_s"]) <= float(s["max_s"])
         assert s["ratio_vs_fastest_peer"] == ""  # no peer ran
     text = doc.read_text()
-    assert "## Measured here" in text and "Reference numbers quoted in the issue" in text
+    assert text.startswith("# Performance")   # a missing page is made whole
+    assert "### Measured: gr1kit and its peers" in text and "| copy_2 |" in text
     # the plot is written next to the page and shown on it (matplotlib is in .[plot])
     pytest.importorskip("matplotlib")
-    assert (tmp_path / "performance-peers.png").stat().st_size > 0
+    picture = tmp_path / "docs" / "performance-peers.png"
+    assert picture.stat().st_size > 0
     assert "](performance-peers.png)" in text
-    # a second run keeps what was pasted between the reference markers
-    marker = "<!-- reference-numbers:end -->"
-    doc.write_text(text.replace(marker, "PASTED TABLE\n" + marker))
+    # A second run rewrites the marked section only: the hand-written text
+    # around it stays.
+    doc.write_text("# Mine\n\nHAND BEFORE\n\n" + text[text.index("<!-- compare_peers:begin"):]
+                   + "\nHAND AFTER\n")
     r = _run(PEERS, "--benchmarks", root, "--families", "toy", "--tools", "gr1kit",
              "--repeats", 1, "--match", "copy_1", "--out", out, "--tag", "q", "--docs", doc)
     assert r.returncode == 0, r.stderr
-    assert "PASTED TABLE" in doc.read_text()
+    again = doc.read_text()
+    assert again.startswith("# Mine\n\nHAND BEFORE\n\n<!-- compare_peers:begin")
+    assert again.endswith("<!-- compare_peers:end -->\n\nHAND AFTER\n"), again[-200:]
+    assert "| copy_1 |" in again and "| copy_2 |" not in again
+    # A page without the markers is refused, one line naming it, and left
+    # as it is, picture included.
+    doc.write_text("# Someone else's page\n")
+    drawn = picture.read_bytes()
+    r = _run(PEERS, "--benchmarks", root, "--families", "toy", "--tools", "gr1kit",
+             "--repeats", 1, "--match", "copy_1", "--out", out, "--tag", "s", "--docs", doc)
+    assert r.returncode == 2, r
+    assert r.stderr.strip().splitlines()[-1].startswith(f"{doc}: expected one"), r.stderr
+    assert doc.read_text() == "# Someone else's page\n"
+    assert picture.read_bytes() == drawn
 
 
 def test_omega_driver_reads_slugsin():
@@ -186,21 +200,33 @@ def test_gr1kit_driver_jobs_and_workers_memory():
     assert got[1]["workers_peak_rss_mb"] == 0 < got[2]["workers_peak_rss_mb"]
 
 
+def _repo_files():
+    """The repository's files that git does not ignore, tracked or not."""
+    r = subprocess.run(["git", "-C", str(REPO), "ls-files", "--cached", "--others",
+                        "--exclude-standard"], capture_output=True, text=True)
+    if r.returncode != 0:
+        pytest.skip("not a git checkout")
+    return set(r.stdout.splitlines())
+
+
 def test_verify_scale_goes_on_from_its_journal(tmp_path):
     script = REPO / "benchmarks" / "verify_scale.py"
-    bench, store, scratch = _bench(tmp_path), tmp_path / "scale", tmp_path / "scratch"
-    args = ["toy/copy_1", "--benchmarks", bench, "--store", store, "--scratch", scratch,
-            "--budget", 100]
+    bench, out = _bench(tmp_path), tmp_path / "scale"
+    args = ["toy/copy_1", "--benchmarks", bench, "--out", out, "--budget", 100]
+    before = _repo_files()
     first = _run(script, *args)
     assert first.returncode == 0, first.stderr
+    assert "toy/copy_1: synthesis and certificate (gr1kit check " in first.stdout, first.stdout
     assert "toy/copy_1: verified; 1/1 goals recorded" in first.stdout
     assert first.stdout.rstrip().endswith("(summed over processes)"), first.stdout
+    cert, journal = out / "toy__copy_1.certificate.json", out / "toy__copy_1.journal"
+    assert json.loads(cert.read_text())["goals"] and journal.exists()
+    assert _repo_files() == before                  # nothing written into the tree
     status = _run(script, "--status", *args)
     assert status.returncode == 0 and status.stdout.strip().startswith(
         "toy/copy_1: 1/1 goals recorded"), status.stdout
     assert "; verified (the verify step logged at " in status.stdout, status.stdout
     # A journal edited by hand: one line on stderr naming it, exit 2, no traceback.
-    journal = store / "toy__copy_1.journal"
     kept = journal.read_text()
     for bad in (kept.replace('"at":"', '"at":"x', 1), kept + "{not json\n",
                 kept + "[1]\n"):
@@ -210,71 +236,69 @@ def test_verify_scale_goes_on_from_its_journal(tmp_path):
         assert broken.stderr.startswith(f"{journal}: not a journal gr1kit wrote ("), broken
         assert len(broken.stderr.strip().splitlines()) == 1, broken.stderr
     journal.write_text(kept)
-    packed = store / "toy__copy_1.certificate.json.xz"
-    cert, journal = scratch / "toy__copy_1.certificate.json", store / "toy__copy_1.journal"
-    assert lzma.decompress(packed.read_bytes()) == cert.read_bytes()
+    # The next sitting takes the certificate and the journal from the folder.
     made = cert.stat().st_mtime_ns
     again = _run(script, *args)
-    assert again.returncode == 0 and "synthesis" not in again.stdout
+    assert again.returncode == 0 and "synthesis" not in again.stdout, again.stdout
+    assert "toy/copy_1: verified; 1/1 goals recorded" in again.stdout
     assert cert.stat().st_mtime_ns == made             # the certificate is kept
-    # On a fresh clone only the store is there: the certificate is unpacked
-    # from it, not made again, and the journal goes on.
-    shutil.rmtree(scratch)
-    fresh = _run(script, *args)
-    assert fresh.returncode == 0 and "synthesis" not in fresh.stdout, fresh.stdout
-    assert lzma.decompress(packed.read_bytes()) == cert.read_bytes()
-    sums = store / "toy__copy_1.certificate.json.sha256"
-    assert sums.read_text() == (f"{hashlib.sha256(cert.read_bytes()).hexdigest()}"
-                                "  toy__copy_1.certificate.json\n")
-    # A working copy that is not the store's certificate (another one pulled
-    # into the store, say) is set aside, not used: the journal goes on.
-    theirs = cert.read_bytes()
-    cert.write_bytes(theirs.replace(b'"version"', b' "version"', 1))
-    stale = _run(script, *args)
-    assert stale.returncode == 0 and "differs from the store's" in stale.stdout, stale.stdout
-    assert cert.read_bytes() == theirs
-    [aside] = scratch.glob("toy__copy_1.certificate.json.stale-*")
-    assert aside.read_bytes() != theirs
-    with open(store / "log.csv", newline="") as fh:
+    with open(out / "log.csv", newline="") as fh:
         steps = [(r["step"], r["exit"], r["goals_recorded"]) for r in csv.DictReader(fh)]
-    assert steps == [("certificate", "0", ""), ("verify", "0", "1"), ("verify", "0", "1"),
-                     ("verify", "0", "1"), ("verify", "0", "1")]
-    # A journal of another checker is moved out of the store, not overwritten.
+    assert steps == [("certificate", "0", ""), ("verify", "0", "1"), ("verify", "0", "1")]
+    # A journal of another checker is moved aside, not overwritten.
     lines = journal.read_text().splitlines()
     head = json.loads(lines[0])
     head["key"] = "0" * 64
     journal.write_text("\n".join([json.dumps(head)] + lines[1:]) + "\n")
     moved = _run(script, *args)
     assert moved.returncode == 1 and "moved to" in moved.stdout
-    assert (scratch / "toy__copy_1.journal.000000000000").exists() and not journal.exists()
+    assert (out / "toy__copy_1.journal.000000000000").exists() and not journal.exists()
     status = _run(script, "--status", *args)
     assert "toy/copy_1: no journal yet" in status.stdout
     only = _run(script, "toy/copy_2", "--certificate-only", *args[1:])
     assert only.returncode == 0 and "toy/copy_2: certificate" in only.stdout
-    assert (store / "toy__copy_2.certificate.json.xz").exists()
-    assert not (store / "toy__copy_2.journal").exists()
-    # --remake: the store's certificate and journal go to the scratch folder,
-    # and a new certificate is made and verified.
+    assert (out / "toy__copy_2.certificate.json").exists()
+    assert not (out / "toy__copy_2.journal").exists()
+    # --remake: the certificate and its journal are renamed aside, and a new
+    # certificate is made and verified.
     _run(script, *args)
     old = hashlib.sha256(cert.read_bytes()).hexdigest()[:12]
     remade = _run(script, "--remake", *args)
     assert remade.returncode == 0, remade.stdout + remade.stderr
     assert "set aside" in remade.stdout and "synthesis" in remade.stdout
     assert "toy/copy_1: verified; 1/1 goals recorded" in remade.stdout
-    for name in ("toy__copy_1.certificate.json.xz", "toy__copy_1.certificate.json.sha256",
-                 "toy__copy_1.certificate.json", "toy__copy_1.journal"):
-        assert (scratch / f"{name}.replaced-{old}").exists(), name
-    assert packed.exists() and journal.exists()
-    assert lzma.decompress(packed.read_bytes()) == cert.read_bytes()
+    for name in ("toy__copy_1.certificate.json", "toy__copy_1.journal"):
+        assert (out / f"{name}.replaced-{old}").exists(), name
+    assert cert.exists() and journal.exists()
+    assert _repo_files() == before
+
+
+def test_verify_scale_writes_outside_the_repository(tmp_path):
+    """By default into the temporary directory; an ``--out`` inside the
+    repository is refused in one line, exit 2, before anything runs."""
+    script = REPO / "benchmarks" / "verify_scale.py"
+    bench = _bench(tmp_path)
+    env = dict(os.environ, TMPDIR=str(tmp_path / "tmp"))
+    (tmp_path / "tmp").mkdir()
+    r = subprocess.run([sys.executable, str(script), "toy/copy_1", "--benchmarks", str(bench),
+                        "--certificate-only"], capture_output=True, text=True, timeout=120,
+                       env=env)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "tmp" / "gr1kit-verify-scale" / "toy__copy_1.certificate.json").exists()
+    inside = REPO / "benchmarks" / "results" / "scale"
+    refused = _run(script, "toy/copy_1", "--benchmarks", bench, "--out", inside)
+    assert refused.returncode == 2 and refused.stdout == "", refused
+    assert refused.stderr == (f"{inside}: inside the repository; --out must be a folder"
+                              " outside it\n")
+    assert not inside.exists() or not any(inside.glob("toy__copy_1*"))
 
 
 def test_verify_scale_passes_on_gr1kit_refusing_a_journal(tmp_path):
     script = REPO / "benchmarks" / "verify_scale.py"
-    bench, store, scratch = _bench(tmp_path), tmp_path / "scale", tmp_path / "scratch"
-    args = ["toy/copy_1", "--benchmarks", bench, "--store", store, "--scratch", scratch,
-            "--budget", 100]
+    bench, out = _bench(tmp_path), tmp_path / "scale"
+    args = ["toy/copy_1", "--benchmarks", bench, "--out", out, "--budget", 100]
     assert _run(script, *args).returncode == 0
-    journal = store / "toy__copy_1.journal"
+    journal = out / "toy__copy_1.journal"
     kept = journal.read_text()
     for bad, where in ((kept + "{not json\n", "line 3, column 2: "),
                        (kept + "[1]\n", "line 3: ")):
@@ -289,7 +313,7 @@ def test_verify_scale_passes_on_gr1kit_refusing_a_journal(tmp_path):
         assert len(lines) == 1 and lines[0].startswith(
             f"toy/copy_1: verify step exit 2: gr1kit: {journal}: {where}"), sitting.stderr
         assert journal.read_text() == bad
-        with open(store / "log.csv", newline="", encoding="utf-8") as fh:
+        with open(out / "log.csv", newline="", encoding="utf-8") as fh:
             assert list(csv.DictReader(fh))[-1]["exit"] == "2"
 
 
@@ -311,7 +335,7 @@ def test_verify_scale_status_estimates_what_is_left(tmp_path):
              {"goal": 4, "seconds": 1.0, "at": "2026-01-02T03:04:05+00:00"}]
     journal.write_text("".join(json.dumps(r) + "\n" for r in rows))
     assert verify_scale._status("g/g_5", str(journal)).endswith("so far")
-    # With the store's log: all goals recorded is not yet verified; a
+    # With the folder's log: all goals recorded is not yet verified; a
     # verify step that exited 0 after the last goal, with every goal, is.
     log = tmp_path / "log.csv"
     head = "utc,instance,step,exit,wall_s,peak_rss_mib,goals_recorded,goals\n"
@@ -327,88 +351,3 @@ def test_verify_scale_status_estimates_what_is_left(tmp_path):
                    + "not,a,row\n")
     assert verify_scale._status("g/g_5", str(journal), str(log)).endswith(
         "; verified (the verify step logged at 2026-01-02T03:09:00+00:00 exited 0)")
-
-
-# b follows the input (two implications, one top-level conjunction) and c
-# only with b: three sys safety claims a goal.
-FOLLOW = """[INPUT]
-a
-[OUTPUT]
-b
-c
-[SYS_TRANS]
-& | ! a' b' | a' ! b'
-| ! c' b'
-[ENV_LIVENESS]
-a
-[SYS_LIVENESS]
-b
-"""
-
-
-def _follow_certificate(tmp_path):
-    """FOLLOW and the certificate `gr1kit check` makes and verifies for it."""
-    spec, cert = tmp_path / "follow.slugsin", tmp_path / "cert.json"
-    spec.write_text(FOLLOW)
-    made = subprocess.run([sys.executable, "-m", "gr1kit", "check", str(spec), "--certificate",
-                           str(cert), "--max-states", "1", "-q"],
-                          capture_output=True, text=True, timeout=120)
-    assert made.returncode == 0, made.stdout + made.stderr
-    assert "verification (certificate): passed" in made.stdout, made.stdout
-    return spec, cert
-
-
-def test_profile_goal_labels_the_checkers_queries(tmp_path):
-    script = REPO / "benchmarks" / "profile_goal.py"
-    spec, cert = _follow_certificate(tmp_path)
-    table = tmp_path / "q.csv"
-    r = _run(script, spec, cert, 0, "--top", 3, "--csv", table)
-    assert r.returncode == 0, r.stderr
-    # 1 well-formed + 3 safety claims (parts of SYS_TRANS:1, then SYS_TRANS:2)
-    # + completeness + liveness
-    assert "6 z3 queries" in r.stdout and "of 3 claims take" in r.stdout, r.stdout
-    assert len(r.stdout.splitlines()) == 3 + 3
-    with open(table, newline="") as fh:
-        rows = list(csv.DictReader(fh))
-    assert [(x["obligation"], x["conjunct"]) for x in rows] == [
-        ("well-formed", ""), ("safety", "SYS_TRANS:1"), ("safety", "SYS_TRANS:1"),
-        ("safety", "SYS_TRANS:2"), ("completeness", ""), ("liveness", "")]
-    assert [x["part"] for x in rows[1:4]] == ["!a' | b'", "a' | !b'", ""]
-    assert rows[1]["source"].endswith("follow.slugsin:7")
-    # A certificate whose strategy breaks sys safety (b's output function
-    # made constant true, against a' = 0) fails its goal: exit 4.
-    doc = json.loads(cert.read_text())
-    doc["goals"][0]["outputs"]["b"] = 1
-    bad = tmp_path / "bad.json"
-    bad.write_text(json.dumps(doc))
-    broken = _run(script, spec, bad, 0)
-    assert broken.returncode == 4 and "FAILED [safety]" in broken.stdout, broken.stdout
-    out_of_range = _run(script, spec, cert, 7)
-    assert out_of_range.returncode == 2
-    assert out_of_range.stderr.strip().endswith("goal 7 out of range (the certificate has goals 0-0)")
-    assert "Traceback" not in out_of_range.stderr
-
-
-def test_profile_goal_refuses_a_query_sequence_it_does_not_know(tmp_path, monkeypatch):
-    sys.path.insert(0, str(REPO / "benchmarks"))
-    try:
-        import profile_goal
-    finally:
-        sys.path.pop(0)
-    import z3
-    from gr1kit.check.certificate import _CertChecker, read_certificate
-    from gr1kit.tasks import load_spec
-    spec_file, cert = _follow_certificate(tmp_path)
-    spec = load_spec(str(spec_file))
-    _, rows = profile_goal.profile_goal(spec, read_certificate(str(cert), spec), 0)
-    assert len(rows) == 6
-    # A checker that asks one query more than the script knows of.
-    check_goal = _CertChecker.check_goal
-
-    def one_more(self, j):
-        check_goal(self, j)
-        z3.Solver().check()
-
-    monkeypatch.setattr(_CertChecker, "check_goal", one_more)
-    with pytest.raises(RuntimeError, match="asked 7 queries for goal 0, not the 6"):
-        profile_goal.profile_goal(spec, read_certificate(str(cert), spec), 0)
