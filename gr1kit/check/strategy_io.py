@@ -13,11 +13,11 @@ import json
 from dataclasses import dataclass
 
 from ..errors import SchemaError
+from ..logic.semantics import SEMANTICS
 
 __all__ = ["ExplicitStrategy", "read_strategy", "load_json_document",
            "check_variables"]
 
-SEMANTICS = ("standard", "robotics")
 
 
 @dataclass(frozen=True)

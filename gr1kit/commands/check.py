@@ -33,7 +33,7 @@ def add_parser(sub):
     p.add_argument("--dot", metavar="OUT.dot", help="write the explicit strategy as DOT")
     p.add_argument("--max-states", type=positive_int, default=100_000,
                    help="bound on the explicit automaton (default 100000)")
-    # The choices are strategy.FUNCTION_KINDS, spelled out (no BDD import here).
+    # The choices are gr1kit.symbolic.FUNCTION_KINDS, spelled out (no BDD import here).
     p.add_argument("--functions", choices=("auto", "small", "fast"), default="auto",
                    help="how the certificate's output functions are built: small (from the"
                         " whole strategy relation; smaller, slower to build), fast (from the"

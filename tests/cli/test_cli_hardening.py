@@ -28,6 +28,8 @@ def test_a_closed_pipe_ends_the_command_as_a_unix_tool(args, stderr_too):
     p.stdout.close()
     err = b"" if stderr_too else p.stderr.read()
     p.wait(timeout=120)
+    if not stderr_too:
+        p.stderr.close()
     assert p.returncode == EXIT_READER_GONE, err
     assert err == b""
 

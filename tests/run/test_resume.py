@@ -47,7 +47,7 @@ def test_a_killed_run_resumes_to_the_same_end(reference, tmp_path_factory, early
     synthesizing the first controller); else ``delay`` s after the run
     recorded its inputs (while it steps and re-synthesizes)."""
     out = str(tmp_path_factory.mktemp("killed") / "run")
-    proc = subprocess.Popen(_cmd(out), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(_cmd(out), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     if not early:
         end = time.monotonic() + 60
         while not os.path.exists(os.path.join(out, "run.json")) and proc.poll() is None:
