@@ -42,6 +42,7 @@ import z3
 from ..errors import SchemaError
 from ..logic.ast import top_conjuncts
 from ..logic.printer import to_text
+from ..logic.semantics import SEMANTICS
 from .z3_encoding import BitEncoding, int_width
 from .explicit import resolve_semantics
 from .journal import Journal, check_key
@@ -96,8 +97,9 @@ def read_certificate(source, spec) -> Certificate:
         raise SchemaError(f"$.version: this gr1kit reads version 1, got {doc['version']}",
                           file)
     sem = doc.get("semantics")
-    if sem is not None and sem not in ("standard", "robotics"):
-        raise SchemaError(f"$.semantics: expected standard or robotics, got {sem!r}", file)
+    if sem is not None and sem not in SEMANTICS:
+        raise SchemaError(f"$.semantics: expected one of {', '.join(SEMANTICS)}, got {sem!r}",
+                          file)
     check_variables(doc, spec, file)
     given = doc.get("bits", {})
     if not isinstance(given, dict):
