@@ -29,6 +29,7 @@ COMMANDS = {
     "explain": "explain",
     "play": "play",
     "run": "run",
+    "simulate": "simulate",
 }
 
 
