@@ -15,7 +15,9 @@ from ._supervise import publish
 
 __all__ = ["write_output", "deadline", "add_spec_arguments",
            "positive_int", "positive_float", "dumps_document", "add_timeout_argument",
-           "within_budget", "check_output_paths", "plural"]
+           "within_budget", "check_output_paths", "plural", "add_run_arguments", "ORDERS"]
+
+ORDERS = ("dfs", "bfs")   # gr1kit.lang.EXPLORATION_ORDERS, without importing the compiler
 
 
 def plural(n: int, word: str) -> str:
@@ -146,6 +148,28 @@ def within_budget(args, body, phase: str, document):
             publish(phase, None)  # printed: a hard stop prints none
             exc.reported = True   # the report is the JSON output; no error object
         raise
+
+
+def add_run_arguments(p, steps_from: str, seed_help: str) -> None:
+    """The options of the commands that run the explorer (``run``,
+    ``simulate``): ``--out``, ``--order``, ``--steps`` (whose default is
+    ``steps_from``'s steps), ``--seed``, ``--max-states``, ``--resume``,
+    ``--json``, ``--quiet`` and ``--timeout``."""
+    p.add_argument("--out", metavar="DIR", required=True,
+                   help="the run directory (new or empty; with --resume, the run's)")
+    p.add_argument("--order", choices=ORDERS, default=None,
+                   help="where new goals go (Algorithm 2): dfs first, bfs after the"
+                        " incomplete ones (default: the task's options.exploration)")
+    p.add_argument("--steps", type=positive_int, default=None, metavar="N",
+                   help=f"the step bound (default: the {steps_from}'s steps, else 100)")
+    p.add_argument("--seed", type=int, default=0, help=f"{seed_help} (default 0)")
+    p.add_argument("--max-states", type=positive_int, default=100_000,
+                   help="bound on each controller's explicit automaton (default 100000)")
+    p.add_argument("--resume", action="store_true",
+                   help="go on with the run in DIR from its last checkpoint")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
+    add_timeout_argument(p)
 
 
 def add_spec_arguments(p, json_output: bool = True) -> None:

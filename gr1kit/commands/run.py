@@ -12,11 +12,9 @@ from __future__ import annotations
 import json
 import sys
 
-from ._common import add_timeout_argument, positive_int, within_budget
+from ._common import add_run_arguments, within_budget
 
 __all__ = ["add_parser", "run"]
-
-ORDERS = ("dfs", "bfs")   # gr1kit.lang.EXPLORATION_ORDERS, without importing the compiler
 
 
 def add_parser(sub):
@@ -31,22 +29,7 @@ def add_parser(sub):
     p.add_argument("task", metavar="TASK.json", help="a gr1kit task file")
     p.add_argument("--events", metavar="EVENTS.json", required=True,
                    help="the scripted world (docs/formats/events.md)")
-    p.add_argument("--out", metavar="DIR", required=True,
-                   help="the run directory (new or empty; with --resume, the run's)")
-    p.add_argument("--order", choices=ORDERS, default=None,
-                   help="where new goals go (Algorithm 2): dfs first, bfs after the"
-                        " incomplete ones (default: the task's options.exploration)")
-    p.add_argument("--steps", type=positive_int, default=None, metavar="N",
-                   help="the step bound (default: the events file's steps, else 100)")
-    p.add_argument("--seed", type=int, default=0, help="picks among equally allowed initial"
-                   " states (default 0)")
-    p.add_argument("--max-states", type=positive_int, default=100_000,
-                   help="bound on each controller's explicit automaton (default 100000)")
-    p.add_argument("--resume", action="store_true",
-                   help="go on with the run in DIR from its last checkpoint")
-    p.add_argument("--json", action="store_true", help="print the summary as JSON")
-    p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
-    add_timeout_argument(p)
+    add_run_arguments(p, "events file", "picks among equally allowed initial states")
     p.set_defaults(run=run)
 
 

@@ -12,8 +12,8 @@ from __future__ import annotations
 import json
 import sys
 
-from ._common import add_timeout_argument, plural, positive_int, within_budget
-from .run import ORDERS, _Progress
+from ._common import add_run_arguments, plural, within_budget
+from .run import _Progress
 
 __all__ = ["add_parser", "run"]
 
@@ -29,21 +29,7 @@ def add_parser(sub):
                        " controller.  Writes the run directory, a figure per region found"
                        " and a replay page (replay.html) to DIR.")
     p.add_argument("scenario", metavar="SCENARIO.json", help="a gr1kit scenario file")
-    p.add_argument("--out", metavar="DIR", required=True,
-                   help="the run directory (new or empty; with --resume, the run's)")
-    p.add_argument("--steps", type=positive_int, default=None, metavar="N",
-                   help="the step bound (default: the scenario's steps, else 100)")
-    p.add_argument("--seed", type=int, default=0,
-                   help="seeds the laser's noise and the explorer's choices (default 0)")
-    p.add_argument("--order", choices=ORDERS, default=None,
-                   help="where new goals go (Algorithm 2; default: the task's)")
-    p.add_argument("--max-states", type=positive_int, default=100_000,
-                   help="bound on each controller's explicit automaton (default 100000)")
-    p.add_argument("--resume", action="store_true",
-                   help="go on with the run in DIR from its last checkpoint")
-    p.add_argument("--json", action="store_true", help="print the summary as JSON")
-    p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
-    add_timeout_argument(p)
+    add_run_arguments(p, "scenario", "seeds the laser's noise and the explorer's choices")
     p.set_defaults(run=run)
 
 
@@ -69,9 +55,11 @@ def _simulate(args) -> int:
         print(json.dumps({"summary": s, "simulation": sim}, indent=1))
         return 0
     ok = [e for e in s["resyntheses"] if e["realizable"]]
+    speed = (f" in {sim['wall_seconds']:.1f} s ({sim['speed']:g}x real time)"
+             if sim["speed"] is not None else " (resumed)")
     print(f"{args.out}: {plural(s['steps'], 'step')}, {sim['simulated_seconds']:.1f} s"
-          f" simulated in {sim['wall_seconds']:.1f} s ({sim['speed']:g}x real time),"
-          f" {len(ok)} re-synthes{'is' if len(ok) == 1 else 'es'} certified (H1-H5)")
+          f" simulated{speed}, {len(ok)} re-synthes{'is' if len(ok) == 1 else 'es'}"
+          " certified (H1-H5)")
     entries = {e["region"]: e for e in s["resyntheses"]}
     for f in sim["found"]:
         e = entries.get(f["region"])

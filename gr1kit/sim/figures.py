@@ -5,8 +5,9 @@ occupancy grid as the robot had it (free white, occupied black, unknown
 grey), the path so far, the robot, the lines the sensor scanned and the
 region it defined; on the right the map after the region was added, the
 regions separated by turquoise lines and the workspace boundary in yellow
-(Fig. 4b, 4d), and the actions on (the paper's flag) in red.  :func:`draw_final` draws the
-end of the run the same way.  Needs matplotlib (the ``plot`` extra).
+(Fig. 4b, 4d), and the actions on (the paper's flag) in red.
+:func:`draw_final` draws the end of the run the same way.  Needs matplotlib
+(the ``plot`` extra).
 """
 from __future__ import annotations
 
@@ -65,7 +66,7 @@ def _map_panel(ax, regions, new_name, robot_xy, radius, actions):
         ax.plot(xs, ys, "-", color="gold", linewidth=2.2)
     if robot_xy is not None:
         ax.add_patch(Circle(robot_xy, radius, facecolor="tab:red" if actions else "tab:orange",
-                            edgecolor="black", linewidth=0.8, zorder=5))
+                            edgecolor="black", linewidth=0.8, alpha=0.6, zorder=5))
     if actions:
         ax.annotate("on: " + ", ".join(actions), (0.02, 0.97), xycoords="axes fraction",
                     ha="left", va="top", color="tab:red", fontsize=8, fontweight="bold")
@@ -74,7 +75,7 @@ def _map_panel(ax, regions, new_name, robot_xy, radius, actions):
 
 
 def draw_frame(frame: dict, grid, world, regions, ticks, path: str, radius: float,
-               min_width: float, actions=()) -> str:
+               actions=()) -> str:
     """Draw one region found (a frame of :attr:`SimBinding.log`) to ``path``.
 
     ``regions`` are the map's regions after the find (the found one among
@@ -118,8 +119,8 @@ def draw_frame(frame: dict, grid, world, regions, ticks, path: str, radius: floa
     return path
 
 
-def draw_final(grid, states, world, regions, ticks, path: str, radius: float,
-               min_width: float, title: str, actions=()) -> str:
+def draw_final(grid, states, world, regions, ticks, path: str, radius: float, title: str,
+               actions=()) -> str:
     """Draw the end of a run (grid, path, final map) to ``path``."""
     import matplotlib
     matplotlib.use("Agg")

@@ -112,7 +112,10 @@ class OccupancyGrid:
         seen[flat.ravel()] = True
         hit = np.zeros(h * w + 1, dtype=bool)
         if scan.hit.any():
-            hr, hc = self.index(ends[scan.hit, 0], ends[scan.hit, 1])
+            # A hit on a cell's edge belongs to the cell beyond it, in the wall.
+            a = scan.angles[scan.hit]
+            far = ends[scan.hit] + 1e-6 * c * np.column_stack([np.cos(a), np.sin(a)])
+            hr, hc = self.index(far[:, 0], far[:, 1])
             hr, hc = hr - r0, hc - c0
             ok = (hc >= 0) & (hc < w) & (hr >= 0) & (hr < h)
             hit[hr[ok] * w + hc[ok]] = True

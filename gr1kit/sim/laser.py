@@ -46,9 +46,10 @@ class Laser:
 
     @property
     def angles(self) -> np.ndarray:
-        """The beams' angles relative to the heading, radians."""
+        """The beams' angles relative to the heading, radians: every ``step``
+        degrees across the field of view, symmetric about the heading."""
         n = int(math.floor(self.fov / self.step + 1e-9)) + 1
-        return np.radians(-self.fov / 2.0 + self.step * np.arange(n))
+        return np.radians(self.step * (np.arange(n) - (n - 1) / 2.0))
 
     @property
     def error_bound(self) -> float:

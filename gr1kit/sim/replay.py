@@ -3,7 +3,8 @@
 The page (the template ``replay.html`` beside this module) draws the
 world, the occupancy grid as it filled in, the regions of the map as they
 were found, the workspace boundary, the laser's last scan and the robot
-moving, and shows each step's state: region, goal, controller, inputs and
+moving (and the objects a sensor sees, such as the paper's cone, while
+they are there), and shows each step's state: region, goal, controller, inputs and
 outputs; a slider, play and pause, and step buttons move through it.  The
 data and the script are inside the file: it needs no network.
 """
@@ -85,6 +86,8 @@ def replay_data(scenario, binding, out) -> dict:
             "steps": steps, "scans": binding.log["scans"][:len(trace)],
             "frames": [{"step": f["step"], "polygon": f["polygon"]}
                        for f in binding.log["frames"]],
+            "objects": [{"at": list(e.point), "from": e.start, "until": e.until,
+                         "sensor": e.sensor} for e in scenario.events if e.kind == "sees"],
             "events": events, "robot": {"radius": scenario.robot.radius}}
 
 

@@ -45,6 +45,9 @@ class SimResult:
     figures : tuple of str
     replay : str or None
         The replay page's path.
+    log : dict
+        What the binding recorded (:attr:`SimBinding.log`): ticks, steps,
+        the grid's changes, scans, the regions found.
     """
 
     directory: str
@@ -52,6 +55,18 @@ class SimResult:
     simulation: dict
     figures: tuple
     replay: str | None
+    log: dict
+
+
+class _Clock:
+    """When the run's last step was recorded (the end of the run loop, before
+    the explorer draws its picture)."""
+
+    def __init__(self):
+        self.last = None
+
+    def step(self, row):
+        self.last = time.perf_counter()
 
 
 class _Both:
@@ -101,15 +116,17 @@ def simulate(scenario_path: str, out: str, steps: int | None = None, seed: int =
     binding = SimBinding(sc, seed=seed)
     options = RunOptions(order=order, steps=steps or sc.steps or 100, seed=seed,
                          max_states=max_states)
-    t0 = time.perf_counter()
+    clock = _Clock()
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         result = explore(sc.task_path, binding, out, options, resume=resume,
-                         observer=_Both(binding, observer))
+                         observer=_Both(binding, clock, observer))
     except AssumptionBroken as exc:
         raise InputError(f"the world breaks the task's assumptions: {exc.message}",
                          scenario_path) from None
-    wall = time.perf_counter() - t0
-    doc = _simulation(sc, binding, result.summary, wall, seed)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    loop = (clock.last or t0) - t0
+    doc = _simulation(sc, binding, result.summary, (wall, loop, cpu), seed, resume)
     os.makedirs(os.path.join(out, "inputs"), exist_ok=True)
     write_text_atomic(os.path.join(out, "inputs", os.path.basename(scenario_path)),
                       read_text(scenario_path))
@@ -121,10 +138,11 @@ def simulate(scenario_path: str, out: str, steps: int | None = None, seed: int =
     doc["figures"] = [os.path.relpath(f, out) for f in figures]
     doc["replay"] = None if replay is None else os.path.relpath(replay, out)
     write_text_atomic(os.path.join(out, "simulation.json"), json.dumps(doc, indent=1) + "\n")
-    return SimResult(out, result.summary, doc, tuple(figures), replay)
+    return SimResult(out, result.summary, doc, tuple(figures), replay, binding.log)
 
 
-def _simulation(sc, binding, summary, wall, seed) -> dict:
+def _simulation(sc, binding, summary, seconds, seed, resumed) -> dict:
+    wall, loop, cpu = seconds
     times = {e["step"]: e for e in binding.log["steps"]}
     found = []
     for f in binding.log["frames"]:
@@ -136,8 +154,11 @@ def _simulation(sc, binding, summary, wall, seed) -> dict:
     return {"format": SIMULATION_FORMAT, "version": 1, "scenario": sc.path,
             "scenario_sha256": sc.sha256, "seed": seed, "steps": summary["steps"],
             "simulated_seconds": round(binding.t, 3), "wall_seconds": round(wall, 3),
+            "loop_seconds": round(loop, 3), "cpu_seconds": round(cpu, 3),
             "resynthesis_seconds": round(resynth, 3),
-            "speed": round(binding.t / wall, 1) if wall > 0 else None,
+            "resumed": resumed,
+            # A resumed run's wall time covers its last part only.
+            "speed": round(binding.t / wall, 1) if wall > 0 and not resumed else None,
             "ticks": len(binding.log["ticks"]),
             "grid": {"cell": binding.grid.cell, "width": binding.grid.width,
                      "height": binding.grid.height, "x0": binding.grid.x0,
@@ -163,13 +184,12 @@ def _figures(sc, binding, out) -> list:
             grown.append(make_region(f["region"], added[f["region"]]))
         p = os.path.join(folder, f"fig4-{k}-{f['region']}.png")
         paths.append(draw_frame(f, binding.grid, sc.world, list(grown), ticks, p,
-                                sc.robot.radius, sc.min_width,
-                                actions=acts.get(f["step"], ())))
+                                sc.robot.radius, actions=acts.get(f["step"], ())))
     last = binding.log["steps"][-1]["step"] if binding.log["steps"] else 0
     states = binding.grid.states()
     paths.append(draw_final(binding.grid, states, sc.world, grown, ticks,
                             os.path.join(folder, "final.png"), sc.robot.radius,
-                            sc.min_width, f"step {last}, t = {binding.t:.1f} s",
+                            f"step {last}, t = {binding.t:.1f} s",
                             actions=acts.get(last, ())))
     return paths
 
