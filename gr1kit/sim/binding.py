@@ -196,8 +196,8 @@ class SimBinding:
 
     # -- checkpoints -------------------------------------------------------
     def snapshot(self) -> dict:
-        """The binding's state, as JSON (the log as one compact JSON string:
-        the explorer writes checkpoints indented, a line per list item)."""
+        """Return the binding's state as JSON (the log as one compact JSON
+        string: the explorer writes checkpoints indented, a line per list item)."""
         log = dict(self.log)
         log["ticks"] = _pack(np.asarray(self.log["ticks"], dtype=np.float64).reshape(-1, 5))
         log["frames"] = [{**f, "states": _pack(f["states"])} for f in self.log["frames"]]
@@ -245,7 +245,7 @@ class SimBinding:
 
     # -- the world ---------------------------------------------------------
     def region_of(self, pose) -> str | None:
-        """The region of the known map that holds the robot's centre."""
+        """Return the region of the known map that holds the robot's centre."""
         p = Point(pose.x, pose.y)
         for r in self.map.regions:
             if r.polygon.covers(p):

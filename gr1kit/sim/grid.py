@@ -64,7 +64,7 @@ class OccupancyGrid:
         return self.params.cell
 
     def index(self, x, y) -> tuple:
-        """The cell ``(row, column)`` of points (arrays or numbers)."""
+        """Return the cell ``(row, column)`` of points (arrays or numbers)."""
         c = self.params.cell
         return (np.floor((np.asarray(y) - self.y0) / c).astype(int),
                 np.floor((np.asarray(x) - self.x0) / c).astype(int))
@@ -127,7 +127,7 @@ class OccupancyGrid:
         self.logodds[r0:r1, c0:c1] = view.reshape(h, w)
 
     def states(self) -> np.ndarray:
-        """Each cell's state: :data:`FREE`, :data:`OCCUPIED` or :data:`UNKNOWN` (uint8)."""
+        """Return each cell's state: :data:`FREE`, :data:`OCCUPIED` or :data:`UNKNOWN`."""
         p = self.params
         out = np.full(self.logodds.shape, UNKNOWN, dtype=np.uint8)
         out[self.logodds < p.free_below] = FREE
@@ -135,7 +135,7 @@ class OccupancyGrid:
         return out
 
     def clear(self) -> np.ndarray:
-        """The cells that are free with their eight neighbours (bool array)."""
+        """Return the cells that are free with their eight neighbours (bool array)."""
         free = self.logodds < self.params.free_below
         out = free.copy()
         out[0, :] = out[-1, :] = False
@@ -146,9 +146,3 @@ class OccupancyGrid:
                 if dr or dc:
                     core &= free[1 + dr:free.shape[0] - 1 + dr, 1 + dc:free.shape[1] - 1 + dc]
         return out
-
-    def cell_box(self, row: int, col: int) -> tuple:
-        """``(minx, miny, maxx, maxy)`` of a cell."""
-        c = self.params.cell
-        return (self.x0 + col * c, self.y0 + row * c, self.x0 + (col + 1) * c,
-                self.y0 + (row + 1) * c)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Laser", "Scan", "cast"]
+__all__ = ["Laser", "Scan", "cast", "NOISE_BOUND"]
 
 #: How many standard deviations the range noise is truncated at.
 NOISE_BOUND = 3.0
@@ -58,7 +58,7 @@ class Laser:
 
     def scan(self, segments: np.ndarray, x: float, y: float, heading: float,
              rng: np.random.Generator | None = None) -> "Scan":
-        """One scan from pose ``(x, y, heading)`` (heading in radians)."""
+        """Scan once from pose ``(x, y, heading)`` (heading in radians)."""
         angles = heading + self.angles
         ranges, hit = cast(segments, x, y, angles, self.range)
         if self.noise > 0 and rng is not None and hit.any():
@@ -79,7 +79,7 @@ class Scan:
     hit: np.ndarray
 
     def endpoints(self) -> np.ndarray:
-        """The beams' end points, ``(n, 2)``."""
+        """Return the beams' end points, ``(n, 2)``."""
         return np.column_stack([self.x + self.ranges * np.cos(self.angles),
                                 self.y + self.ranges * np.sin(self.angles)])
 
@@ -123,7 +123,7 @@ def cast(segments: np.ndarray, x: float, y: float, angles: np.ndarray,
     ex, ey = (s[:, 2] - s[:, 0])[None, :], (s[:, 3] - s[:, 1])[None, :]
     qx, qy = (s[:, 0] - x)[None, :], (s[:, 1] - y)[None, :]
     denom = dx * ey - dy * ex
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         t = (qx * ey - qy * ex) / denom
         u = (qx * dy - qy * dx) / denom
     ok = (np.abs(denom) > 1e-12) & (t >= 0.0) & (u >= -1e-12) & (u <= 1.0 + 1e-12)

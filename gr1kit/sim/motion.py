@@ -66,9 +66,9 @@ def _shrunk(polygon, radius):
 
 
 def target_point(polygon, radius: float) -> tuple:
-    """Where the robot goes in a region: its centroid if the disc fits
-    there with room to spare, else the centre of the largest inscribed
-    circle."""
+    """Choose where the robot goes in a region: its centroid if the disc
+    fits there with room to spare, else the centre of the largest
+    inscribed circle."""
     c = polygon.centroid
     if polygon.contains(c) and polygon.exterior.distance(c) >= 1.5 * radius:
         return (float(c.x), float(c.y))
@@ -78,8 +78,8 @@ def target_point(polygon, radius: float) -> tuple:
 
 
 def plan(here, there, start: tuple, goal: tuple, radius: float) -> list:
-    """The path from ``start`` to ``goal`` for a disc of ``radius`` inside
-    the union of polygons ``here`` and ``there``.
+    """Plan the path from ``start`` to ``goal`` for a disc of ``radius``
+    inside the union of polygons ``here`` and ``there``.
 
     Returns
     -------

@@ -35,8 +35,8 @@ def _trace(out) -> list:
 
 
 def replay_data(scenario, binding, out) -> dict:
-    """The page's data: the world, the grid's changes step by step, the
-    regions with the step each joined the map, the ticks and the trace."""
+    """Gather the page's data: the world, the grid's changes step by step,
+    the regions with the step each joined the map, the ticks and the trace."""
     trace = _trace(out)
     summary = read_json(os.path.join(out, "summary.json"))
     joined = {e["region"]: e["step"] + 1 for e in summary["resyntheses"] if e["realizable"]}

@@ -195,7 +195,7 @@ class RegionSensor:
     defer_while: tuple = ()
 
     def prefix(self, kind: str) -> str:
-        """The name prefix of a region of class ``kind``."""
+        """Return the name prefix of a region of class ``kind``."""
         return dict(self.names)[kind]
 
 
@@ -269,7 +269,7 @@ def _polygon(item, where, path):
 
 
 def scenario_from_document(doc, path: str = "<scenario>", sha256: str = "") -> Scenario:
-    """:func:`read_scenario` of an already decoded document."""
+    """Check an already decoded scenario document (:func:`read_scenario`)."""
     validate_document(doc, SCENARIO_SCHEMA, path, one_of="expected a gr1kit-scenario object")
     task_path = os.path.join(os.path.dirname(path), doc["task"])
     try:

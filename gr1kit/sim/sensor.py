@@ -85,7 +85,7 @@ class Candidate:
         return self.width * self.depth
 
     def details(self) -> tuple:
-        """What the explorer records of the find (``Discovery.details``)."""
+        """Return what the explorer records of the find (``Discovery.details``)."""
         return (("class", self.kind), ("width", round(self.width, 3)),
                 ("depth", round(self.depth, 3)), ("area", round(self.area, 3)),
                 ("edge", [[round(float(v), 6) for v in p] for p in self.edge]))
@@ -125,7 +125,7 @@ def _runs(ok: np.ndarray) -> list:
 
 def find_regions(grid, known, region: str, min_width: float, threshold: float,
                  maximize: str = "area", max_depth: float = 4.0, name: str = "new") -> list:
-    """The regions the sensor sees from ``region``, best first (largest area).
+    """Find the regions the sensor sees from ``region``, best first (largest area).
 
     Parameters
     ----------

@@ -54,15 +54,15 @@ class World:
     _cache: dict = field(default_factory=dict, compare=False, repr=False)
 
     def open_doors(self, t: float) -> tuple:
-        """The names of the doors open at time ``t``."""
+        """Return the names of the doors open at time ``t``."""
         return tuple(d.name for d in self.doors if d.opens_at <= t)
 
     def free_space(self, t: float):
-        """The free space at time ``t`` (a shapely (Multi)Polygon)."""
+        """Return the free space at time ``t`` (a shapely (Multi)Polygon)."""
         return self._state(t)[0]
 
     def segments(self, t: float) -> np.ndarray:
-        """The walls' edges at time ``t``: an ``(n, 4)`` array ``x1 y1 x2 y2``."""
+        """Return the walls' edges at time ``t``: an ``(n, 4)`` array ``x1 y1 x2 y2``."""
         return self._state(t)[1]
 
     def _state(self, t: float):
@@ -82,20 +82,15 @@ class World:
             self._cache[key] = got
         return got
 
-    def is_free(self, polygon, t: float, tolerance: float = 1e-9) -> bool:
-        """Whether ``polygon`` lies in the free space at time ``t`` (up to
-        ``tolerance`` of area outside)."""
-        return polygon.difference(self.free_space(t)).area <= tolerance
-
     def sees(self, a, b, t: float) -> bool:
-        """Whether the straight line from point ``a`` to point ``b`` runs in
-        the free space at time ``t`` (nothing solid between)."""
+        """Tell whether the straight line from point ``a`` to point ``b``
+        runs in the free space at time ``t`` (nothing solid between)."""
         free = self.free_space(t)
         line = LineString([a, b]) if tuple(a) != tuple(b) else Point(a)
         return bool(free.buffer(1e-9).covers(line))
 
     def area_at(self, point) -> str | None:
-        """The name of the area holding ``point`` (the first, in order), or None."""
+        """Return the name of the area holding ``point`` (the first, in order), or None."""
         p = Point(point)
         for a in self.areas:
             if a.polygon.covers(p):
@@ -107,7 +102,3 @@ class World:
         """``(minx, miny, maxx, maxy)`` of the floor."""
         return unary_union([a.polygon for a in self.areas]
                            + [d.polygon for d in self.doors]).bounds
-
-    def door_times(self) -> tuple:
-        """The times doors open, in order."""
-        return tuple(sorted({d.opens_at for d in self.doors}))

@@ -117,3 +117,18 @@ def test_a_scenario_document_needs_no_file():
     assert sc.path == "<mine>" and len(sc.events) == 3
     with pytest.raises(InputError, match="<mine>"):
         scenario_from_document({**doc, "steps": 0}, "<mine>")
+
+
+def test_a_world_that_breaks_the_tasks_assumptions_stops_with_exit_2(tmp_path, capsys):
+    """Listing 1 assumes no room is found while the cone is seen; without
+    ``defer_while`` and with a cone in hall1, new1 is found under it."""
+    doc = _doc()
+    doc["task"] = os.path.join(EX, doc["task"])
+    del doc["new_region_sensor"]["defer_while"]
+    doc["events"][2] = {"sensor": "hazardous", "sees": {"at": [4, 0.5], "within": 3.0}}
+    path = tmp_path / "cone.scenario.json"
+    path.write_text(json.dumps(doc))
+    assert main(["simulate", str(path), "--out", str(tmp_path / "out"), "-q"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"gr1kit: {path}: the world breaks")
+    assert "hazardous=1, newClassroom=1" in err
