@@ -10,7 +10,7 @@ from gr1kit.check import verify_history
 from gr1kit.cli import main
 from gr1kit.sim import simulate
 
-from conftest import SCENARIO1
+from sim_examples import SCENARIO1
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,7 @@ from shapely.geometry import Point, Polygon
 from gr1kit.check import verify_history
 from gr1kit.sim import read_scenario
 
-from conftest import SCENARIO2
+from sim_examples import SCENARIO2, example2  # noqa: F401 - a fixture
 
 
 def _trace(d):

@@ -9,6 +9,8 @@ import time
 
 import pytest
 
+from sim_examples import example2  # noqa: F401 - a fixture
+
 CHROMIUM, DRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
          "--disable-component-update", "--disable-sync", "--no-first-run",

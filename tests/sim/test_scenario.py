@@ -11,7 +11,7 @@ from gr1kit.cli import main
 from gr1kit.errors import InputError
 from gr1kit.sim import SCENARIO_SCHEMA, read_scenario, scenario_from_document
 
-from conftest import EX, ROOT, SCENARIO1, SCENARIO2
+from sim_examples import EX, ROOT, SCENARIO1, SCENARIO2
 
 
 def test_the_documented_schema_is_the_one_in_the_code():

@@ -1,11 +1,9 @@
-"""Simulations the tests share: each runs once per test session."""
+"""The shipped scenarios the simulator's tests run (tests/sim/)."""
 import os
 
 import pytest
 
-from gr1kit.sim import simulate
-
-ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
+ROOT = os.path.join(os.path.dirname(__file__), "..")
 EX = os.path.join(ROOT, "docs", "examples")
 SCENARIO2 = os.path.join(EX, "example2_classroom.scenario.json")
 SCENARIO1 = os.path.join(EX, "example1_search_rescue.scenario.json")
@@ -13,6 +11,8 @@ SCENARIO1 = os.path.join(EX, "example1_search_rescue.scenario.json")
 
 @pytest.fixture(scope="session")
 def example2(tmp_path_factory):
-    """Example 2 to step 72: the four rooms, the assignment and the cone."""
+    """Example 2 to step 72: the four rooms, the assignment and the cone
+    (run once per test session; a module that needs it imports it)."""
+    from gr1kit.sim import simulate
     out = str(tmp_path_factory.mktemp("example2") / "run")
     return simulate(SCENARIO2, out, steps=72)
