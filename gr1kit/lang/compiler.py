@@ -209,6 +209,10 @@ class _Compiler:
         raise AssertionError(d)  # pragma: no cover
 
     def locative(self, tree, primed_of, s):
+        return self.atom(self.locative_name(tree, s), primed_of("region"), s, tree.children[0])
+
+    def locative_name(self, tree, s):
+        """The region proposition of a locative phrase, checked against the map."""
         ch = tree.children
         if tree.data == "near":
             args = (str(ch[1]),)
@@ -219,16 +223,19 @@ class _Compiler:
         else:
             args = (str(ch[1]), str(ch[3]))
             refs = [ch[1], ch[3]]
+        name = locative_name(tree.data, args)
+        if name in self.covering:
+            # The map made it, so its references were regions or obstacles there.
+            return name
         for r in refs:
             if self.kind.get(str(r)) != "region":
                 if str(r) in self.kind:
                     raise self.err(f"{str(r)!r} is a {self.kind[str(r)]}, not a region", s, r)
                 raise self.unknown(str(r), s, r)
-        name = locative_name(tree.data, args)
         if name not in self.covering:
             raise self.err(f"the locative region {name!r} is not in the map: compile the"
                            " text with its map so the region can be made", s, tree)
-        return self.atom(name, primed_of("region"), s, ch[0])
+        return name
 
     # -- conditions ----------------------------------------------------
     def cond(self, tree, part, s, binding):
@@ -359,6 +366,9 @@ class _Compiler:
             if not isinstance(item, Tree):
                 continue
             tok = item.children[0]
+            if isinstance(tok, Tree):
+                members.append(self.locative_name(tok, s))
+                continue
             if tok.type == "EMPTY":
                 continue
             w = str(tok)

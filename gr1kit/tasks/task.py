@@ -114,15 +114,21 @@ def _check_schema(doc, path):
 def locative_region(m: Map, kind: str, args, name: str, clip=None) -> Region:
     """The region of a locative phrase on map ``m`` (clipped to ``clip``).
 
-    ``near R`` uses LTLMoP's default distance of 50 map units.
+    ``near R`` uses LTLMoP's default distance of 50 map units.  ``R`` may
+    be an obstacle (LTLMoP: "between Tree and Wall" with both obstacles).
     """
+    def named(n):
+        for r in tuple(m.regions) + tuple(m.obstacles):
+            if r.name == n:
+                return r
+        raise KeyError(n)
     try:
         if kind == "near":
-            r = region_near(m.region(args[0]), 50.0, name)
+            r = region_near(named(args[0]), 50.0, name)
         elif kind == "within":
-            r = region_near(m.region(args[1]), float(args[0]), name)
+            r = region_near(named(args[1]), float(args[0]), name)
         else:
-            r = region_between(m.region(args[0]), m.region(args[1]), name)
+            r = region_between(named(args[0]), named(args[1]), name)
     except KeyError as exc:
         raise InputError(f"locative {name}: no region {exc.args[0]!r} in the map", m.name) from None
     if clip is not None:

@@ -137,6 +137,34 @@ def test_empty_group():
     assert comp("Group E is empty").groups == (("E", ()),)
 
 
+# A map whose overlay made locative regions (as map_topology does).
+LOC_TOPO = Topology(("r1", "r2", "r3", "p"), (("r1", "p"), ("p", "r2"), ("r2", "r3")),
+                    (("between_r1_and_r2", ("p",)), ("near_r3", ("r3", "p")),
+                     ("within_30_of_r1", ("r1",))))
+
+
+@pytest.mark.parametrize("text,expected", [
+    ("Group G is r3, between r1 and r2\nvisit all G",
+     [("sys_liveness", "L2[r3]", "r3"), ("sys_liveness", "L2[between_r1_and_r2]", "p")]),
+    ("Group G is near r3, (within 30 of r1)\ngo to any G",
+     [("sys_liveness", "L2", "(r3 | p) | r1")]),
+    ("Group G is between r1 and r2\nIf you are in (any G or r3) then do a",
+     [("sys_safety", "L2", "p' | r3' -> a'")]),
+])
+def test_group_members_may_be_locative_regions(text, expected):
+    got = sentence_parts(comp(text, topo=LOC_TOPO))
+    assert got == [(p, i, norm(f)) for p, i, f in expected]
+    assert comp(text, topo=LOC_TOPO).group_map["G"][-1].startswith(("between", "within"))
+
+
+def test_a_locative_member_must_be_in_the_map():
+    with pytest.raises(SpecSemanticError, match="'between_r1_and_r3' is not in the map") as e:
+        comp("Group G is r2, between r1 and r3", topo=LOC_TOPO)
+    assert (e.value.line, e.value.column) == (1, 16)
+    with pytest.raises(SpecSemanticError, match="'s' is a sensor, not a region"):
+        comp("Group G is near s", topo=LOC_TOPO)
+
+
 def test_resynthesis_trigger_is_recorded():
     t = comp("Group G is r1\nIf you are sensing s then do re-synthesize and add to G")
     assert [(x.sensor, x.action, x.group, x.line) for x in t.resynthesis_triggers] == \
