@@ -18,7 +18,10 @@ Transitions), and compiles the text as LTLMoP does
   from ``Transitions`` (or shared edges when there are none);
 * ``use_region_bit_encoding`` picks the integer encoding, else one-hot;
 * ``parser: structured`` is the English of :mod:`gr1kit.lang`; ``parser: ltl``
-  is raw LTL, env and sys parts split by a line of dashes;
+  is LTLMoP's LTL dialect (:mod:`gr1kit.lang.ltlmop_ltl`), env and sys parts
+  split by a line of dashes, its names resolved here (``e.``/``s.``, region
+  names, the region bits ``s.bitK``, the macros ``STAY_THERE``,
+  ``TARGET_IS_STATIONARY``, ``FOLLOW_SENSOR_CONSTRAINTS``);
 * the initial-condition semantics is LTLMoP's: every initial state allowed
   by both initial conditions must be winning (``robotics``).
 
@@ -38,9 +41,9 @@ from shapely.geometry import Polygon
 from ..errors import InputError, SpecSemanticError, SpecSyntaxError
 from ..lang import (CompiledTask, CompileOptions, Topology, Vocabulary,
                     compile_program, make_encoding, parse_program, var_name)
-from ..logic.ast import And, Temporal, Var, conj, disj, fold
+from ..lang.ltlmop_ltl import parse_ltlmop_ltl
+from ..logic.ast import And, Iff, Implies, Temporal, Var, conj, disj, fold, neg
 from ..logic.ast import _rebuild  # shared rebuild of a node from new children
-from ..logic.parser import parse_formula
 from ..logic.spec import Conjunct, GR1Spec, Source, validate_spec
 from ..maps.regions import Map, Region, adjacency_graph
 from ..formats import read_text
@@ -273,53 +276,138 @@ def read_ltlmop_project(path: str, encoding: str | None = None) -> CompiledTask:
 
 def _add_raw_ltl(task: CompiledTask, proj: LtlmopProject, path: str) -> CompiledTask:
     """LTLMoP's ``parser: ltl``: formulas one a line, env part, dashes, sys part."""
-    enc = make_encoding(task.region_encoding, task.topology.locations,
-                        {var_name(w) for w in task.vocabulary.sensors + task.vocabulary.actions
-                         + task.vocabulary.customs})
-    cover = task.topology.covering()
-    lines = proj.spec_text.split("\n")
-    side = "env"
+    names = _LtlNames(task, path)
     parts = {p: list(getattr(task.spec, p)) for p in ("env_init", "sys_init", "env_safety",
                                                         "sys_safety", "env_liveness",
                                                         "sys_liveness")}
-    seen_dash = False
-    for k, raw in enumerate(lines):
-        no = proj.spec_first_line + k
-        code = raw.split("#", 1)[0]
-        if re.match(r"^\s*-+\s*$", code):
-            if seen_dash:
-                raise SpecSyntaxError("a second line of dashes", path, no, 1)
-            side, seen_dash = "sys", True
-            continue
-        if not code.strip():
-            continue
-        text = re.sub(r"\b[es]\.(?=[A-Za-z_])", "", code)
-        f = parse_formula(text, path, no, 1)
-
-        def subst(node, kids):
-            if isinstance(node, Var) and node.name in cover:
-                return disj(*[enc.at(l, node.primed) for l in cover[node.name]])
-            if not kids:
-                return node
-            return _rebuild(node, kids)
-        f = fold(f, subst)
-        src = Source(path, no, 1, code.strip(), code.strip())
+    for item in parse_ltlmop_ltl(proj.spec_text, path, proj.spec_first_line):
+        f = names.resolve(item)
+        src = Source(path, item.line, item.column, item.text, item.text)
         items = f.args if isinstance(f, And) else (f,)
         for j, g in enumerate(items):
             kind, body = _classify(g)
-            part = f"{side}_{kind}"
-            cid = f"L{no}" if len(items) == 1 else f"L{no}.{j + 1}"
-            parts[part].append(Conjunct(cid, body, src))
-    if not seen_dash:
-        raise SpecSyntaxError("parser 'ltl' needs a line of dashes between the"
-                              " environment and the system formulas", path, proj.spec_first_line, 1)
+            cid = f"L{item.line}" if len(items) == 1 else f"L{item.line}.{j + 1}"
+            parts[f"{item.side}_{kind}"].append(Conjunct(cid, body, src))
     spec = validate_spec(task.spec.with_parts(**parts))
     return replace(task, spec=spec)
 
 
+def region_bits(n: int) -> int:
+    """LTLMoP's number of region bits for ``n`` locations (``ceil(log2 n)``)."""
+    return max(n - 1, 0).bit_length()
+
+
+class _LtlNames:
+    """Resolve the names of LTLMoP's LTL dialect against a compiled project.
+
+    ``e.p`` is sensor ``p``; ``s.p`` an action, custom or region (a region
+    is the disjunction of its locations); a bare region name is the region
+    (LTLMoP substitutes region names with or without ``s.``); ``s.bitK``
+    is bit ``K`` of LTLMoP's region code (``bit0`` the most significant, the
+    code of a location its index); the macros ``STAY_THERE``,
+    ``TARGET_IS_STATIONARY`` and ``FOLLOW_SENSOR_CONSTRAINTS`` are what
+    ``specCompiler.substituteMacros`` writes, over the sensors
+    ``sbit0..`` that carry the target's region code.
+    """
+
+    def __init__(self, task: CompiledTask, path: str):
+        v = task.vocabulary
+        self.path = path
+        self.locations = task.topology.locations
+        self.cover = task.topology.covering()
+        self.nb = task.topology.neighbours()
+        self.enc = make_encoding(task.region_encoding, self.locations,
+                                 {var_name(w) for w in v.sensors + v.actions + v.customs})
+        self.sensors = set(v.sensors)
+        self.robot = set(v.actions + v.customs)
+        self.bits = region_bits(len(self.locations))
+
+    def err(self, msg, item):
+        return SpecSemanticError(msg, self.path, item.line, item.column)
+
+    def code(self, loc: str, bit, primed=False):
+        """LTLMoP's bit code of ``loc`` over ``bit(k)`` (the conjunction)."""
+        i = self.locations.index(loc)
+        word = format(i, f"0{self.bits}b") if self.bits else ""
+        return conj(*[bit(k, primed) if c == "1" else neg(bit(k, primed))
+                      for k, c in enumerate(word)])
+
+    def sensor_bit(self, item):
+        def bit(k, primed):
+            name = f"sbit{k}"
+            if name not in self.sensors:
+                raise self.err(f"the macro needs the sensor {name!r} (the target's region"
+                               f" code has {self.bits} bits); add it to Sensors", item)
+            return Var(var_name(name), primed)
+        return bit
+
+    def robot_bit(self, k, primed):
+        return disj(*[self.enc.at(l, primed) for i, l in enumerate(self.locations)
+                      if (i >> (self.bits - 1 - k)) & 1])
+
+    def macro(self, word, item):
+        if word == "STAY_THERE":
+            return self.enc.stay()
+        bit = self.sensor_bit(item)
+        if word == "TARGET_IS_STATIONARY":
+            return conj(*[Iff(bit(k, True), bit(k, False)) for k in range(self.bits)])
+        # FOLLOW_SENSOR_CONSTRAINTS: the map's topology, for the target.
+        valid = disj(*[self.code(l, bit) for l in self.locations])
+        moves = [Temporal("G", (Implies(self.code(l, bit), disj(
+            self.code(l, bit, True), *[self.code(n, bit, True) for n in self.nb[l]])),))
+            for l in self.locations]
+        return conj(*moves, Temporal("G", (valid,)), valid)
+
+    def name(self, var: Var, item):
+        word = var.name
+        prefix, _, base = word.rpartition(".")
+        if word in _MACROS:
+            if var.primed:
+                raise self.err(f"{word} cannot be inside next()", item)
+            return self.macro(word, item)
+        if prefix == "e":
+            if base in self.sensors:
+                return Var(var_name(base), var.primed)
+            raise self.err(f"'e.{base}': {base!r} is not an enabled sensor"
+                           + _did_you_mean(base, self.sensors), item)
+        if prefix not in ("", "s"):
+            raise self.err(f"{word!r}: LTLMoP names are 'e.' sensors and 's.' robot"
+                           " propositions", item)
+        if base in self.cover:
+            return disj(*[self.enc.at(l, var.primed) for l in self.cover[base]])
+        m = re.fullmatch(r"bit(\d+)", base)
+        if prefix == "s" and m and base not in self.robot:
+            k = int(m.group(1))
+            if k >= self.bits:
+                raise self.err(f"'s.{base}': the map's {len(self.locations)} locations"
+                               f" have {self.bits} region bits (bit0..bit{self.bits - 1})",
+                               item)
+            return self.robot_bit(k, var.primed)
+        if base in self.robot or (prefix == "" and base in self.sensors):
+            return Var(var_name(base), var.primed)
+        raise self.err(f"{word!r} is not a sensor, action, custom proposition or region"
+                       + _did_you_mean(base, self.sensors | self.robot | set(self.cover)),
+                       item)
+
+    def resolve(self, item):
+        def subst(node, kids):
+            if isinstance(node, Var):
+                return self.name(node, item)
+            return _rebuild(node, kids) if kids else node
+        return fold(item.formula, subst)
+
+
+_MACROS = ("STAY_THERE", "TARGET_IS_STATIONARY", "FOLLOW_SENSOR_CONSTRAINTS")
+
+
+def _did_you_mean(word, names) -> str:
+    import difflib
+    close = difflib.get_close_matches(word, sorted(names), n=2, cutoff=0.6)
+    return ("; did you mean " + " or ".join(repr(c) for c in close) + "?") if close else ""
+
+
 def _classify(f):
-    if isinstance(f, Temporal) and f.op in ("G", "GF") and f.op == "GF":
-        return "liveness", f.args[0]
+    """(kind, body) of a top-level conjunct: ``[]<>b`` liveness, ``[]b`` safety, else init."""
     if isinstance(f, Temporal) and f.op == "G":
         inner = f.args[0]
         if isinstance(inner, Temporal) and inner.op == "F":

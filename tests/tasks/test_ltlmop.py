@@ -130,3 +130,60 @@ def test_decompose_needs_boundary(tmp_path):
     p = write_project(tmp_path, "visit a", REGS)
     with pytest.raises(InputError, match="boundary"):
         read_ltlmop_project(p)
+
+
+def follow_project(tmp_path, spec_text, sensors="sbit0, 1"):
+    (tmp_path / "m.regions").write_text(
+        "Regions: # Stored as JSON string\n" + REGS + "\n\nTransitions: #\na\tb\t10\t0\t20\t0\n")
+    (tmp_path / "f.spec").write_text(
+        "======== SETTINGS ========\n\nActions: # x\ngo, 1\n\nCompileOptions:\nparser: ltl\n"
+        "decompose: False\n\nCustoms: # x\nstat\n\nRegionFile: # x\nm.regions\n\n"
+        "Sensors: # x\n" + sensors + "\n\n======== SPECIFICATION ========\n\nSpec: # x\n"
+        + spec_text + "\n")
+    return str(tmp_path / "f.spec")
+
+
+FOLLOW = """FOLLOW_SENSOR_CONSTRAINTS
+--
+a
+[](next(s.stat) = TARGET_IS_STATIONARY)
+[]<>((s.stat & !e.sbit0) -> !s.bit0)
+[]<>((s.stat & e.sbit0) -> s.bit0)"""
+
+
+def test_ltl_dialect_bits_and_macros_are_ltlmops(tmp_path):
+    t = read_ltlmop_project(follow_project(tmp_path, FOLLOW))
+    assert t.topology.locations == ("a", "b")          # a has code 0, b code 1: one bit
+    from gr1kit.logic.parser import parse_formula
+    norm = lambda f: to_text(parse_formula(f))            # noqa: E731
+    ours = lambda cs: [to_text(c.formula) for c in cs if c.id.startswith("L")]  # noqa: E731
+    assert ours(t.spec.env_safety) == [norm("!sbit0 -> !sbit0' | sbit0'"),
+                                       norm("sbit0 -> sbit0' | !sbit0'"), norm("!sbit0 | sbit0")]
+    assert ours(t.spec.env_init) == [norm("!sbit0 | sbit0")]
+    assert ours(t.spec.sys_init) == [norm("region = 0")]
+    assert ours(t.spec.sys_safety) == [norm("stat' <-> (sbit0' <-> sbit0)")]
+    assert ours(t.spec.sys_liveness) == [norm("stat & !sbit0 -> !(region = 1)"),
+                                         norm("stat & sbit0 -> region = 1")]
+    assert solve_gr1(t.spec, semantics="robotics").realizable
+    # The same goals under one-hot: bit0 is the disjunction of the locations with code 1.
+    t = read_ltlmop_project(follow_project(tmp_path, FOLLOW), "onehot")
+    assert ours(t.spec.sys_liveness)[1] == norm("stat & sbit0 -> b")
+
+
+@pytest.mark.parametrize("line,message", [
+    ("[](e.go)", "'e.go': 'go' is not an enabled sensor"),
+    ("[](s.bit1)", "2 locations have 1 region bits"),
+    ("[]<>(stta)", "did you mean 'stat'"),
+    ("[](next(STAY_THERE))", "cannot be inside next"),
+    ("[](x.go)", "'e.' sensors and 's.' robot"),
+])
+def test_ltl_dialect_refusals_name_the_line(tmp_path, line, message):
+    p = follow_project(tmp_path, "--\n" + line)
+    with pytest.raises(SpecSemanticError, match=message) as e:
+        read_ltlmop_project(p)
+    assert e.value.line == 23
+
+
+def test_follow_macro_needs_the_sensor_bits(tmp_path):
+    with pytest.raises(SpecSemanticError, match="needs the sensor 'sbit0'"):
+        read_ltlmop_project(follow_project(tmp_path, FOLLOW, sensors="other, 1"))
