@@ -31,6 +31,9 @@ def add_parser(sub):
     p.add_argument("--certificate", metavar="OUT.json",
                    help="write the symbolic certificate (docs/formats/certificate.md)")
     p.add_argument("--dot", metavar="OUT.dot", help="write the explicit strategy as DOT")
+    p.add_argument("--aut", metavar="OUT.aut",
+                   help="write the explicit strategy as LTLMoP's .aut automaton, for LTLMoP's"
+                        " executor and simulator (docs/ltlmop.md)")
     p.add_argument("--max-states", type=positive_int, default=100_000,
                    help="bound on the explicit automaton (default 100000)")
     # The choices are strategy.FUNCTION_KINDS, spelled out (no BDD import here).
@@ -132,6 +135,9 @@ class _Writer:
             if args.dot:
                 from ..formats.dot import strategy_to_dot
                 write_output(args.dot, strategy_to_dot(value.doc))
+            if args.aut:
+                from ..formats.aut import strategy_to_aut
+                write_output(args.aut, strategy_to_aut(value.doc))
         elif kind == "certificate" and args.certificate:
             write_output(args.certificate, json.dumps(value, separators=(",", ":")))
 
@@ -142,7 +148,8 @@ def _run(args, report, seconds, say) -> int:
         given = [flag for flag, value in (("--strategy", args.strategy),
                                           ("--symbolic-strategy", args.symbolic_strategy),
                                           ("--certificate", args.certificate),
-                                          ("--dot", args.dot)) if value]
+                                          ("--dot", args.dot), ("--aut", args.aut))
+                 if value]
         if given:
             raise InputError(f"--realizability-only extracts no strategy, so {given[0]}"
                              " has nothing to write")
@@ -164,7 +171,7 @@ def _run(args, report, seconds, say) -> int:
     check_output_paths(("--strategy", args.strategy),
                        ("--symbolic-strategy", args.symbolic_strategy),
                        ("--certificate", args.certificate), ("--dot", args.dot),
-                       ("--journal", args.journal))
+                       ("--aut", args.aut), ("--journal", args.journal))
     # The phase is "load" from the start (run), before these imports,
     # which take a budget's first tenths of a second on a busy machine.
     from ..synthesis import SynthesisOptions, synthesize
@@ -193,7 +200,7 @@ def _run(args, report, seconds, say) -> int:
         report["explicit_complete"] = explicit.complete
         if not explicit.complete:
             report["explicit_stopped"] = explicit.reason
-            if args.strategy or args.dot:
+            if args.strategy or args.dot or args.aut:
                 report["explicit_note"] = ("no explicit file written: " + explicit.reason
                                            + "; use --symbolic-strategy")
     if res.certificate_functions is not None:
