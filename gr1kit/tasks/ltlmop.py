@@ -41,7 +41,8 @@ from shapely.geometry import Polygon
 from ..errors import InputError, SpecSemanticError, SpecSyntaxError
 from ..lang import (CompiledTask, CompileOptions, Topology, Vocabulary,
                     compile_program, make_encoding, parse_program, var_name)
-from ..lang.ltlmop_ltl import parse_ltlmop_ltl
+from ..lang.ltlmop_ltl import LtlLine, parse_ltlmop_formula, parse_ltlmop_ltl
+from ..lang.slurp import SlurpContext, generate_slurp
 from ..logic.ast import And, Iff, Implies, Temporal, Var, conj, disj, fold, neg
 from ..logic.ast import _rebuild  # shared rebuild of a node from new children
 from ..logic.spec import Conjunct, GR1Spec, Source, validate_spec
@@ -50,7 +51,7 @@ from ..formats import read_text
 from .task import map_topology
 
 __all__ = ["LtlmopProject", "read_ltlmop_project", "parse_spec_file",
-           "parse_regions_file", "LTLMOP_DEFAULT_OPTIONS"]
+           "parse_regions_file", "region_tags", "region_bits", "LTLMOP_DEFAULT_OPTIONS"]
 
 #: LTLMoP's ``project.py`` defaults for CompileOptions.
 LTLMOP_DEFAULT_OPTIONS = {"convexify": True, "fastslow": False, "decompose": True,
@@ -73,6 +74,7 @@ class LtlmopProject:
     spec_text: str
     spec_first_line: int
     region_mapping: tuple = ()
+    current_config: str = ""
 
     @property
     def option(self) -> dict:
@@ -153,11 +155,48 @@ def parse_spec_file(path: str) -> LtlmopProject:
         if "=" in l:
             k, v = l.split("=", 1)
             mapping.append((k.strip(), tuple(x.strip() for x in v.split(",") if x.strip())))
+    config = _values(f.get("CurrentConfigName", []))
     return LtlmopProject(path, _props(f.get("Sensors", []), path, "Sensors"),
                          _props(f.get("Actions", []), path, "Actions"),
                          tuple(l for _, l in _values(f.get("Customs", []))),
                          rf[0][1] if rf else None, tuple(sorted(opts.items())),
-                         body, first, tuple(mapping))
+                         body, first, tuple(mapping), config[0][1] if config else "")
+
+
+def region_tags(proj: LtlmopProject) -> tuple:
+    """The ``Region_Tags`` of the project's current configuration (``configs/``).
+
+    Returns ``((tag, (region, ...)), ...)``; empty when the project names
+    no configuration.
+
+    Raises
+    ------
+    InputError
+        No configuration of that name, or tags that are not a JSON object of
+        region lists.
+    """
+    if not proj.current_config:
+        return ()
+    folder = os.path.join(os.path.dirname(os.path.abspath(proj.path)), "configs")
+    names = sorted(n for n in os.listdir(folder) if n.endswith(".config")) \
+        if os.path.isdir(folder) else []
+    for n in names:
+        cpath = os.path.join(folder, n)
+        f = _fields(read_text(cpath), cpath)
+        if [l for _, l in _values(f.get("Name", []))][:1] != [proj.current_config]:
+            continue
+        raw = "\n".join(l for _, l in _values(f.get("Region_Tags", []))) or "{}"
+        try:
+            tags = json.loads(raw)
+            if not isinstance(tags, dict) or not all(
+                    isinstance(v, list) and all(isinstance(x, str) for x in v)
+                    for v in tags.values()):
+                raise ValueError("expected an object of region lists")
+        except ValueError as exc:
+            raise InputError(f"Region_Tags: {exc}", cpath) from None
+        return tuple((k, tuple(v)) for k, v in tags.items())
+    raise InputError(f"CurrentConfigName {proj.current_config!r}: no configuration of that"
+                     f" name in {folder}", proj.path)
 
 
 def _region_polygon(d: dict, path: str) -> Polygon:
@@ -248,11 +287,22 @@ def read_ltlmop_project(path: str, encoding: str | None = None) -> CompiledTask:
     obst = tuple(Region(r.name, _fix(r.polygon)) for r in obst)
     m = Map(regs, obst, name=rpath)
     parser = str(opt.get("parser", "structured"))
-    if parser not in ("structured", "ltl"):
+    if parser not in ("structured", "ltl", "slurp"):
         raise InputError(f"CompileOptions parser {parser!r} is not supported; expected"
-                         " 'structured' or 'ltl'", path)
+                         " 'structured', 'ltl' or 'slurp'", path)
     enc = encoding or ("int" if opt.get("use_region_bit_encoding", True) is True else "onehot")
     vocab = Vocabulary(proj.sensors, proj.actions, proj.customs)
+    slurp = None
+    if parser == "slurp":
+        ctx = SlurpContext(proj.sensors, tuple(r.name for r in regs),
+                           proj.actions + proj.customs, region_tags(proj))
+        slurp = generate_slurp(proj.spec_text, ctx, path, proj.spec_first_line)
+        # SLURP's new propositions are LTLMoP's internal ones: robot outputs
+        # and (sweep_done) sensors.
+        vocab = Vocabulary(proj.sensors + tuple(x for x in slurp.internal_sensors
+                                                if x not in proj.sensors),
+                           proj.actions, proj.customs + tuple(
+                               x for x in slurp.internal_props if x not in proj.customs))
     options = CompileOptions(encoding=enc, semantics="robotics")
     if parser == "structured":
         program = parse_program(proj.spec_text, path, proj.spec_first_line)
@@ -271,7 +321,32 @@ def read_ltlmop_project(path: str, encoding: str | None = None) -> CompiledTask:
     task = compile_program(program, vocab, topo, options)
     if parser == "ltl":
         task = _add_raw_ltl(task, proj, path)
+    elif slurp is not None:
+        task = _add_slurp(task, slurp, path)
     return task
+
+
+def _add_slurp(task: CompiledTask, slurp, path: str) -> CompiledTask:
+    """The LTL SLURP writes, resolved as LTLMoP's LTL dialect."""
+    names = _LtlNames(task, path, region_sensors=True)
+    parts = {p: list(getattr(task.spec, p)) for p in ("env_init", "sys_init", "env_safety",
+                                                        "sys_safety", "env_liveness",
+                                                        "sys_liveness")}
+    count = {}
+    for chunk in slurp.chunks:
+        base = f"L{chunk.line}" if chunk.line else "slurp:one-action"
+        for text in chunk.lines:
+            item = LtlLine(chunk.side, chunk.line or 1, chunk.column or 1, text,
+                           parse_ltlmop_formula(text, path, chunk.line or 1))
+            f = names.resolve(item)
+            src = Source(path, chunk.line or None, chunk.column or None, chunk.explanation,
+                         chunk.sentence)
+            for g in (f.args if isinstance(f, And) else (f,)):
+                kind, body = _classify(g)
+                count[base] = count.get(base, 0) + 1
+                parts[f"{chunk.side}_{kind}"].append(
+                    Conjunct(f"{base}.{count[base]}", body, src))
+    return replace(task, spec=validate_spec(task.spec.with_parts(**parts)))
 
 
 def _add_raw_ltl(task: CompiledTask, proj: LtlmopProject, path: str) -> CompiledTask:
@@ -310,9 +385,10 @@ class _LtlNames:
     ``sbit0..`` that carry the target's region code.
     """
 
-    def __init__(self, task: CompiledTask, path: str):
+    def __init__(self, task: CompiledTask, path: str, region_sensors: bool = False):
         v = task.vocabulary
         self.path = path
+        self.region_sensors = region_sensors
         self.locations = task.topology.locations
         self.cover = task.topology.covering()
         self.nb = task.topology.neighbours()
@@ -368,6 +444,10 @@ class _LtlNames:
         if prefix == "e":
             if base in self.sensors:
                 return Var(var_name(base), var.primed)
+            if self.region_sensors and base in self.cover:
+                # SLURP's e.R: the target is in R (its code on the sensors sbit0..).
+                bit = self.sensor_bit(item)
+                return disj(*[self.code(l, bit, var.primed) for l in self.cover[base]])
             raise self.err(f"'e.{base}': {base!r} is not an enabled sensor"
                            + _did_you_mean(base, self.sensors), item)
         if prefix not in ("", "s"):
