@@ -1,7 +1,8 @@
 """Parse structured English into sentence trees (lark, Earley).
 
 :func:`parse_program` reads a text one sentence per line (``#`` starts a
-comment, blank lines are skipped) and returns a frozen :class:`Program`.
+comment, blank lines are skipped; a line that stops before its sentence is
+complete goes on on the next) and returns a frozen :class:`Program`.
 Each :class:`Sentence` keeps its line, column and text, so that every
 conjunct made from it can point back to it.  Parsing knows no proposition
 names; :mod:`gr1kit.lang.compiler` resolves them.
@@ -140,6 +141,10 @@ def _suggest(text: str, upto: int) -> str:
     return ""
 
 
+class _EndsEarly(SpecSyntaxError):
+    """A sentence that stops before it is complete (it may go on on the next line)."""
+
+
 def parse_sentence(text: str, file: str | None = None, line: int = 1,
                    column: int = 1) -> Tree:
     """Parse one sentence; return its lark tree.
@@ -153,7 +158,7 @@ def parse_sentence(text: str, file: str | None = None, line: int = 1,
         return _parser().parse(text)
     except UnexpectedEOF as exc:
         col = len(text.rstrip()) + 1
-        raise SpecSyntaxError(f"the sentence ends too early{_expected(exc)}"
+        raise _EndsEarly(f"the sentence ends too early{_expected(exc)}"
                               f"{_suggest(text, col)}: {text.strip()!r}",
                               file, line, column + col - 1) from None
     except UnexpectedCharacters as exc:
@@ -200,13 +205,27 @@ def parse_program(text: str, file: str | None = None, first_line: int = 1) -> Pr
     SpecSyntaxError
         At the first sentence that does not parse.
     """
-    out = []
-    for k, raw in enumerate(text.splitlines()):
-        cleaned = _clean(raw)
-        if cleaned is None:
+    out, pending = [], None          # (line, text so far) of an unfinished sentence
+    lines = text.splitlines()
+    for k, raw in enumerate(lines):
+        if pending is None:
+            if _clean(raw) is None:
+                continue
+            pending = (first_line + k, raw.split("#", 1)[0].rstrip())
+        elif _clean(raw) is not None:
+            pending = (pending[0], pending[1] + " " + raw.split("#", 1)[0].strip())
+        else:
             continue
-        body, col = cleaned
-        line = first_line + k
-        tree = parse_sentence(body, file, line, col)
+        line, code = pending
+        body, col = _clean(code)
+        try:
+            tree = parse_sentence(body, file, line, col)
+        except _EndsEarly:
+            # A sentence may go on over several lines: a line that stops
+            # before its sentence is complete (and not at a period) continues.
+            if not code.endswith(".") and any(_clean(r) for r in lines[k + 1:]):
+                continue
+            raise
         out.append(Sentence(line, col, body, tree))
+        pending = None
     return Program(tuple(out), file, text)

@@ -165,6 +165,21 @@ def test_a_locative_member_must_be_in_the_map():
         comp("Group G is near s", topo=LOC_TOPO)
 
 
+def test_a_sentence_may_span_lines():
+    p = parse_program("If you are sensing s\n  # why\n\n  then do a\nvisit r1 and\n r2\nvisit r3")
+    assert [(x.line, x.text) for x in p.sentences] == [
+        (1, "If you are sensing s then do a"), (5, "visit r1 and r2"), (7, "visit r3")]
+    got = sentence_parts(comp("If you are sensing s\nthen do a"))
+    assert got == [("sys_safety", "L1", norm("s' -> a'"))]
+
+
+@pytest.mark.parametrize("text", ["visit r1 and.\nvisit r2", "visit r1 and\n# a comment"])
+def test_a_sentence_ends_at_a_period_or_the_text(text):
+    with pytest.raises(SpecSyntaxError, match="ends too early") as e:
+        parse_program(text, "t.txt")
+    assert (e.value.line, e.value.column) == (1, 13)
+
+
 def test_resynthesis_trigger_is_recorded():
     t = comp("Group G is r1\nIf you are sensing s then do re-synthesize and add to G")
     assert [(x.sensor, x.action, x.group, x.line) for x in t.resynthesis_triggers] == \
