@@ -58,9 +58,10 @@ from ..errors import SpecSemanticError, SpecSyntaxError
 __all__ = ["SlurpChunk", "SlurpSpec", "SlurpContext", "generate_slurp", "SLURP_FORMS"]
 
 _GRAMMAR = resources.files(__package__).joinpath("slurp.lark").read_text("utf-8")
+# Reserved: never names.  The articles are not, so that a region may be
+# called "a" ("go to a"; "go to the a" also parses).
 _KEYWORDS = sorted({m.group(1).lower() for m in re.finditer(
-    r"^[A-Z]+\.2: /([a-z]+)\(", _GRAMMAR, re.M)} | {"the", "a", "an", "all", "any",
-                                                   "don", "do", "not",
+    r"^[A-Z]+\.2: /([a-z]+)\(", _GRAMMAR, re.M)} | {"all", "any", "don", "do", "not",
                                                    "never"}, key=lambda w: (-len(w), w))
 
 #: The sentence forms, for the message of a line outside them.
@@ -457,7 +458,7 @@ def generate_slurp(text: str, ctx: SlurpContext, file: str | None = None,
         try:
             tree = _parser().parse(body)
         except UnexpectedInput as exc:
-            c = getattr(exc, "column", 1) or 1
+            c = max(getattr(exc, "column", 1) or 1, 1)
             raise SpecSyntaxError(f"not a sentence of the slurp parser: {body!r}; the forms"
                                   f" are: {SLURP_FORMS}", file, no, col + c - 1) from None
         cmd = _command(tree)

@@ -6,7 +6,7 @@ import pytest
 
 from conftest import SHARED
 from gr1kit.cli import main
-from gr1kit.errors import InputError, SpecSemanticError
+from gr1kit.errors import InputError, SpecSemanticError, SpecSyntaxError
 from gr1kit.tasks import load_spec
 from gr1kit.tasks.ltlmop import parse_regions_file, parse_spec_file, read_ltlmop_project
 from gr1kit.logic.printer import to_text
@@ -187,3 +187,44 @@ def test_ltl_dialect_refusals_name_the_line(tmp_path, line, message):
 def test_follow_macro_needs_the_sensor_bits(tmp_path):
     with pytest.raises(SpecSemanticError, match="needs the sensor 'sbit0'"):
         read_ltlmop_project(follow_project(tmp_path, FOLLOW, sensors="other, 1"))
+
+
+def slurp_project(tmp_path, text, config="c1", tags='{"ends": ["a", "b"]}'):
+    p = write_project(tmp_path, text, REGS, "a\tb\t10\t0\t20\t0",
+                      "parser: slurp\ndecompose: False")
+    body = open(p).read().replace("CompileOptions:", f"CurrentConfigName:\n{config}\n\n"
+                                  "CompileOptions:").replace("see, 1", "fire, 1")
+    open(p, "w").write(body)
+    (tmp_path / "configs").mkdir(exist_ok=True)
+    (tmp_path / "configs" / "x.config").write_text(
+        "======== General Config ========\n\nName: # Configuration name\nc1\n\n"
+        "Region_Tags: # tags\n" + tags + "\n")
+    return p
+
+
+def test_slurp_project_with_region_tags(tmp_path):
+    t = read_ltlmop_project(slurp_project(tmp_path, "Patrol all ends rooms.\nIf you see fire,"
+                                                    " go to a"))
+    assert [c.source.text for c in t.spec.sys_liveness] == [
+        "Continuously visit 'a'.", "Continuously visit 'b'.", "To react to 'fire', go to 'a'."]
+    assert "react_fire" in t.vocabulary.customs
+    assert solve_gr1(t.spec, semantics="robotics").realizable
+    t = read_ltlmop_project(slurp_project(tmp_path, "Visit b.\nDon't go to any ends rooms.",
+                                          tags='{"ends": ["b"]}'))
+    assert not solve_gr1(t.spec, semantics="robotics").realizable
+
+
+@pytest.mark.parametrize("config,tags,message", [
+    ("c2", "{}", "CurrentConfigName 'c2': no configuration of that name"),
+    ("c1", '{"ends": "a"}', "Region_Tags: expected an object of region lists"),
+    ("c1", "{nope", "Region_Tags: Expecting property name"),
+])
+def test_slurp_configuration_errors(tmp_path, config, tags, message):
+    with pytest.raises(InputError, match=message):
+        read_ltlmop_project(slurp_project(tmp_path, "Visit a.", config, tags))
+
+
+def test_slurp_sentence_outside_the_grammar(tmp_path):
+    with pytest.raises(SpecSyntaxError, match="not a sentence of the slurp parser") as e:
+        read_ltlmop_project(slurp_project(tmp_path, "Visit a.\nDance in b."))
+    assert e.value.line == 24
