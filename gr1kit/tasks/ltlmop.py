@@ -25,9 +25,10 @@ Transitions), and compiles the text as LTLMoP does
 * the initial-condition semantics is LTLMoP's: every initial state allowed
   by both initial conditions must be winning (``robotics``).
 
-LTLMoP's ``convexify`` (splitting non-convex pieces into convex ones for its
-motion controllers) is not applied: it only refines locations, which
-changes neither what regions mean nor which are adjacent.
+With ``convexify`` (LTLMoP's default, with ``decompose`` only), each
+location that is not convex is split into convex pieces, as LTLMoP splits
+them for its motion controllers (:mod:`gr1kit.tasks.convex` says why the
+verdict needs it and how its pieces differ from LTLMoP's).
 """
 from __future__ import annotations
 
@@ -311,7 +312,8 @@ def read_ltlmop_project(path: str, encoding: str | None = None) -> CompiledTask:
     if opt.get("decompose", True) is True:
         if boundary is None:
             raise InputError("decompose needs a region named 'boundary' (as in LTLMoP)", rpath)
-        topo = map_topology(m, 0.0, program.locatives, _fix(boundary.polygon))
+        topo = map_topology(m, 0.0, program.locatives, _fix(boundary.polygon),
+                            convexify=opt.get("convexify", True) is True)
     elif trans:
         names = {r.name for r in regs}
         edges = tuple((a, b) for a, b in trans if a in names and b in names and a != b)

@@ -31,6 +31,7 @@ from ..formats import read_text
 from ..formats.jsonspec import decode_json
 from ..formats.schemas import validate_document
 from . import TASK_FORMAT
+from .convex import convex_pieces
 
 __all__ = ["TASK_FORMAT", "TASK_SCHEMA", "LoadedTask", "read_task", "task_from_document",
            "map_topology", "locative_region"]
@@ -143,14 +144,18 @@ def locative_region(m: Map, kind: str, args, name: str, clip=None) -> Region:
 
 
 def map_topology(m: Map, min_door: float = 0.0, locatives=(), boundary=None,
-                 others: str = "others") -> Topology:
+                 others: str = "others", convexify: bool = False) -> Topology:
     """The :class:`~gr1kit.lang.Topology` of map ``m``.
 
     Without locatives the locations are the regions and the adjacency is
     :func:`~gr1kit.maps.adjacency_graph` with doors at least ``min_door``.
     Locative phrases (:class:`~gr1kit.lang.Locative`) add regions that
     overlap the map; the map is then overlaid (:func:`~gr1kit.maps.partition`)
-    and each region covers several locations.
+    and each region covers several locations.  With ``convexify`` (and a
+    ``boundary``: LTLMoP's decomposition), each location that is not convex
+    is split into convex pieces (:func:`~gr1kit.tasks.convex.convex_pieces`)
+    named ``<location>_1``, ``<location>_2``, ...; the location's name
+    then covers its pieces.
     """
     extra = []
     if locatives:
@@ -160,8 +165,37 @@ def map_topology(m: Map, min_door: float = 0.0, locatives=(), boundary=None,
         g = adjacency_graph(m, min_door)
         return Topology.from_graph(g, source=m.name)
     part = partition(tuple(m.regions) + tuple(extra), boundary, m.obstacles, others)
-    g = adjacency_graph(part.locations, min_door)
-    return Topology.from_graph(g, part.covering(), source=m.name)
+    locations, covering = part.locations, part.covering()
+    if convexify:
+        locations, covering = _convexified(locations, covering)
+    g = adjacency_graph(locations, min_door)
+    return Topology.from_graph(g, covering, source=m.name)
+
+
+def _convexified(locations, covering):
+    """Split the non-convex ``locations``; the covering, in terms of the pieces."""
+    taken = {l.name for l in locations} | set(covering)
+    out, pieces = [], {}
+    for loc in locations:
+        polys = convex_pieces(loc.polygon)
+        if len(polys) == 1:
+            out.append(loc)
+            pieces[loc.name] = (loc.name,)
+            continue
+        names = []
+        for k, poly in enumerate(polys, start=1):
+            name = f"{loc.name}_{k}"
+            while name in taken:
+                name += "_"
+            taken.add(name)
+            names.append(name)
+            out.append(Region(name, poly))
+        pieces[loc.name] = tuple(names)
+    cov = {r: tuple(p for l in ls for p in pieces[l]) for r, ls in covering.items()}
+    for l, ps in pieces.items():
+        if len(ps) > 1 and l not in cov:
+            cov[l] = ps
+    return tuple(out), cov
 
 
 def _load_json(path):

@@ -55,10 +55,13 @@ def test_regions_rect_poly_position_obstacles():
 @needs_corpus
 def test_no_transitions_means_geometry_and_others():
     t = read_ltlmop_project(os.path.join(CORPUS, "DeliverMeals", "meals.spec"))
-    assert set(t.topology.locations) == {"kitchen", "r1", "r2", "others"}
-    assert {frozenset(e) for e in t.topology.edges} == {
-        frozenset(("kitchen", "others")), frozenset(("r1", "others")),
-        frozenset(("r2", "others"))}
+    # convexify (the project's, LTLMoP's default) splits the non-convex 'others'.
+    others = t.topology.covering()["others"]
+    assert len(others) > 1 and set(t.topology.locations) == {"kitchen", "r1", "r2", *others}
+    edges = {frozenset(e) for e in t.topology.edges}
+    rooms = {"kitchen", "r1", "r2"}
+    assert not any(e <= rooms for e in edges)      # rooms meet only through 'others'
+    assert all(any(frozenset((r, o)) in edges for o in others) for r in rooms)
 
 
 @needs_corpus
