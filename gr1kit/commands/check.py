@@ -33,7 +33,9 @@ def add_parser(sub):
     p.add_argument("--dot", metavar="OUT.dot", help="write the explicit strategy as DOT")
     p.add_argument("--aut", metavar="OUT.aut",
                    help="write the explicit strategy as LTLMoP's .aut automaton, for LTLMoP's"
-                        " executor and simulator (docs/ltlmop.md)")
+                        " executor and simulator; for an LTLMoP project also"
+                        " OUT_decomposed.regions, the locations the region code counts"
+                        " (docs/ltlmop.md)")
     p.add_argument("--max-states", type=positive_int, default=100_000,
                    help="bound on the explicit automaton (default 100000)")
     # The choices are strategy.FUNCTION_KINDS, spelled out (no BDD import here).
@@ -138,8 +140,19 @@ class _Writer:
             if args.aut:
                 from ..formats.aut import strategy_to_aut
                 write_output(args.aut, strategy_to_aut(value.doc))
+                if _regions_path(args):
+                    from ..tasks.ltlmop import decomposed_regions_text
+                    write_output(_regions_path(args), decomposed_regions_text(args.file))
         elif kind == "certificate" and args.certificate:
             write_output(args.certificate, json.dumps(value, separators=(",", ":")))
+
+
+def _regions_path(args) -> str | None:
+    """Where ``--aut`` puts the locations of an LTLMoP project (OUT_decomposed.regions)."""
+    if not (args.aut and args.file.lower().endswith(".spec")):
+        return None
+    stem = args.aut[:-4] if args.aut.lower().endswith(".aut") else args.aut
+    return stem + "_decomposed.regions"
 
 
 def _run(args, report, seconds, say) -> int:
@@ -171,7 +184,8 @@ def _run(args, report, seconds, say) -> int:
     check_output_paths(("--strategy", args.strategy),
                        ("--symbolic-strategy", args.symbolic_strategy),
                        ("--certificate", args.certificate), ("--dot", args.dot),
-                       ("--aut", args.aut), ("--journal", args.journal))
+                       ("--aut", args.aut), ("--aut", _regions_path(args)),
+                       ("--journal", args.journal))
     # The phase is "load" from the start (run), before these imports,
     # which take a budget's first tenths of a second on a busy machine.
     from ..synthesis import SynthesisOptions, synthesize

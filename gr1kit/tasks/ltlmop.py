@@ -37,6 +37,7 @@ import os
 import re
 from dataclasses import dataclass, replace
 
+import shapely
 from shapely.geometry import Polygon
 
 from ..errors import InputError, SpecSemanticError, SpecSyntaxError
@@ -49,10 +50,11 @@ from ..logic.ast import _rebuild  # shared rebuild of a node from new children
 from ..logic.spec import Conjunct, GR1Spec, Source, validate_spec
 from ..maps.regions import Map, Region, adjacency_graph
 from ..formats import read_text
-from .task import map_topology
+from .task import map_locations
 
 __all__ = ["LtlmopProject", "read_ltlmop_project", "parse_spec_file",
-           "parse_regions_file", "region_tags", "region_bits", "LTLMOP_DEFAULT_OPTIONS"]
+           "parse_regions_file", "region_tags", "region_bits", "decomposed_regions_text",
+           "LTLMOP_DEFAULT_OPTIONS"]
 
 #: LTLMoP's ``project.py`` defaults for CompileOptions.
 LTLMOP_DEFAULT_OPTIONS = {"convexify": True, "fastslow": False, "decompose": True,
@@ -276,17 +278,38 @@ def _fix(poly: Polygon) -> Polygon:
     return max(parts, key=lambda g: g.area) if parts else poly
 
 
-def read_ltlmop_project(path: str, encoding: str | None = None) -> CompiledTask:
-    """Read and compile an LTLMoP project; return the :class:`CompiledTask`."""
-    proj = parse_spec_file(path)
-    opt = proj.option
+def _project_map(path: str, proj: LtlmopProject):
+    """The project's map: (Map, boundary Region or None, transitions, region file)."""
     if not proj.region_file:
         raise InputError("the project names no RegionFile", path)
     rpath = os.path.join(os.path.dirname(os.path.abspath(path)), proj.region_file)
     regs, obst, boundary, trans = parse_regions_file(rpath)
     regs = tuple(Region(r.name, _fix(r.polygon)) for r in regs)
     obst = tuple(Region(r.name, _fix(r.polygon)) for r in obst)
-    m = Map(regs, obst, name=rpath)
+    return Map(regs, obst, name=rpath), boundary, trans, rpath
+
+
+def _project_locations(proj: LtlmopProject, m: Map, boundary, trans, rpath, locatives):
+    """(Topology, location Regions or None) as LTLMoP's decomposition makes them."""
+    opt = proj.option
+    if opt.get("decompose", True) is True:
+        if boundary is None:
+            raise InputError("decompose needs a region named 'boundary' (as in LTLMoP)", rpath)
+        locs, covering = map_locations(m, locatives, _fix(boundary.polygon),
+                                       convexify=opt.get("convexify", True) is True)
+        g = adjacency_graph(locs)
+        return Topology.from_graph(g, covering, source=rpath), locs
+    if trans:
+        names = {r.name for r in m.regions}
+        edges = tuple((a, b) for a, b in trans if a in names and b in names and a != b)
+        return Topology(tuple(r.name for r in m.regions), edges, (), rpath), None
+    return Topology.from_graph(adjacency_graph(m), source=rpath), None
+
+
+def _read(path: str, encoding: str | None):
+    proj = parse_spec_file(path)
+    opt = proj.option
+    m, boundary, trans, rpath = _project_map(path, proj)
     parser = str(opt.get("parser", "structured"))
     if parser not in ("structured", "ltl", "slurp"):
         raise InputError(f"CompileOptions parser {parser!r} is not supported; expected"
@@ -295,7 +318,7 @@ def read_ltlmop_project(path: str, encoding: str | None = None) -> CompiledTask:
     vocab = Vocabulary(proj.sensors, proj.actions, proj.customs)
     slurp = None
     if parser == "slurp":
-        ctx = SlurpContext(proj.sensors, tuple(r.name for r in regs),
+        ctx = SlurpContext(proj.sensors, tuple(r.name for r in m.regions),
                            proj.actions + proj.customs, region_tags(proj))
         slurp = generate_slurp(proj.spec_text, ctx, path, proj.spec_first_line)
         # SLURP's new propositions are LTLMoP's internal ones: robot outputs
@@ -309,23 +332,72 @@ def read_ltlmop_project(path: str, encoding: str | None = None) -> CompiledTask:
         program = parse_program(proj.spec_text, path, proj.spec_first_line)
     else:
         program = parse_program("", path)
-    if opt.get("decompose", True) is True:
-        if boundary is None:
-            raise InputError("decompose needs a region named 'boundary' (as in LTLMoP)", rpath)
-        topo = map_topology(m, 0.0, program.locatives, _fix(boundary.polygon),
-                            convexify=opt.get("convexify", True) is True)
-    elif trans:
-        names = {r.name for r in regs}
-        edges = tuple((a, b) for a, b in trans if a in names and b in names and a != b)
-        topo = Topology(tuple(r.name for r in regs), edges, (), rpath)
-    else:
-        topo = Topology.from_graph(adjacency_graph(m), source=rpath)
+    topo, locs = _project_locations(proj, m, boundary, trans, rpath, program.locatives)
     task = compile_program(program, vocab, topo, options)
     if parser == "ltl":
         task = _add_raw_ltl(task, proj, path)
     elif slurp is not None:
         task = _add_slurp(task, slurp, path)
-    return task
+    return task, locs
+
+
+def read_ltlmop_project(path: str, encoding: str | None = None) -> CompiledTask:
+    """Read and compile an LTLMoP project; return the :class:`CompiledTask`."""
+    return _read(path, encoding)[0]
+
+
+def decomposed_regions_text(path: str) -> str:
+    """LTLMoP's ``_decomposed.regions`` file of gr1kit's locations of project ``path``.
+
+    The locations come in the order of gr1kit's region code (the integer
+    ``region``, the ``bit0..`` of :func:`gr1kit.formats.aut.strategy_to_aut`),
+    which is the order LTLMoP's executor reads the code against; each pair
+    of adjacent locations is a transition with its shared faces.
+
+    Raises
+    ------
+    InputError
+        A project that LTLMoP does not decompose (``decompose: False``): its
+        executor then counts the region file's boundary and obstacles too.
+    """
+    task, locs = _read(path, None)
+    if locs is None:
+        raise InputError("the project has decompose: False: LTLMoP's executor then reads"
+                         " the region code against the whole region file", path)
+    by_name = {r.name: r for r in locs}
+    data = []
+    for k, name in enumerate(task.topology.locations):
+        poly = by_name[name].polygon
+        x0, y0, x1, y1 = poly.bounds
+        rel = lambda ring: [[round(x - x0, 6), round(y - y0, 6)]  # noqa: E731
+                            for x, y in list(ring.coords)[:-1]]
+        data.append({"name": name, "color": list(_COLORS[k % len(_COLORS)]),
+                     "holeList": [rel(h) for h in poly.interiors], "height": 0,
+                     "points": rel(poly.exterior), "position": [x0, y0], "type": "poly",
+                     "size": [x1 - x0, y1 - y0]})
+    lines = []
+    for a, b in task.topology.edges:
+        faces = shapely.line_merge(
+            by_name[a].polygon.boundary.intersection(by_name[b].polygon.boundary))
+        segs = [g for g in getattr(faces, "geoms", [faces]) if g.geom_type == "LineString"
+                and g.length > 0]
+        coords = [c for g in segs for pt in (g.coords[0], g.coords[-1]) for c in pt]
+        lines.append("\t".join([a, b] + [f"{c:g}" for c in coords]))
+    return ("# This is a region definition file for the LTLMoP toolkit.\n"
+            "# gr1kit's locations of " + os.path.basename(path) + ", in the order of its"
+            " region code.\n\n"
+            "Background: # Relative path of background image file\nNone\n\n"
+            "CalibrationPoints: # Vertices to use for map calibration: (vertex_region_name,"
+            " vertex_index)\n\n"
+            "Obstacles: # Names of regions to treat as obstacles\n\n"
+            "Regions: # Stored as JSON string\n" + json.dumps(data, indent=4) + "\n\n"
+            "Transitions: # Region 1 Name, Region 2 Name, Bidirectional transition faces"
+            " (face1_x1, face1_y1, face1_x2, face1_y2, face2_x1, ...)\n"
+            + "".join(l + "\n" for l in lines))
+
+
+_COLORS = ((230, 25, 75), (60, 180, 75), (255, 225, 25), (0, 130, 200), (245, 130, 48),
+           (145, 30, 180), (70, 240, 240), (240, 50, 230), (210, 245, 60), (250, 190, 190))
 
 
 def _add_slurp(task: CompiledTask, slurp, path: str) -> CompiledTask:

@@ -34,7 +34,7 @@ from . import TASK_FORMAT
 from .convex import convex_pieces
 
 __all__ = ["TASK_FORMAT", "TASK_SCHEMA", "LoadedTask", "read_task", "task_from_document",
-           "map_topology", "locative_region"]
+           "map_topology", "map_locations", "locative_region"]
 
 
 _NAMES = {"type": "array", "items": {"type": "string",
@@ -157,19 +157,32 @@ def map_topology(m: Map, min_door: float = 0.0, locatives=(), boundary=None,
     named ``<location>_1``, ``<location>_2``, ...; the location's name
     then covers its pieces.
     """
+    locations, covering = map_locations(m, locatives, boundary, others, convexify)
+    g = adjacency_graph(locations, min_door)
+    return Topology.from_graph(g, covering, source=m.name)
+
+
+def map_locations(m: Map, locatives=(), boundary=None, others: str = "others",
+                  convexify: bool = False) -> tuple:
+    """The locations of :func:`map_topology` as polygons, and the covering.
+
+    Returns
+    -------
+    (tuple of Region, dict)
+        The locations in the topology's order, and ``{region: locations}``
+        for the regions that are not one location of the same name.
+    """
     extra = []
     if locatives:
         clip = boundary if boundary is not None else unary_union([r.polygon for r in m.regions])
         extra = [locative_region(m, l.kind, l.args, l.name, clip) for l in locatives]
     if not extra and boundary is None:
-        g = adjacency_graph(m, min_door)
-        return Topology.from_graph(g, source=m.name)
+        return tuple(m.regions), {}
     part = partition(tuple(m.regions) + tuple(extra), boundary, m.obstacles, others)
     locations, covering = part.locations, part.covering()
     if convexify:
         locations, covering = _convexified(locations, covering)
-    g = adjacency_graph(locations, min_door)
-    return Topology.from_graph(g, covering, source=m.name)
+    return tuple(locations), covering
 
 
 def _convexified(locations, covering):

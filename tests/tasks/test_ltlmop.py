@@ -231,3 +231,49 @@ def test_slurp_sentence_outside_the_grammar(tmp_path):
     with pytest.raises(SpecSyntaxError, match="not a sentence of the slurp parser") as e:
         read_ltlmop_project(slurp_project(tmp_path, "Visit a.\nDance in b."))
     assert e.value.line == 24
+
+
+BOUNDED = ('[{"name": "boundary", "type": "rect", "position": [0, 0], "size": [30, 30]},'
+           ' {"name": "a", "type": "rect", "position": [20, 0], "size": [10, 10]},'
+           ' {"name": "b", "type": "rect", "position": [0, 20], "size": [10, 10]}]')
+
+
+def test_the_way_back_aut_and_decomposed_regions(tmp_path):
+    """gr1kit check --aut writes a verified controller and the locations its region code
+    counts, in LTLMoP's formats; both read back to what gr1kit solved."""
+    from gr1kit.formats.aut import read_aut
+    from gr1kit.tasks.ltlmop import decomposed_regions_text
+    p = write_project(tmp_path, "visit a\nvisit b", BOUNDED)
+    out = tmp_path / "p.aut"
+    assert main(["check", "-q", p, "--aut", str(out)]) == 0
+    t = read_ltlmop_project(p)
+    assert len(t.topology.locations) > 3                   # 'others' is split (convexify)
+    text = (tmp_path / "p_decomposed.regions").read_text()
+    assert text == decomposed_regions_text(p)
+    (tmp_path / "d.regions").write_text(text)
+    regs, obst, boundary, trans = parse_regions_file(str(tmp_path / "d.regions"))
+    assert tuple(r.name for r in regs) == t.topology.locations and not obst and not boundary
+    assert {frozenset(e) for e in trans} == {frozenset(e) for e in t.topology.edges}
+    cov = t.topology.covering()
+    area = {r.name: r.polygon.area for r in regs}
+    assert sum(area[l] for l in cov["a"]) == pytest.approx(100.0)
+    assert sum(area.values()) == pytest.approx(900.0)
+    states = read_aut(out.read_text(), str(out))
+    n = len(t.topology.locations)
+    bits = max(1, (n - 1).bit_length())
+    for st in states:
+        v = st.values
+        code = sum(v[f"bit{k}"] << (bits - 1 - k) for k in range(bits))
+        assert code < n
+        assert set(v) == {"see", "go"} | {f"bit{k}" for k in range(bits)}
+    # Every goal is met somewhere: the automaton visits a and b.
+    seen = {t.topology.locations[sum(s.values[f"bit{k}"] << (bits - 1 - k)
+                                     for k in range(bits))] for s in states}
+    assert "a" in seen and "b" in seen
+
+
+def test_decomposed_regions_need_decompose(tmp_path):
+    from gr1kit.tasks.ltlmop import decomposed_regions_text
+    p = write_project(tmp_path, "visit a", REGS, "a\tb\t10\t0\t20\t0", "decompose: False")
+    with pytest.raises(InputError, match="decompose: False"):
+        decomposed_regions_text(p)
