@@ -539,6 +539,8 @@ class _LtlNames:
             return self.robot_bit(k, var.primed)
         if base in self.robot or (prefix == "" and base in self.sensors):
             return Var(var_name(base), var.primed)
+        if base in self.sensors:
+            raise self.err(f"'s.{base}': {base!r} is a sensor; say 'e.{base}'", item)
         raise self.err(f"{word!r} is not a sensor, action, custom proposition or region"
                        + _did_you_mean(base, self.sensors | self.robot | set(self.cover)),
                        item)

@@ -179,6 +179,7 @@ def test_ltl_dialect_bits_and_macros_are_ltlmops(tmp_path):
     ("[]<>(stta)", "did you mean 'stat'"),
     ("[](next(STAY_THERE))", "cannot be inside next"),
     ("[](x.go)", "'e.' sensors and 's.' robot"),
+    ("[](s.sbit0)", "'sbit0' is a sensor; say 'e.sbit0'"),
 ])
 def test_ltl_dialect_refusals_name_the_line(tmp_path, line, message):
     p = follow_project(tmp_path, "--\n" + line)
