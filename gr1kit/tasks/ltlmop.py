@@ -47,7 +47,7 @@ from ..lang.ltlmop_ltl import LtlLine, parse_ltlmop_formula, parse_ltlmop_ltl
 from ..lang.slurp import SlurpContext, generate_slurp
 from ..logic.ast import And, Iff, Implies, Temporal, Var, conj, disj, fold, neg
 from ..logic.ast import _rebuild  # shared rebuild of a node from new children
-from ..logic.spec import Conjunct, GR1Spec, Source, validate_spec
+from ..logic.spec import Conjunct, Source, validate_spec
 from ..maps.regions import Map, Region, adjacency_graph
 from ..formats import read_text
 from .task import map_locations
