@@ -11,12 +11,12 @@ import os
 
 import pytest
 
+from conftest import SHARED
 from gr1kit.synthesis import SynthesisOptions, synthesize
 from gr1kit.tasks import load_spec
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-DIRS = [d for d in (os.environ.get("LTLMOP_EXAMPLES"),
-                    os.path.join(HERE, "..", "..", "..", "shared", "corpus", "ltlmop")) if d]
+DIRS = [d for d in (os.environ.get("LTLMOP_EXAMPLES"), os.path.join(SHARED, "corpus", "ltlmop"))
+        if d]
 
 #: project -> LTLMoP's verdict (True realizable), None where LTLMoP fails.
 VERDICTS = {
