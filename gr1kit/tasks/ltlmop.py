@@ -18,13 +18,17 @@ Transitions), and compiles the text as LTLMoP does
   from ``Transitions`` (or shared edges when there are none);
 * ``use_region_bit_encoding`` picks the integer encoding, else one-hot;
 * ``parser: structured`` is the English of :mod:`gr1kit.lang`; ``parser: ltl``
-  is raw LTL, env and sys parts split by a line of dashes;
+  is LTLMoP's LTL dialect (:mod:`gr1kit.lang.ltlmop_ltl`), env and sys parts
+  split by a line of dashes, its names resolved here (``e.``/``s.``, region
+  names, the region bits ``s.bitK``, the macros ``STAY_THERE``,
+  ``TARGET_IS_STATIONARY``, ``FOLLOW_SENSOR_CONSTRAINTS``);
 * the initial-condition semantics is LTLMoP's: every initial state allowed
   by both initial conditions must be winning (``robotics``).
 
-LTLMoP's ``convexify`` (splitting non-convex pieces into convex ones for its
-motion controllers) is not applied: it only refines locations, which
-changes neither what regions mean nor which are adjacent.
+With ``convexify`` (LTLMoP's default, with ``decompose`` only), each
+location that is not convex is split into convex pieces, as LTLMoP splits
+them for its motion controllers (:mod:`gr1kit.tasks.convex` says why the
+verdict needs it and how its pieces differ from LTLMoP's).
 """
 from __future__ import annotations
 
@@ -33,21 +37,24 @@ import os
 import re
 from dataclasses import dataclass, replace
 
+import shapely
 from shapely.geometry import Polygon
 
 from ..errors import InputError, SpecSemanticError, SpecSyntaxError
 from ..lang import (CompiledTask, CompileOptions, Topology, Vocabulary,
                     compile_program, make_encoding, parse_program, var_name)
-from ..logic.ast import And, Temporal, Var, conj, disj, fold
+from ..lang.ltlmop_ltl import LtlLine, parse_ltlmop_formula, parse_ltlmop_ltl
+from ..lang.slurp import SlurpContext, generate_slurp
+from ..logic.ast import And, Iff, Implies, Temporal, Var, conj, disj, fold, neg
 from ..logic.ast import _rebuild  # shared rebuild of a node from new children
-from ..logic.parser import parse_formula
-from ..logic.spec import Conjunct, GR1Spec, Source, validate_spec
+from ..logic.spec import Conjunct, Source, validate_spec
 from ..maps.regions import Map, Region, adjacency_graph
 from ..formats import read_text
-from .task import map_topology
+from .task import map_locations
 
 __all__ = ["LtlmopProject", "read_ltlmop_project", "parse_spec_file",
-           "parse_regions_file", "LTLMOP_DEFAULT_OPTIONS"]
+           "parse_regions_file", "region_tags", "region_bits", "decomposed_regions_text",
+           "LTLMOP_DEFAULT_OPTIONS"]
 
 #: LTLMoP's ``project.py`` defaults for CompileOptions.
 LTLMOP_DEFAULT_OPTIONS = {"convexify": True, "fastslow": False, "decompose": True,
@@ -70,6 +77,7 @@ class LtlmopProject:
     spec_text: str
     spec_first_line: int
     region_mapping: tuple = ()
+    current_config: str = ""
 
     @property
     def option(self) -> dict:
@@ -150,11 +158,48 @@ def parse_spec_file(path: str) -> LtlmopProject:
         if "=" in l:
             k, v = l.split("=", 1)
             mapping.append((k.strip(), tuple(x.strip() for x in v.split(",") if x.strip())))
+    config = _values(f.get("CurrentConfigName", []))
     return LtlmopProject(path, _props(f.get("Sensors", []), path, "Sensors"),
                          _props(f.get("Actions", []), path, "Actions"),
                          tuple(l for _, l in _values(f.get("Customs", []))),
                          rf[0][1] if rf else None, tuple(sorted(opts.items())),
-                         body, first, tuple(mapping))
+                         body, first, tuple(mapping), config[0][1] if config else "")
+
+
+def region_tags(proj: LtlmopProject) -> tuple:
+    """The ``Region_Tags`` of the project's current configuration (``configs/``).
+
+    Returns ``((tag, (region, ...)), ...)``; empty when the project names
+    no configuration.
+
+    Raises
+    ------
+    InputError
+        No configuration of that name, or tags that are not a JSON object of
+        region lists.
+    """
+    if not proj.current_config:
+        return ()
+    folder = os.path.join(os.path.dirname(os.path.abspath(proj.path)), "configs")
+    names = sorted(n for n in os.listdir(folder) if n.endswith(".config")) \
+        if os.path.isdir(folder) else []
+    for n in names:
+        cpath = os.path.join(folder, n)
+        f = _fields(read_text(cpath), cpath)
+        if [l for _, l in _values(f.get("Name", []))][:1] != [proj.current_config]:
+            continue
+        raw = "\n".join(l for _, l in _values(f.get("Region_Tags", []))) or "{}"
+        try:
+            tags = json.loads(raw)
+            if not isinstance(tags, dict) or not all(
+                    isinstance(v, list) and all(isinstance(x, str) for x in v)
+                    for v in tags.values()):
+                raise ValueError("expected an object of region lists")
+        except ValueError as exc:
+            raise InputError(f"Region_Tags: {exc}", cpath) from None
+        return tuple((k, tuple(v)) for k, v in tags.items())
+    raise InputError(f"CurrentConfigName {proj.current_config!r}: no configuration of that"
+                     f" name in {folder}", proj.path)
 
 
 def _region_polygon(d: dict, path: str) -> Polygon:
@@ -233,93 +278,292 @@ def _fix(poly: Polygon) -> Polygon:
     return max(parts, key=lambda g: g.area) if parts else poly
 
 
-def read_ltlmop_project(path: str, encoding: str | None = None) -> CompiledTask:
-    """Read and compile an LTLMoP project; return the :class:`CompiledTask`."""
-    proj = parse_spec_file(path)
-    opt = proj.option
+def _project_map(path: str, proj: LtlmopProject):
+    """The project's map: (Map, boundary Region or None, transitions, region file)."""
     if not proj.region_file:
         raise InputError("the project names no RegionFile", path)
     rpath = os.path.join(os.path.dirname(os.path.abspath(path)), proj.region_file)
     regs, obst, boundary, trans = parse_regions_file(rpath)
     regs = tuple(Region(r.name, _fix(r.polygon)) for r in regs)
     obst = tuple(Region(r.name, _fix(r.polygon)) for r in obst)
-    m = Map(regs, obst, name=rpath)
+    return Map(regs, obst, name=rpath), boundary, trans, rpath
+
+
+def _project_locations(proj: LtlmopProject, m: Map, boundary, trans, rpath, locatives):
+    """(Topology, location Regions or None) as LTLMoP's decomposition makes them."""
+    opt = proj.option
+    if opt.get("decompose", True) is True:
+        if boundary is None:
+            raise InputError("decompose needs a region named 'boundary' (as in LTLMoP)", rpath)
+        locs, covering = map_locations(m, locatives, _fix(boundary.polygon),
+                                       convexify=opt.get("convexify", True) is True)
+        g = adjacency_graph(locs)
+        return Topology.from_graph(g, covering, source=rpath), locs
+    if trans:
+        names = {r.name for r in m.regions}
+        edges = tuple((a, b) for a, b in trans if a in names and b in names and a != b)
+        return Topology(tuple(r.name for r in m.regions), edges, (), rpath), None
+    return Topology.from_graph(adjacency_graph(m), source=rpath), None
+
+
+def _read(path: str, encoding: str | None):
+    proj = parse_spec_file(path)
+    opt = proj.option
+    m, boundary, trans, rpath = _project_map(path, proj)
     parser = str(opt.get("parser", "structured"))
-    if parser not in ("structured", "ltl"):
+    if parser not in ("structured", "ltl", "slurp"):
         raise InputError(f"CompileOptions parser {parser!r} is not supported; expected"
-                         " 'structured' or 'ltl'", path)
+                         " 'structured', 'ltl' or 'slurp'", path)
     enc = encoding or ("int" if opt.get("use_region_bit_encoding", True) is True else "onehot")
     vocab = Vocabulary(proj.sensors, proj.actions, proj.customs)
+    slurp = None
+    if parser == "slurp":
+        ctx = SlurpContext(proj.sensors, tuple(r.name for r in m.regions),
+                           proj.actions + proj.customs, region_tags(proj))
+        slurp = generate_slurp(proj.spec_text, ctx, path, proj.spec_first_line)
+        # SLURP's new propositions are LTLMoP's internal ones: robot outputs
+        # and (sweep_done) sensors.
+        vocab = Vocabulary(proj.sensors + tuple(x for x in slurp.internal_sensors
+                                                if x not in proj.sensors),
+                           proj.actions, proj.customs + tuple(
+                               x for x in slurp.internal_props if x not in proj.customs))
     options = CompileOptions(encoding=enc, semantics="robotics")
     if parser == "structured":
         program = parse_program(proj.spec_text, path, proj.spec_first_line)
     else:
         program = parse_program("", path)
-    if opt.get("decompose", True) is True:
-        if boundary is None:
-            raise InputError("decompose needs a region named 'boundary' (as in LTLMoP)", rpath)
-        topo = map_topology(m, 0.0, program.locatives, _fix(boundary.polygon))
-    elif trans:
-        names = {r.name for r in regs}
-        edges = tuple((a, b) for a, b in trans if a in names and b in names and a != b)
-        topo = Topology(tuple(r.name for r in regs), edges, (), rpath)
-    else:
-        topo = Topology.from_graph(adjacency_graph(m), source=rpath)
+    topo, locs = _project_locations(proj, m, boundary, trans, rpath, program.locatives)
     task = compile_program(program, vocab, topo, options)
     if parser == "ltl":
         task = _add_raw_ltl(task, proj, path)
-    return task
+    elif slurp is not None:
+        task = _add_slurp(task, slurp, path)
+    return task, locs
+
+
+def read_ltlmop_project(path: str, encoding: str | None = None) -> CompiledTask:
+    """Read and compile an LTLMoP project; return the :class:`CompiledTask`."""
+    return _read(path, encoding)[0]
+
+
+def decomposed_regions_text(path: str) -> str:
+    """LTLMoP's ``_decomposed.regions`` file of gr1kit's locations of project ``path``.
+
+    The locations come in the order of gr1kit's region code (the integer
+    ``region``, the ``bit0..`` of :func:`gr1kit.formats.aut.strategy_to_aut`),
+    which is the order LTLMoP's executor reads the code against; each pair
+    of adjacent locations is a transition with its shared faces.
+
+    Raises
+    ------
+    InputError
+        A project that LTLMoP does not decompose (``decompose: False``): its
+        executor then counts the region file's boundary and obstacles too.
+    """
+    task, locs = _read(path, None)
+    if locs is None:
+        raise InputError("the project has decompose: False: LTLMoP's executor then reads"
+                         " the region code against the whole region file", path)
+    by_name = {r.name: r for r in locs}
+    data = []
+    for k, name in enumerate(task.topology.locations):
+        poly = by_name[name].polygon
+        x0, y0, x1, y1 = poly.bounds
+        rel = lambda ring: [[round(x - x0, 6), round(y - y0, 6)]  # noqa: E731
+                            for x, y in list(ring.coords)[:-1]]
+        data.append({"name": name, "color": list(_COLORS[k % len(_COLORS)]),
+                     "holeList": [rel(h) for h in poly.interiors], "height": 0,
+                     "points": rel(poly.exterior), "position": [x0, y0], "type": "poly",
+                     "size": [x1 - x0, y1 - y0]})
+    lines = []
+    for a, b in task.topology.edges:
+        faces = shapely.line_merge(
+            by_name[a].polygon.boundary.intersection(by_name[b].polygon.boundary))
+        segs = [g for g in getattr(faces, "geoms", [faces]) if g.geom_type == "LineString"
+                and g.length > 0]
+        coords = [c for g in segs for pt in (g.coords[0], g.coords[-1]) for c in pt]
+        lines.append("\t".join([a, b] + [f"{c:g}" for c in coords]))
+    return ("# This is a region definition file for the LTLMoP toolkit.\n"
+            "# gr1kit's locations of " + os.path.basename(path) + ", in the order of its"
+            " region code.\n\n"
+            "Background: # Relative path of background image file\nNone\n\n"
+            "CalibrationPoints: # Vertices to use for map calibration: (vertex_region_name,"
+            " vertex_index)\n\n"
+            "Obstacles: # Names of regions to treat as obstacles\n\n"
+            "Regions: # Stored as JSON string\n" + json.dumps(data, indent=4) + "\n\n"
+            "Transitions: # Region 1 Name, Region 2 Name, Bidirectional transition faces"
+            " (face1_x1, face1_y1, face1_x2, face1_y2, face2_x1, ...)\n"
+            + "".join(l + "\n" for l in lines))
+
+
+_COLORS = ((230, 25, 75), (60, 180, 75), (255, 225, 25), (0, 130, 200), (245, 130, 48),
+           (145, 30, 180), (70, 240, 240), (240, 50, 230), (210, 245, 60), (250, 190, 190))
+
+
+def _add_slurp(task: CompiledTask, slurp, path: str) -> CompiledTask:
+    """The LTL SLURP writes, resolved as LTLMoP's LTL dialect."""
+    names = _LtlNames(task, path, region_sensors=True)
+    parts = {p: list(getattr(task.spec, p)) for p in ("env_init", "sys_init", "env_safety",
+                                                        "sys_safety", "env_liveness",
+                                                        "sys_liveness")}
+    count = {}
+    for chunk in slurp.chunks:
+        base = f"L{chunk.line}" if chunk.line else "slurp:one-action"
+        for text in chunk.lines:
+            item = LtlLine(chunk.side, chunk.line or 1, chunk.column or 1, text,
+                           parse_ltlmop_formula(text, path, chunk.line or 1))
+            f = names.resolve(item)
+            src = Source(path, chunk.line or None, chunk.column or None, chunk.explanation,
+                         chunk.sentence)
+            for g in (f.args if isinstance(f, And) else (f,)):
+                kind, body = _classify(g)
+                count[base] = count.get(base, 0) + 1
+                parts[f"{chunk.side}_{kind}"].append(
+                    Conjunct(f"{base}.{count[base]}", body, src))
+    return replace(task, spec=validate_spec(task.spec.with_parts(**parts)))
 
 
 def _add_raw_ltl(task: CompiledTask, proj: LtlmopProject, path: str) -> CompiledTask:
     """LTLMoP's ``parser: ltl``: formulas one a line, env part, dashes, sys part."""
-    enc = make_encoding(task.region_encoding, task.topology.locations,
-                        {var_name(w) for w in task.vocabulary.sensors + task.vocabulary.actions
-                         + task.vocabulary.customs})
-    cover = task.topology.covering()
-    lines = proj.spec_text.split("\n")
-    side = "env"
+    names = _LtlNames(task, path)
     parts = {p: list(getattr(task.spec, p)) for p in ("env_init", "sys_init", "env_safety",
                                                         "sys_safety", "env_liveness",
                                                         "sys_liveness")}
-    seen_dash = False
-    for k, raw in enumerate(lines):
-        no = proj.spec_first_line + k
-        code = raw.split("#", 1)[0]
-        if re.match(r"^\s*-+\s*$", code):
-            if seen_dash:
-                raise SpecSyntaxError("a second line of dashes", path, no, 1)
-            side, seen_dash = "sys", True
-            continue
-        if not code.strip():
-            continue
-        text = re.sub(r"\b[es]\.(?=[A-Za-z_])", "", code)
-        f = parse_formula(text, path, no, 1)
-
-        def subst(node, kids):
-            if isinstance(node, Var) and node.name in cover:
-                return disj(*[enc.at(l, node.primed) for l in cover[node.name]])
-            if not kids:
-                return node
-            return _rebuild(node, kids)
-        f = fold(f, subst)
-        src = Source(path, no, 1, code.strip(), code.strip())
+    for item in parse_ltlmop_ltl(proj.spec_text, path, proj.spec_first_line):
+        f = names.resolve(item)
+        src = Source(path, item.line, item.column, item.text, item.text)
         items = f.args if isinstance(f, And) else (f,)
         for j, g in enumerate(items):
             kind, body = _classify(g)
-            part = f"{side}_{kind}"
-            cid = f"L{no}" if len(items) == 1 else f"L{no}.{j + 1}"
-            parts[part].append(Conjunct(cid, body, src))
-    if not seen_dash:
-        raise SpecSyntaxError("parser 'ltl' needs a line of dashes between the"
-                              " environment and the system formulas", path, proj.spec_first_line, 1)
+            cid = f"L{item.line}" if len(items) == 1 else f"L{item.line}.{j + 1}"
+            parts[f"{item.side}_{kind}"].append(Conjunct(cid, body, src))
     spec = validate_spec(task.spec.with_parts(**parts))
     return replace(task, spec=spec)
 
 
+def region_bits(n: int) -> int:
+    """LTLMoP's number of region bits for ``n`` locations (``ceil(log2 n)``)."""
+    return max(n - 1, 0).bit_length()
+
+
+class _LtlNames:
+    """Resolve the names of LTLMoP's LTL dialect against a compiled project.
+
+    ``e.p`` is sensor ``p``; ``s.p`` an action, custom or region (a region
+    is the disjunction of its locations); a bare region name is the region
+    (LTLMoP substitutes region names with or without ``s.``); ``s.bitK``
+    is bit ``K`` of LTLMoP's region code (``bit0`` the most significant, the
+    code of a location its index); the macros ``STAY_THERE``,
+    ``TARGET_IS_STATIONARY`` and ``FOLLOW_SENSOR_CONSTRAINTS`` are what
+    ``specCompiler.substituteMacros`` writes, over the sensors
+    ``sbit0..`` that carry the target's region code.
+    """
+
+    def __init__(self, task: CompiledTask, path: str, region_sensors: bool = False):
+        v = task.vocabulary
+        self.path = path
+        self.region_sensors = region_sensors
+        self.locations = task.topology.locations
+        self.cover = task.topology.covering()
+        self.nb = task.topology.neighbours()
+        self.enc = make_encoding(task.region_encoding, self.locations,
+                                 {var_name(w) for w in v.sensors + v.actions + v.customs})
+        self.sensors = set(v.sensors)
+        self.robot = set(v.actions + v.customs)
+        self.bits = region_bits(len(self.locations))
+
+    def err(self, msg, item):
+        return SpecSemanticError(msg, self.path, item.line, item.column)
+
+    def code(self, loc: str, bit, primed=False):
+        """LTLMoP's bit code of ``loc`` over ``bit(k)`` (the conjunction)."""
+        i = self.locations.index(loc)
+        word = format(i, f"0{self.bits}b") if self.bits else ""
+        return conj(*[bit(k, primed) if c == "1" else neg(bit(k, primed))
+                      for k, c in enumerate(word)])
+
+    def sensor_bit(self, item):
+        def bit(k, primed):
+            name = f"sbit{k}"
+            if name not in self.sensors:
+                raise self.err(f"the macro needs the sensor {name!r} (the target's region"
+                               f" code has {self.bits} bits); add it to Sensors", item)
+            return Var(var_name(name), primed)
+        return bit
+
+    def robot_bit(self, k, primed):
+        return disj(*[self.enc.at(l, primed) for i, l in enumerate(self.locations)
+                      if (i >> (self.bits - 1 - k)) & 1])
+
+    def macro(self, word, item):
+        if word == "STAY_THERE":
+            return self.enc.stay()
+        bit = self.sensor_bit(item)
+        if word == "TARGET_IS_STATIONARY":
+            return conj(*[Iff(bit(k, True), bit(k, False)) for k in range(self.bits)])
+        # FOLLOW_SENSOR_CONSTRAINTS: the map's topology, for the target.
+        valid = disj(*[self.code(l, bit) for l in self.locations])
+        moves = [Temporal("G", (Implies(self.code(l, bit), disj(
+            self.code(l, bit, True), *[self.code(n, bit, True) for n in self.nb[l]])),))
+            for l in self.locations]
+        return conj(*moves, Temporal("G", (valid,)), valid)
+
+    def name(self, var: Var, item):
+        word = var.name
+        prefix, _, base = word.rpartition(".")
+        if word in _MACROS:
+            if var.primed:
+                raise self.err(f"{word} cannot be inside next()", item)
+            return self.macro(word, item)
+        if prefix == "e":
+            if base in self.sensors:
+                return Var(var_name(base), var.primed)
+            if self.region_sensors and base in self.cover:
+                # SLURP's e.R: the target is in R (its code on the sensors sbit0..).
+                bit = self.sensor_bit(item)
+                return disj(*[self.code(l, bit, var.primed) for l in self.cover[base]])
+            raise self.err(f"'e.{base}': {base!r} is not an enabled sensor"
+                           + _did_you_mean(base, self.sensors), item)
+        if prefix not in ("", "s"):
+            raise self.err(f"{word!r}: LTLMoP names are 'e.' sensors and 's.' robot"
+                           " propositions", item)
+        if base in self.cover:
+            return disj(*[self.enc.at(l, var.primed) for l in self.cover[base]])
+        m = re.fullmatch(r"bit(\d+)", base)
+        if prefix == "s" and m and base not in self.robot:
+            k = int(m.group(1))
+            if k >= self.bits:
+                raise self.err(f"'s.{base}': the map's {len(self.locations)} locations"
+                               f" have {self.bits} region bits (bit0..bit{self.bits - 1})",
+                               item)
+            return self.robot_bit(k, var.primed)
+        if base in self.robot or (prefix == "" and base in self.sensors):
+            return Var(var_name(base), var.primed)
+        if base in self.sensors:
+            raise self.err(f"'s.{base}': {base!r} is a sensor; say 'e.{base}'", item)
+        raise self.err(f"{word!r} is not a sensor, action, custom proposition or region"
+                       + _did_you_mean(base, self.sensors | self.robot | set(self.cover)),
+                       item)
+
+    def resolve(self, item):
+        def subst(node, kids):
+            if isinstance(node, Var):
+                return self.name(node, item)
+            return _rebuild(node, kids) if kids else node
+        return fold(item.formula, subst)
+
+
+_MACROS = ("STAY_THERE", "TARGET_IS_STATIONARY", "FOLLOW_SENSOR_CONSTRAINTS")
+
+
+def _did_you_mean(word, names) -> str:
+    import difflib
+    close = difflib.get_close_matches(word, sorted(names), n=2, cutoff=0.6)
+    return ("; did you mean " + " or ".join(repr(c) for c in close) + "?") if close else ""
+
+
 def _classify(f):
-    if isinstance(f, Temporal) and f.op in ("G", "GF") and f.op == "GF":
-        return "liveness", f.args[0]
+    """(kind, body) of a top-level conjunct: ``[]<>b`` liveness, ``[]b`` safety, else init."""
     if isinstance(f, Temporal) and f.op == "G":
         inner = f.args[0]
         if isinstance(inner, Temporal) and inner.op == "F":

@@ -31,9 +31,10 @@ from ..formats import read_text
 from ..formats.jsonspec import decode_json
 from ..formats.schemas import validate_document
 from . import TASK_FORMAT
+from .convex import convex_pieces
 
 __all__ = ["TASK_FORMAT", "TASK_SCHEMA", "LoadedTask", "read_task", "task_from_document",
-           "map_topology", "locative_region"]
+           "map_topology", "map_locations", "locative_region"]
 
 
 _NAMES = {"type": "array", "items": {"type": "string",
@@ -114,15 +115,21 @@ def _check_schema(doc, path):
 def locative_region(m: Map, kind: str, args, name: str, clip=None) -> Region:
     """The region of a locative phrase on map ``m`` (clipped to ``clip``).
 
-    ``near R`` uses LTLMoP's default distance of 50 map units.
+    ``near R`` uses LTLMoP's default distance of 50 map units.  ``R`` may
+    be an obstacle (LTLMoP: "between Tree and Wall" with both obstacles).
     """
+    def named(n):
+        for r in tuple(m.regions) + tuple(m.obstacles):
+            if r.name == n:
+                return r
+        raise KeyError(n)
     try:
         if kind == "near":
-            r = region_near(m.region(args[0]), 50.0, name)
+            r = region_near(named(args[0]), 50.0, name)
         elif kind == "within":
-            r = region_near(m.region(args[1]), float(args[0]), name)
+            r = region_near(named(args[1]), float(args[0]), name)
         else:
-            r = region_between(m.region(args[0]), m.region(args[1]), name)
+            r = region_between(named(args[0]), named(args[1]), name)
     except KeyError as exc:
         raise InputError(f"locative {name}: no region {exc.args[0]!r} in the map", m.name) from None
     if clip is not None:
@@ -137,25 +144,71 @@ def locative_region(m: Map, kind: str, args, name: str, clip=None) -> Region:
 
 
 def map_topology(m: Map, min_door: float = 0.0, locatives=(), boundary=None,
-                 others: str = "others") -> Topology:
+                 others: str = "others", convexify: bool = False) -> Topology:
     """The :class:`~gr1kit.lang.Topology` of map ``m``.
 
     Without locatives the locations are the regions and the adjacency is
     :func:`~gr1kit.maps.adjacency_graph` with doors at least ``min_door``.
     Locative phrases (:class:`~gr1kit.lang.Locative`) add regions that
     overlap the map; the map is then overlaid (:func:`~gr1kit.maps.partition`)
-    and each region covers several locations.
+    and each region covers several locations.  With ``convexify`` (and a
+    ``boundary``: LTLMoP's decomposition), each location that is not convex
+    is split into convex pieces (:func:`~gr1kit.tasks.convex.convex_pieces`)
+    named ``<location>_1``, ``<location>_2``, ...; the location's name
+    then covers its pieces.
+    """
+    locations, covering = map_locations(m, locatives, boundary, others, convexify)
+    g = adjacency_graph(locations, min_door)
+    return Topology.from_graph(g, covering, source=m.name)
+
+
+def map_locations(m: Map, locatives=(), boundary=None, others: str = "others",
+                  convexify: bool = False) -> tuple:
+    """The locations of :func:`map_topology` as polygons, and the covering.
+
+    Returns
+    -------
+    (tuple of Region, dict)
+        The locations in the topology's order, and ``{region: locations}``
+        for the regions that are not one location of the same name.
     """
     extra = []
     if locatives:
         clip = boundary if boundary is not None else unary_union([r.polygon for r in m.regions])
         extra = [locative_region(m, l.kind, l.args, l.name, clip) for l in locatives]
     if not extra and boundary is None:
-        g = adjacency_graph(m, min_door)
-        return Topology.from_graph(g, source=m.name)
+        return tuple(m.regions), {}
     part = partition(tuple(m.regions) + tuple(extra), boundary, m.obstacles, others)
-    g = adjacency_graph(part.locations, min_door)
-    return Topology.from_graph(g, part.covering(), source=m.name)
+    locations, covering = part.locations, part.covering()
+    if convexify:
+        locations, covering = _convexified(locations, covering)
+    return tuple(locations), covering
+
+
+def _convexified(locations, covering):
+    """Split the non-convex ``locations``; the covering, in terms of the pieces."""
+    taken = {l.name for l in locations} | set(covering)
+    out, pieces = [], {}
+    for loc in locations:
+        polys = convex_pieces(loc.polygon)
+        if len(polys) == 1:
+            out.append(loc)
+            pieces[loc.name] = (loc.name,)
+            continue
+        names = []
+        for k, poly in enumerate(polys, start=1):
+            name = f"{loc.name}_{k}"
+            while name in taken:
+                name += "_"
+            taken.add(name)
+            names.append(name)
+            out.append(Region(name, poly))
+        pieces[loc.name] = tuple(names)
+    cov = {r: tuple(p for l in ls for p in pieces[l]) for r, ls in covering.items()}
+    for l, ps in pieces.items():
+        if len(ps) > 1 and l not in cov:
+            cov[l] = ps
+    return tuple(out), cov
 
 
 def _load_json(path):
