@@ -44,7 +44,7 @@ import z3
 
 from ..errors import InputError
 from ..logic.ast import Var, postorder, top_conjuncts
-from .z3_encoding import IntEncoding
+from .z3_encoding import Closing, IntEncoding
 from .result import (CheckResult, ConjunctRef, ExtraObligations, Failure, Lasso,
                      StateView, conjunct_ref)
 from .strategy_io import SEMANTICS, ExplicitStrategy, read_strategy
@@ -68,7 +68,8 @@ def resolve_semantics(requested: str | None, written: str | None) -> str:
 
 def verify_strategy(spec, strategy, semantics: str | None = None, *,
                     extra: ExtraObligations | None = None,
-                    max_failures: int = 10, progress=None) -> CheckResult:
+                    max_failures: int = 10, progress=None,
+                    memo: dict | None = None) -> CheckResult:
     """Check obligations 1-5 for an explicit strategy of ``spec``.
 
     Parameters
@@ -85,6 +86,11 @@ def verify_strategy(spec, strategy, semantics: str | None = None, *,
         Failures listed per obligation; the rest are counted in ``omitted``.
     progress : callable, optional
         Called as ``progress(message)`` as each obligation starts.
+    memo : dict, optional
+        z3's truth values of formulas on values of their variables, kept
+        by the caller across checks (a run re-synthesizing many times keeps
+        one): each is a function of the formula and the values alone, so a
+        later check reuses what an earlier one decided.
 
     Returns
     -------
@@ -115,24 +121,27 @@ def verify_strategy(spec, strategy, semantics: str | None = None, *,
     sem = resolve_semantics(semantics, strat.semantics)
     checker = _Checker(spec, strat, sem, extra or ExtraObligations(), max_failures)
     checker.progress = progress
+    checker.memo = memo
     return checker.run()
 
 
 class _ConjInfo:
     """A conjunct with its z3 expression and the variable positions it reads."""
 
-    __slots__ = ("conj", "expr", "cur", "nxt", "cur_consts", "nxt_consts", "key", "pieces")
+    __slots__ = ("conj", "formula", "expr", "names", "truth", "cur", "nxt", "key", "pieces")
 
     def __init__(self, conj, enc, pos, key, formula=None):
         self.conj = conj
         formula = conj.formula if formula is None else formula
+        self.formula = formula
         self.expr = enc.formula(formula)
         vs = {n for n in postorder(formula) if isinstance(n, Var)}
         self.cur = tuple(sorted(pos[v.name] for v in vs if not v.primed))
         self.nxt = tuple(sorted(pos[v.name] for v in vs if v.primed))
         names = list(pos)
-        self.cur_consts = [enc.var(names[i], False) for i in self.cur]
-        self.nxt_consts = [enc.var(names[i], True) for i in self.nxt]
+        self.names = tuple([(names[i], False) for i in self.cur]
+                           + [(names[i], True) for i in self.nxt])
+        self.truth = Closing(enc, formula, self.names)
         self.key = key
         self.pieces = None   # for a conjunction: one _ConjInfo per part
 
@@ -193,18 +202,15 @@ class _Checker:
         key = (info.key, ck, nk)
         got = self._cache.get(key)
         if got is None:
-            pairs = [(c, self.enc.value(self.names[i], cur[i]))
-                     for c, i in zip(info.cur_consts, info.cur)]
-            pairs += [(c, self.enc.value(self.names[i], nxt[i]))
-                      for c, i in zip(info.nxt_consts, info.nxt)]
-            e = z3.substitute(info.expr, *pairs) if pairs else info.expr
-            e = z3.simplify(e)
-            if z3.is_true(e):
-                got = True
-            elif z3.is_false(e):
-                got = False
-            else:  # pragma: no cover - every variable was substituted
-                raise AssertionError(f"{info.conj.id} not closed: {e}")
+            # The caller's memo outlives this check (the explorer keeps one
+            # per run): a formula's truth on values is the formula's, whatever
+            # the strategy or the specification around it.
+            mkey = (info.formula, info.names, ck + nk)
+            got = self.memo.get(mkey) if self.memo is not None else None
+            if got is None:
+                got = info.truth(ck + nk)
+                if self.memo is not None:
+                    self.memo[mkey] = got
             self._cache[key] = got
         return got
 

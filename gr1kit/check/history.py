@@ -46,7 +46,7 @@ from shapely.ops import linemerge
 from ..errors import InputError
 from ..formats.jsonspec import spec_from_document
 from ..logic.ast import Var, postorder
-from .z3_encoding import IntEncoding
+from .z3_encoding import Closing, IntEncoding
 from .explicit import verify_strategy
 
 __all__ = ["HISTORY_OBLIGATIONS", "Obligation", "HistoryResult", "check_resynthesis",
@@ -124,24 +124,21 @@ class _Monitor:
     def __init__(self, spec):
         self.spec = spec
         self.enc = IntEncoding(spec)
-        self._exprs = {}
+        self._closings = {}
         self._cache = {}
 
     def holds(self, conj, cur: dict, nxt: dict | None = None) -> bool:
-        got = self._exprs.get(conj.id)
+        got = self._closings.get(conj.id)
         if got is None:
             vs = sorted({(n.name, n.primed) for n in postorder(conj.formula)
                          if isinstance(n, Var)})
-            got = self._exprs[conj.id] = (self.enc.formula(conj.formula), vs)
-        expr, vs = got
+            got = self._closings[conj.id] = (Closing(self.enc, conj.formula, vs), vs)
+        truth, vs = got
         values = tuple((nxt if primed else cur)[name] for name, primed in vs)
         key = (conj.id, values)
         hit = self._cache.get(key)
         if hit is None:
-            pairs = [(self.enc.var(name, primed), self.enc.value(name, v))
-                     for (name, primed), v in zip(vs, values)]
-            e = z3.simplify(z3.substitute(expr, *pairs) if pairs else expr)
-            hit = self._cache[key] = z3.is_true(e)
+            hit = self._cache[key] = truth(values)
         return hit
 
 

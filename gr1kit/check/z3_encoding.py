@@ -39,7 +39,7 @@ import z3
 from ..logic.ast import (And, Arith, Compare, Const, Iff, Implies, Not, Num, Or,
                          Temporal, Var, Xor, fold, postorder)
 
-__all__ = ["IntEncoding", "BitEncoding", "bit_names", "int_width",
+__all__ = ["IntEncoding", "Closing", "BitEncoding", "bit_names", "int_width",
            "signed_width", "term_interval"]
 
 
@@ -252,6 +252,65 @@ class IntEncoding:
         if z3.is_false(got):
             return False
         raise KeyError(f"formula not closed by the valuation: {got}")
+
+
+class Closing:
+    """Truth values of one formula on values of its variables, decided by z3.
+
+    The formula's z3 expression (:class:`IntEncoding`) is made once into a
+    pattern whose variables are z3's de Bruijn variables, in the order of
+    ``variables``; each truth value is then one substitution of literals
+    for them (``Z3_substitute_vars``, no per-variable work in Python) and
+    one simplification, which is ``true`` or ``false`` since every variable
+    has a value.
+
+    Parameters
+    ----------
+    enc : IntEncoding
+    formula : Node
+    variables : sequence of (str, bool)
+        The formula's variables as ``(name, primed)``, every one it reads.
+    """
+
+    __slots__ = ("pattern", "_literal")
+
+    def __init__(self, enc: IntEncoding, formula, variables):
+        expr = enc.formula(formula)
+        consts = [enc.var(name, primed) for name, primed in variables]
+        holes = [z3.Var(i, c.sort()) for i, c in enumerate(consts)]
+        self.pattern = z3.substitute(expr, *zip(consts, holes)) if consts else expr
+        kinds = [enc.variables[name].is_bool for name, _ in variables]
+        self._literal = [_BOOLS if b else _ints for b in kinds]
+
+    def __call__(self, values) -> bool:
+        """The truth value for ``values``, in the order of the variables."""
+        if values:
+            lits = [lit(v) for lit, v in zip(self._literal, values)]
+            got = z3.simplify(z3.substitute_vars(self.pattern, *lits))
+        else:
+            got = z3.simplify(self.pattern)
+        if z3.is_true(got):
+            return True
+        if z3.is_false(got):
+            return False
+        raise AssertionError(f"formula not closed by its values: {got}")
+
+
+def _BOOLS(value):
+    return _TRUE if value else _FALSE
+
+
+_TRUE, _FALSE = z3.BoolVal(True), z3.BoolVal(False)
+_INTS = {}
+
+
+def _ints(value):
+    got = _INTS.get(value)
+    if got is None:
+        if len(_INTS) > 100_000:
+            _INTS.clear()
+        got = _INTS[value] = z3.IntVal(int(value))
+    return got
 
 
 class BitEncoding:
