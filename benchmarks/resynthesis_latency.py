@@ -49,7 +49,11 @@ def instance(n: int, seed: int, encoding: str, where: str):
     known = [r for r in m.regions if r.name != hidden]
     doc = map_to_json(m)
     doc["regions"] = [r for r in doc["regions"] if r["name"] != hidden]
-    rest = [r.name for r in known]
+    # The goals name only regions the robot can reach on the known map.
+    g.remove_node(hidden)
+    import networkx as nx
+    reach = nx.node_connected_component(g, start)
+    rest = [r.name for r in known if r.name in reach]
     dangerous = rest[1::3] or rest[:1]
     safe = rest[::5] or rest[:1]
     task = {

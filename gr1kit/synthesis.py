@@ -195,7 +195,8 @@ class Observer:
 
 
 def synthesize(spec: GR1Spec, options: SynthesisOptions = SynthesisOptions(),
-               observer: Observer | None = None) -> SynthesisResult:
+               observer: Observer | None = None, *, manager=None,
+               memo: dict | None = None) -> SynthesisResult:
     """Decide, extract, check: the whole pipeline on ``spec``.
 
     Parameters
@@ -204,6 +205,14 @@ def synthesize(spec: GR1Spec, options: SynthesisOptions = SynthesisOptions(),
         A validated specification (:func:`gr1kit.tasks.load_spec`).
     options : SynthesisOptions
     observer : Observer, optional
+    manager : optional
+        A BDD manager (:func:`gr1kit.symbolic.make_manager`) to solve in,
+        kept by a caller that synthesizes many related specifications (the
+        explorer, one per run): its variables, variable order and the BDDs
+        of unchanged conjuncts are reused (``proofs/resynthesis.md``).
+    memo : dict, optional
+        The z3 checker's truth values kept across calls
+        (:func:`gr1kit.check.verify_strategy`).
 
     Returns
     -------
@@ -240,10 +249,13 @@ def synthesize(spec: GR1Spec, options: SynthesisOptions = SynthesisOptions(),
     seconds = {}
     stop = UNTIL.index(options.until)
     obs.phase("encode", dict(seconds))
-    sol = solve_gr1(spec, semantics, SolveOptions(backend=options.backend, jobs=options.jobs,
+    backend = options.backend if manager is None or options.backend != "auto" \
+        else manager.name
+    sol = solve_gr1(spec, semantics, SolveOptions(backend=backend, jobs=options.jobs,
                                                   keep_layers=stop > 0,
                                                   parallel=options.parallel),
-                    progress=say, encoded=lambda: obs.phase("fixpoint", dict(seconds)))
+                    progress=say, encoded=lambda: obs.phase("fixpoint", dict(seconds)),
+                    mgr=manager)
     seconds.update(sol.seconds)
     strat = explicit = cert = kinds = verification = None
     if sol.realizable and stop > 0:
@@ -272,7 +284,7 @@ def synthesize(spec: GR1Spec, options: SynthesisOptions = SynthesisOptions(),
         if checking:
             obs.phase("verify", dict(seconds))
             t = time.perf_counter()
-            verification = _verify(spec, semantics, explicit, cert, options)
+            verification = _verify(spec, semantics, explicit, cert, options, memo)
             seconds["verify"] = time.perf_counter() - t
     return SynthesisResult(spec=spec, semantics=semantics, realizable=sol.realizable,
                            env_vacuous=sol.env_vacuous, solution=sol, strategy=strat,
@@ -282,12 +294,12 @@ def synthesize(spec: GR1Spec, options: SynthesisOptions = SynthesisOptions(),
                            bdd=sol.game.mgr.statistics())
 
 
-def _verify(spec, semantics, explicit, cert, options) -> Verification:
+def _verify(spec, semantics, explicit, cert, options, memo) -> Verification:
     from .check import verify_certificate, verify_strategy
     results = []
     if explicit is not None and explicit.complete:
         results.append(("explicit", verify_strategy(spec, explicit.doc, semantics,
-                                                    progress=options.progress)))
+                                                    progress=options.progress, memo=memo)))
     if cert is not None:
         results.append(("certificate", verify_certificate(
             spec, cert, semantics, jobs=options.jobs, progress=options.progress,

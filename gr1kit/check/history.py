@@ -152,7 +152,10 @@ def _regions(map_doc) -> dict:
 
 def _door(a: Polygon, b: Polygon) -> float:
     """The longest shared stretch of boundary of ``a`` and ``b``."""
-    common = a.boundary.intersection(b.boundary)
+    # The part of a's boundary within a hair of b: coordinates read back
+    # from a file rarely put one region's vertex exactly on another's edge.
+    hair = 1e-9 * max(1.0, *(abs(c) for c in a.bounds + b.bounds))
+    common = a.boundary.intersection(b.buffer(hair, quad_segs=2))
     if common.is_empty:
         return 0.0
     lines = [g for g in getattr(common, "geoms", [common]) if g.geom_type in

@@ -276,8 +276,20 @@ def shared_face_length(a: Polygon, b: Polygon, longest: bool = True) -> float:
     """Length of the boundary ``a`` and ``b`` share.
 
     With ``longest`` the longest connected piece (one door), else the total.
+
+    Measured as the part of ``a``'s boundary within a hair (``1e-9`` of the
+    maps' extent) of ``b``, not as the exact intersection of the two
+    boundaries: coordinates written to a file and read back, or a vertex of
+    one region computed to lie on another's edge, rarely fall exactly on
+    the other polygon, and the exact intersection is then a few points
+    instead of the door.
     """
-    common = a.boundary.intersection(b.boundary)
+    minx = min(a.bounds[0], b.bounds[0])
+    miny = min(a.bounds[1], b.bounds[1])
+    maxx = max(a.bounds[2], b.bounds[2])
+    maxy = max(a.bounds[3], b.bounds[3])
+    hair = 1e-9 * max(1.0, maxx - minx, maxy - miny)
+    common = a.boundary.intersection(b.buffer(hair, quad_segs=2))
     if common.is_empty:
         return 0.0
     if longest:
@@ -313,9 +325,25 @@ def adjacency_graph(m: Map | Sequence[Region], min_door: float = 0.0) -> nx.Grap
             if j <= i:
                 continue
             length = shared_face_length(r.polygon, polys[j])
-            if length > eps and length + eps >= min_door:
+            # A point of contact measures a few hairs (shared_face_length).
+            if length > 1e3 * eps and length + eps >= min_door:
                 g.add_edge(r.name, regions[j].name, length=length)
     return g
+
+
+def _workspace(regions):
+    """The union of the regions, on a grid of a hair (``1e-9`` of the
+    extent): neighbours whose shared edges do not meet exactly in floating
+    point leave no sliver of a gap between them."""
+    polys = [r.polygon for r in regions]
+    if not polys:
+        return Polygon()
+    minx = min(p.bounds[0] for p in polys)
+    miny = min(p.bounds[1] for p in polys)
+    maxx = max(p.bounds[2] for p in polys)
+    maxy = max(p.bounds[3] for p in polys)
+    hair = 1e-9 * max(1.0, maxx - minx, maxy - miny)
+    return shapely.unary_union(polys, grid_size=hair)
 
 
 def workspace_boundary(m: Map | Sequence[Region]) -> tuple:
@@ -328,7 +356,7 @@ def workspace_boundary(m: Map | Sequence[Region]) -> tuple:
         ring per hole.  A simple workspace gives one ring.
     """
     regions = m.regions if isinstance(m, Map) else tuple(m)
-    u = unary_union([r.polygon for r in regions])
+    u = _workspace(regions)
     polys = list(u.geoms) if isinstance(u, MultiPolygon) else [u]
     rings = []
     for p in polys:
@@ -354,7 +382,7 @@ def boundary_edges(m: Map | Sequence[Region]) -> dict:
     regions = m.regions if isinstance(m, Map) else tuple(m)
     if not regions:
         return {}
-    u = unary_union([r.polygon for r in regions])
+    u = _workspace(regions)
     minx, miny, maxx, maxy = u.bounds
     eps = 1e-9 * max(maxx - minx, maxy - miny, 1.0)
     # Robust to T-junctions: keep the parts of each region's boundary lying
@@ -522,7 +550,11 @@ def random_convex_partition(n: int, rng, size: float = 10.0, prefix: str = "r") 
             a, b = big.intersection(half), big.difference(half)
             if (isinstance(a, Polygon) and isinstance(b, Polygon)
                     and min(a.area, b.area) > 0.05 * big.area):
-                cells += [shapely.set_precision(a, 1e-9), shapely.set_precision(b, 1e-9)]
+                # Coordinates on a 1e-9 grid, without the grid kept on the
+                # polygons (a kept precision model rounds every later
+                # operation, and a map read back from a file has none).
+                cells += [Polygon(shapely.set_precision(p, 1e-9).exterior.coords)
+                          for p in (a, b)]
                 break
         else:
             cells.append(big)

@@ -233,6 +233,12 @@ class Explorer:
                         "completed_goals": [], "resyntheses": [], "refused": [],
                         "warnings": [], "controllers": [], "end": None}
         self.rng = random.Random(options.seed)
+        # What incremental re-synthesis reuses (proofs/resynthesis.md): one
+        # BDD manager for the run, and the checker's truth values.
+        self._reuse = {}
+        if options.incremental:
+            from ..symbolic import make_manager
+            self._reuse = {"manager": make_manager(options.backend), "memo": {}}
 
     # -- the loop ----------------------------------------------------------
     def run(self, resume: bool = False) -> RunResult:
@@ -272,7 +278,7 @@ class Explorer:
 
     def _synthesize_first(self) -> None:
         t = time.perf_counter()
-        res = synthesize(self.task.spec, self._synthesis_options())
+        res = synthesize(self.task.spec, self._synthesis_options(), **self._reuse)
         if not res.realizable:
             from ..explanation import explain, render
             ex = explain(self.task.spec)
@@ -389,7 +395,7 @@ class Explorer:
                      completed=list(self.task.goal_ids[:view.goal]),
                      incomplete=list(self.task.goal_ids[view.goal:]))
         res = synthesize(task.spec, replace(self._synthesis_options(),           # 8
-                                            semantics=task.semantics))
+                                            semantics=task.semantics), **self._reuse)
         seconds.update({k: v for k, v in res.seconds.items()
                         if k in ("encode", "fixpoint", "strategy", "explicit", "verify")})
         entry["realizable"] = res.realizable

@@ -191,18 +191,23 @@ class Direct:
         ``mapping`` and ``inverse`` are one bijection and its inverse
         (priming and unpriming share one registered map).  For ``u`` over
         the keys' side only, this is ``let(mapping, u)``.  The first
-        mapping registers the map; a mapping that is not exactly one of its
-        two directions (another game's bits on the same manager, a part of
-        the map) falls back to dd's renaming rather than register another
-        map, which would clear CUDD's computed table.
+        mapping registers the map, and so does a mapping that extends it (a
+        game grown by a region on a kept manager); any other mapping that is
+        not exactly one of its two directions (another game's bits on the
+        same manager, a part of the map) falls back to dd's renaming rather
+        than register another map, which would clear CUDD's computed table.
         """
         self._mine(u)
         size = self._lib.Cudd_ReadSize(self._mgr)
         if id(mapping) not in self._known:
             pairs = frozenset(mapping.items())
-            if self._sides is None:
+            if self._sides is None or self._grows(pairs, frozenset(inverse.items())):
+                # The first map, or a game over more bits than the registered
+                # map's (a map grown by a region, on a manager kept for a run):
+                # this map from now on; mappings seen before are checked again.
                 self._sides = (pairs, frozenset(inverse.items()))
                 self._forward = dict(mapping)
+                self._known = {}
                 self._register()
             elif pairs not in self._sides:
                 # Not exactly one direction of the registered map (a subset
@@ -215,6 +220,13 @@ class Direct:
         if CHECK:
             _same(r, _let(self.bdd, mapping, u), "swap (is the BDD over one side only?)")
         return r
+
+    def _grows(self, pairs, inverse_pairs) -> bool:
+        """Whether the mapping with ``pairs`` (and its ``inverse_pairs``) is a
+        strict superset of one direction of the registered map."""
+        forward, backward = self._sides
+        return (forward < pairs and backward < inverse_pairs) or \
+            (backward < pairs and forward < inverse_pairs)
 
     def _register(self):
         pairs = list(self._forward.items())

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..logic.ast import And, Const, Iff, Implies, Not, Or, Var, Xor, fold
+from ..logic.ast import And, Const, Iff, Implies, Not, Or, Var, Xor, fold, postorder
 from ..logic.bitblast import IntLayout, blast_formula, range_constraint
 from ..logic.spec import GR1Spec, PARTS
 from .backend import Manager, make_manager
@@ -118,6 +118,15 @@ class Game:
         return self._cached("_tc", lambda: {b + "'": b for b in self.env_bits + self.sys_bits})
 
 
+def _bits_of(formula, layout: IntLayout) -> tuple:
+    """What a formula's BDD depends on besides the formula: the bits of the
+    integer variables it reads (their widths and offsets)."""
+    ints = sorted({n.name for n in postorder(formula) if isinstance(n, Var)
+                   and n.name in layout.ints})
+    return (layout.raw,) + tuple((name, layout.ints[name].lo, layout.ints[name].hi)
+                                 for name in ints)
+
+
 def formula_to_bdd(mgr: Manager, formula, layout: IntLayout, tick=None):
     """The BDD of ``formula`` (integers bit-blasted per ``layout``);
     ``tick()``, if given, is called where the reordering budget is checked
@@ -175,6 +184,12 @@ def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto"
     adjacent.  ``tick()``, if given, is called every so often (where the
     reordering budget is checked); :func:`~gr1kit.symbolic.solver.solve_gr1`
     uses it to start a rival while the encoding runs.
+
+    On a manager kept from an earlier game (the explorer keeps one for a
+    run), bits already declared are reused, and so is the BDD of every
+    conjunct whose formula and integer bit layout are the earlier game's:
+    a BDD is a function of the two, so the game is the one a fresh
+    encoding gives (``proofs/resynthesis.md``).
     """
     if mgr is None:
         mgr = make_manager(backend, reordering)
@@ -184,6 +199,8 @@ def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto"
     for v in spec.variables:
         bits = [v.name] if v.is_bool else layout.bits(v.name)
         for b in bits:
+            if b in bdd.vars:      # a kept manager declared it for an earlier game
+                continue
             bdd.declare(b, b + "'")
             if group_pairs and mgr.name == "cudd" \
                     and bdd.level_of_var(b + "'") == bdd.level_of_var(b) + 1:
@@ -203,13 +220,22 @@ def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto"
             sys_type, sys_type_p = sys_type & c, sys_type_p & cp
     conj_bdds = {}
     parts = {}
+    known = getattr(mgr, "formulas", {})   # the BDDs of an earlier game on this manager
+    made = {}
     for part in PARTS:
         us = []
         for c in spec.part(part):
-            u = formula_to_bdd(mgr, c.formula, layout, tick)
+            key = (c.formula, _bits_of(c.formula, layout))
+            u = made.get(key)
+            if u is None:
+                u = known.get(key)
+            if u is None:
+                u = formula_to_bdd(mgr, c.formula, layout, tick)
+            made[key] = u
             conj_bdds[c.id] = u
             us.append(u)
         parts[part] = us
+    mgr.formulas = made
 
     check = _checker(mgr, tick)
 

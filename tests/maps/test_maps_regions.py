@@ -172,3 +172,28 @@ def test_maps_do_not_import_solvers():
                     else [node.module or ""]
                 assert not any(n.split(".")[0] in ("dd", "z3") for n in names), f
                 assert not any("symbolic" in n or "lang" in n for n in names if n), f
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_adjacency_survives_a_round_trip_through_json(seed, tmp_path):
+    """Coordinates written and read back put a vertex of one region only
+    near (not on) its neighbour's edge: the doors must still be found."""
+    import json
+    import random as _random
+    from gr1kit.maps import map_to_json, read_map
+    m = random_convex_partition(12, _random.Random(seed))
+    p = tmp_path / "m.json"
+    p.write_text(json.dumps(map_to_json(m)))
+    back = read_map(str(p))
+    assert sorted(adjacency_graph(back, 0.05).edges()) == sorted(adjacency_graph(m, 0.05).edges())
+    assert adjacency_graph(back, 0.05).number_of_edges() >= 11     # a partition: connected
+
+
+def test_a_vertex_computed_on_an_edge_still_makes_a_door():
+    # b's corner is 1/3 of the way along a's top edge, in floating point.
+    a = Region("a", Polygon([(0, 0), (1, 0), (1, 1), (0, 1)]))
+    b = Region("b", Polygon([(1 / 3, 1), (1, 1), (1, 2), (1 / 3, 2)]))
+    c = Region("c", Polygon([(1, 1), (2, 1), (2, 2), (1, 2)]))     # touches a at a point
+    g = adjacency_graph(Map((a, b, c)), 0.1)
+    assert g.has_edge("a", "b") and abs(g["a"]["b"]["length"] - 2 / 3) < 1e-6
+    assert not g.has_edge("a", "c") and g.has_edge("b", "c")
