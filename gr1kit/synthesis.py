@@ -196,7 +196,7 @@ class Observer:
 
 def synthesize(spec: GR1Spec, options: SynthesisOptions = SynthesisOptions(),
                observer: Observer | None = None, *, manager=None,
-               memo: dict | None = None) -> SynthesisResult:
+               memo=None) -> SynthesisResult:
     """Decide, extract, check: the whole pipeline on ``spec``.
 
     Parameters
@@ -210,8 +210,8 @@ def synthesize(spec: GR1Spec, options: SynthesisOptions = SynthesisOptions(),
         kept by a caller that synthesizes many related specifications (the
         explorer, one per run): its variables, variable order and the BDDs
         of unchanged conjuncts are reused (``proofs/resynthesis.md``).
-    memo : dict, optional
-        The z3 checker's truth values kept across calls
+    memo : gr1kit.check.TruthMemo, optional
+        What the z3 checker decided and built, kept across calls
         (:func:`gr1kit.check.verify_strategy`).
 
     Returns

@@ -14,7 +14,7 @@ Each returns a frozen :class:`CheckResult`; the argument that the checked
 obligations imply correctness is in ``proofs/``.
 """
 from .certificate import verify_certificate
-from .explicit import resolve_semantics, verify_strategy
+from .explicit import TruthMemo, resolve_semantics, verify_strategy
 from .result import (OBLIGATIONS, CheckResult, ConjunctRef, ExtraObligations, Failure,
                      Lasso, StateView)
 from .strategy_io import ExplicitStrategy, load_json_document, read_strategy
@@ -25,4 +25,4 @@ __all__ = ["verify_strategy", "verify_certificate", "verify_document",
            "resolve_semantics", "read_strategy", "load_json_document",
            "ExplicitStrategy", "CheckResult", "Failure", "Lasso", "StateView",
            "ConjunctRef", "ExtraObligations", "OBLIGATIONS", "verify_history",
-           "check_resynthesis", "HistoryResult"]
+           "check_resynthesis", "HistoryResult", "TruthMemo"]

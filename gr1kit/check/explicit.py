@@ -49,7 +49,7 @@ from .result import (CheckResult, ConjunctRef, ExtraObligations, Failure, Lasso,
                      StateView, conjunct_ref)
 from .strategy_io import SEMANTICS, ExplicitStrategy, read_strategy
 
-__all__ = ["verify_strategy", "resolve_semantics"]
+__all__ = ["verify_strategy", "resolve_semantics", "TruthMemo"]
 
 
 def resolve_semantics(requested: str | None, written: str | None) -> str:
@@ -69,7 +69,7 @@ def resolve_semantics(requested: str | None, written: str | None) -> str:
 def verify_strategy(spec, strategy, semantics: str | None = None, *,
                     extra: ExtraObligations | None = None,
                     max_failures: int = 10, progress=None,
-                    memo: dict | None = None) -> CheckResult:
+                    memo: "TruthMemo | None" = None) -> CheckResult:
     """Check obligations 1-5 for an explicit strategy of ``spec``.
 
     Parameters
@@ -86,11 +86,12 @@ def verify_strategy(spec, strategy, semantics: str | None = None, *,
         Failures listed per obligation; the rest are counted in ``omitted``.
     progress : callable, optional
         Called as ``progress(message)`` as each obligation starts.
-    memo : dict, optional
-        z3's truth values of formulas on values of their variables, kept
-        by the caller across checks (a run re-synthesizing many times keeps
-        one): each is a function of the formula and the values alone, so a
-        later check reuses what an earlier one decided.
+    memo : TruthMemo, optional
+        z3's truth values of formulas on values of their variables and the
+        z3 expressions of formulas, kept by the caller across checks (a run
+        re-synthesizing many times keeps one): each is a function of the
+        formula, its variables and the values alone, so a later check
+        reuses what an earlier one decided.
 
     Returns
     -------
@@ -119,9 +120,9 @@ def verify_strategy(spec, strategy, semantics: str | None = None, *,
     """
     strat = strategy if isinstance(strategy, ExplicitStrategy) else read_strategy(strategy, spec)
     sem = resolve_semantics(semantics, strat.semantics)
-    checker = _Checker(spec, strat, sem, extra or ExtraObligations(), max_failures)
+    checker = _Checker(spec, strat, sem, extra or ExtraObligations(), max_failures,
+                       memo if memo is not None else TruthMemo())
     checker.progress = progress
-    checker.memo = memo
     return checker.run()
 
 
@@ -130,24 +131,50 @@ class _ConjInfo:
 
     __slots__ = ("conj", "formula", "expr", "names", "truth", "cur", "nxt", "key", "pieces")
 
-    def __init__(self, conj, enc, pos, key, formula=None):
+    def __init__(self, conj, enc, pos, key, formula=None, memo=None):
         self.conj = conj
         formula = conj.formula if formula is None else formula
         self.formula = formula
-        self.expr = enc.formula(formula)
         vs = {n for n in postorder(formula) if isinstance(n, Var)}
         self.cur = tuple(sorted(pos[v.name] for v in vs if not v.primed))
         self.nxt = tuple(sorted(pos[v.name] for v in vs if v.primed))
         names = list(pos)
         self.names = tuple([(names[i], False) for i in self.cur]
                            + [(names[i], True) for i in self.nxt])
-        self.truth = Closing(enc, formula, self.names)
+        memo = memo if memo is not None else TruthMemo()
+        self.expr, self.truth = memo.encoded(enc, formula, self.names)
         self.key = key
         self.pieces = None   # for a conjunction: one _ConjInfo per part
 
 
+class TruthMemo:
+    """What the z3 checker decided and built, kept by a caller across checks.
+
+    A run that re-synthesizes many times checks many strategies of
+    specifications that share most of their formulas.  The truth value of
+    a formula on values of its variables, and the z3 expression of a
+    formula, depend on the formula and on its variables' names and kinds
+    alone (z3 constants are named by the variables), not on the strategy or
+    the rest of the specification; this memo keeps both.
+    """
+
+    def __init__(self):
+        self.truths = {}
+        self._encoded = {}
+
+    def encoded(self, enc, formula, names):
+        """``(z3 expression, Closing)`` of ``formula`` over ``names``."""
+        kinds = tuple(enc.variables[n].is_bool for n, _ in names)
+        key = (formula, names, kinds)
+        got = self._encoded.get(key)
+        if got is None:
+            got = self._encoded[key] = (enc.formula(formula), Closing(enc, formula, names))
+        return got
+
+
 class _Checker:
-    def __init__(self, spec, strat, semantics, extra, max_failures):
+    def __init__(self, spec, strat, semantics, extra, max_failures, memo):
+        self.memo = memo
         self.spec = spec
         self.s = strat
         self.semantics = semantics
@@ -165,7 +192,7 @@ class _Checker:
                      "env_liveness", "sys_liveness"):
             infos = []
             for c in spec.part(part):
-                info = _ConjInfo(c, self.enc, self.pos, k)
+                info = _ConjInfo(c, self.enc, self.pos, k, memo=self.memo)
                 k += 1
                 pieces = top_conjuncts(c.formula)
                 if len(pieces) > 1 and part not in ("env_init", "sys_init"):
@@ -174,7 +201,7 @@ class _Checker:
                     # conjunction; grid goals are x = a & y = b).
                     info.pieces = []
                     for f in pieces:
-                        info.pieces.append(_ConjInfo(c, self.enc, self.pos, k, f))
+                        info.pieces.append(_ConjInfo(c, self.enc, self.pos, k, f, self.memo))
                         k += 1
                 infos.append(info)
             self.parts[part] = infos
@@ -205,12 +232,11 @@ class _Checker:
             # The caller's memo outlives this check (the explorer keeps one
             # per run): a formula's truth on values is the formula's, whatever
             # the strategy or the specification around it.
+            truths = self.memo.truths
             mkey = (info.formula, info.names, ck + nk)
-            got = self.memo.get(mkey) if self.memo is not None else None
+            got = truths.get(mkey)
             if got is None:
-                got = info.truth(ck + nk)
-                if self.memo is not None:
-                    self.memo[mkey] = got
+                got = truths[mkey] = info.truth(ck + nk)
             self._cache[key] = got
         return got
 
@@ -222,9 +248,7 @@ class _Checker:
             if not positions or n == 0:
                 got = (np.zeros(n, dtype=np.int64), 1)
             else:
-                _, inv = np.unique(self.val[:, list(positions)], axis=0, return_inverse=True)
-                inv = inv.reshape(-1).astype(np.int64)
-                got = (inv, int(inv.max()) + 1)
+                got = _row_ids(self.val[:, list(positions)])
             self._proj[positions] = got
         return got
 
@@ -688,6 +712,32 @@ class _Checker:
 
 _DENSE = 1 << 22
 """Projection code spaces up to this size are looked up in a dense table."""
+
+
+def _row_ids(rows: np.ndarray):
+    """``(ids, count)``: per row of the integer array ``rows``, a number in
+    ``0..count-1``, equal for equal rows and different for different ones.
+
+    Columns are folded in one at a time as mixed-radix digits (``id *
+    size + digit``), and the ids renumbered densely (a one-dimensional
+    ``np.unique``) before a product could overflow: exact, and much faster
+    than ``np.unique(rows, axis=0)``, which sorts rows as opaque records.
+    """
+    n = rows.shape[0]
+    ids = np.zeros(n, dtype=np.int64)
+    count = 1
+    for col in rows.T:
+        low = int(col.min())
+        size = int(col.max()) - low + 1
+        if count * size >= 1 << 62:
+            _, ids = np.unique(ids, return_inverse=True)
+            ids = ids.reshape(-1).astype(np.int64)
+            count = int(ids.max()) + 1
+        ids = ids * size + (col.astype(np.int64) - low)
+        count *= size
+    _, ids = np.unique(ids, return_inverse=True)
+    ids = ids.reshape(-1).astype(np.int64)
+    return ids, int(ids.max()) + 1
 
 
 def _conj(items):

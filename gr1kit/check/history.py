@@ -46,6 +46,7 @@ from shapely.ops import linemerge
 from ..errors import InputError
 from ..formats.jsonspec import spec_from_document
 from ..logic.ast import Var, postorder
+from ..logic.spec import GR1Spec
 from .z3_encoding import Closing, IntEncoding
 from .explicit import verify_strategy
 
@@ -142,6 +143,11 @@ class _Monitor:
         return hit
 
 
+def _spec(doc):
+    """A specification: parsed from its ``gr1kit-spec`` document, or given."""
+    return doc if isinstance(doc, GR1Spec) else spec_from_document(doc)
+
+
 def _polygon(item) -> Polygon:
     return Polygon([tuple(p) for p in item["polygon"]])
 
@@ -168,12 +174,18 @@ def _door(a: Polygon, b: Polygon) -> float:
 
 
 def _adjacent(regions: dict, width: float) -> set:
+    """The pairs of regions sharing a door at least ``width`` wide (only
+    pairs whose boxes meet are measured)."""
+    from shapely import STRtree
     names = sorted(regions)
+    polys = [regions[n] for n in names]
+    tree = STRtree(polys)
     out = set()
-    for i, a in enumerate(names):
-        for b in names[i + 1:]:
-            if _door(regions[a], regions[b]) >= width * (1 - 1e-9):
-                out.add(frozenset((a, b)))
+    for i, p in enumerate(polys):
+        for j in tree.query(p.buffer(1e-9 * max(1.0, *(abs(c) for c in p.bounds)))):
+            j = int(j)
+            if j > i and _door(p, polys[j]) >= width * (1 - 1e-9):
+                out.add(frozenset((names[i], names[j])))
     return out
 
 
@@ -218,11 +230,13 @@ def check_resynthesis(before: dict, after: dict, entry: dict, trace: list, run: 
     ----------
     before, after : dict
         The controller folders' documents: ``spec``, ``strategy``, ``map``
-        and ``controller`` (``docs/formats/run.md``), before and after.
+        and ``controller`` (``docs/formats/run.md``), before and after
+        (``spec`` a ``gr1kit-spec`` document or the parsed specification).
     entry : dict
         The summary's record of the re-synthesis.
     trace : list of dict
-        The run's trace up to the resumed controller's first state.
+        The trace of the replaced controller's run, from its first state (or
+        earlier) to the resumed controller's first state.
     run : dict
         ``run.json`` (the order, the robot's ``min_width``).
     verify : bool
@@ -230,8 +244,8 @@ def check_resynthesis(before: dict, after: dict, entry: dict, trace: list, run: 
         verification, recorded in ``entry["verified"]``.
     """
     ob = {name: Obligation(name) for name in HISTORY_OBLIGATIONS}
-    spec0 = spec_from_document(before["spec"])
-    spec1 = spec_from_document(after["spec"])
+    spec0 = _spec(before["spec"])
+    spec1 = _spec(after["spec"])
     meta0, meta1 = before["controller"], after["controller"]
     strat1 = after["strategy"]
     # H1
@@ -366,7 +380,7 @@ def _monitor(o, trace, controllers: dict, summary, run) -> None:
     def info(k):
         if k not in cache:
             docs = controllers[k]
-            spec = spec_from_document(docs["spec"])
+            spec = _spec(docs["spec"])
             regions = _regions(docs["map"])
             states = {s["id"]: s for s in docs["strategy"]["states"]}
             cache[k] = (spec, _Monitor(spec), (set(regions), _adjacent(regions, width)),
@@ -451,7 +465,7 @@ def verify_history(path: str) -> HistoryResult:
                           for name in ("spec", "strategy", "map", "controller")}
     ob = {name: Obligation(name) for name in HISTORY_OBLIGATIONS}
     for k, docs in controllers.items():
-        spec = spec_from_document(docs["spec"])
+        spec = _spec(docs["spec"])
         res = verify_strategy(spec, docs["strategy"], docs["controller"].get("semantics"))
         ob["H1"].checked += 1
         if not res.ok:

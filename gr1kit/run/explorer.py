@@ -233,12 +233,16 @@ class Explorer:
                         "completed_goals": [], "resyntheses": [], "refused": [],
                         "warnings": [], "controllers": [], "end": None}
         self.rng = random.Random(options.seed)
+        self._rows = []        # the trace of the running controller
+        self._docs = {}        # the documents of the running controller's folder
+        self._run_doc = record.read_json("run.json")
         # What incremental re-synthesis reuses (proofs/resynthesis.md): one
         # BDD manager for the run, and the checker's truth values.
         self._reuse = {}
         if options.incremental:
+            from ..check import TruthMemo
             from ..symbolic import make_manager
-            self._reuse = {"manager": make_manager(options.backend), "memo": {}}
+            self._reuse = {"manager": make_manager(options.backend), "memo": TruthMemo()}
 
     # -- the loop ----------------------------------------------------------
     def run(self, resume: bool = False) -> RunResult:
@@ -414,11 +418,13 @@ class Explorer:
         new = self.controller.view(sid)
         self.binding.act(self.step, self.controller.outputs(sid))
         self.binding.move(self.step, new.location)
-        self._trace(new, event={"resumed": True, "after_step": step})
+        replaced, self._rows = self._rows, []
+        resumed = self._trace(new, event={"resumed": True, "after_step": step})
         t = time.perf_counter()
         self._write_controller(self.k, res, from_step=self.step, seconds=0.0)
         entry["verified"] = True
-        entry["history"] = self._certify(previous, entry)
+        entry["history"] = self._certify(previous, entry, replaced + [resumed])
+        self._docs.pop(previous[0], None)
         seconds["certify"] = time.perf_counter() - t
         seconds["total"] = time.perf_counter() - t0
         entry["seconds"] = {k: round(v, 4) for k, v in seconds.items()}
@@ -465,14 +471,14 @@ class Explorer:
                               f" {self.k} on the old map; see {folder}/explanation.txt")
         self._checkpoint()
 
-    def _certify(self, previous, entry) -> dict:
+    def _certify(self, previous, entry, rows) -> dict:
+        """H1-H5 of the re-synthesis just made, on the documents as written
+        (kept in memory; ``gr1kit verify --history`` reads them from the
+        files) and ``rows``, the trace from the replaced controller's first
+        state to the new one's (earlier steps were certified before)."""
         from ..check import check_resynthesis
-        self.record.sync()
-        before = self._controller_documents(previous[0])
-        after = self._controller_documents(self.k)
-        trace = self.record.read_trace()
-        return check_resynthesis(before, after, entry, trace, self.record.read_json(
-            "run.json")).to_json()
+        return check_resynthesis(self._docs[previous[0]], self._docs[self.k], entry, rows,
+                                 self._run_doc).to_json()
 
     def _controller_documents(self, k) -> dict:
         return {name: self.record.read_json(str(k), f"{name}.json")
@@ -489,14 +495,16 @@ class Explorer:
         if event is not None:
             row["event"] = event
         self.record.trace(row)
+        self._rows.append(row)
         self.summary["steps"] = self.step
         self._tell("step", row)
+        return row
 
     def _write_controller(self, k, res, from_step, seconds) -> None:
         t = self.task
         folder = str(k)
         self.record.write_json(spec_to_document(t.spec), folder, "spec.json")
-        self.record.write_json(res.explicit_doc, folder, "strategy.json")
+        self.record.write_json(res.explicit_doc, folder, "strategy.json", compact=True)
         self.record.write_json(map_to_json(self.map), folder, "map.json")
         state = t.initial_state
         meta = {"controller": k, "from_step": from_step, "goal_order": list(t.goal_ids),
@@ -511,6 +519,8 @@ class Explorer:
                 "states": res.explicit.states, "synthesis_seconds":
                     {k: round(v, 4) for k, v in res.seconds.items()}}
         self.record.write_json(meta, folder, "controller.json")
+        self._docs[k] = {"spec": t.spec, "strategy": res.explicit_doc,
+                         "map": map_to_json(self.map), "controller": meta}
         self.summary["controllers"].append({"controller": k, "from_step": from_step,
                                             "states": res.explicit.states,
                                             "goals": list(t.goal_ids)})
@@ -557,6 +567,8 @@ class Explorer:
         if cp["binding"] is not None:
             self.binding.restore(cp["binding"])
         self.record.open_trace(keep_lines=cp["trace_lines"])
+        self._docs[self.k] = self._controller_documents(self.k)
+        self._rows = [r for r in self.record.read_trace() if r["controller"] == self.k]
         # The summary's controllers and re-syntheses are those of the
         # checkpoint; folders written after it are written again.
 

@@ -35,8 +35,10 @@ RUN_FORMAT = "gr1kit-run"
 SUMMARY_FORMAT = "gr1kit-run-summary"
 
 
-def _dump(doc) -> str:
-    return json.dumps(doc, indent=1, sort_keys=False) + "\n"
+def _dump(doc, compact: bool = False) -> str:
+    if compact:       # a strategy: json's C encoder, one line (indent would use its Python one)
+        return json.dumps(doc, separators=(",", ":")) + "\n"
+    return json.dumps(doc, indent=1) + "\n"
 
 
 class RunDirectory:
@@ -70,10 +72,10 @@ class RunDirectory:
     def file(self, *parts) -> str:
         return os.path.join(self.path, *parts)
 
-    def write_json(self, doc, *parts) -> str:
+    def write_json(self, doc, *parts, compact: bool = False) -> str:
         path = self.file(*parts)
         os.makedirs(os.path.dirname(path), exist_ok=True)
-        write_text_atomic(path, _dump(doc))
+        write_text_atomic(path, _dump(doc, compact))
         return path
 
     def write_text(self, text: str, *parts) -> str:
