@@ -27,8 +27,9 @@ recomputes every result with dd's calls and raises on a difference.
 from __future__ import annotations
 
 import ctypes
+import weakref
 
-__all__ = ["Direct", "probe", "retire", "is_retired", "CHECK"]
+__all__ = ["Direct", "probe", "direct_of", "retire", "is_retired", "CHECK"]
 
 CHECK = False
 """On: every direct result is compared with dd's (the tests' conftest)."""
@@ -51,6 +52,10 @@ def _lib(mod):
             "Cudd_SetVarMap": ([_P, ctypes.POINTER(_P), ctypes.POINTER(_P), ctypes.c_int],
                                ctypes.c_int),
             "Cudd_ReadSize": ([_P], ctypes.c_int),
+            "Cudd_T": ([_P], _P),
+            "Cudd_E": ([_P], _P),
+            "Cudd_NodeReadIndex": ([_P], ctypes.c_uint),
+            "Cudd_IsConstant": ([_P], ctypes.c_int),
         }
         for name, (args, res) in sigs.items():
             f = getattr(lib, name)
@@ -97,9 +102,25 @@ def probe(mod, bdd):
         lib = _lib(mod)
         if lib.Cudd_ReadSize(mgr) != len(bdd.vars):
             return None
-        return Direct(mod, bdd, lib, mgr)
+        direct = Direct(mod, bdd, lib, mgr)
     except (OSError, AttributeError, TypeError, ValueError):
         return None
+    for key in [k for k, ref in _DIRECTS.items() if ref() is None]:
+        del _DIRECTS[key]
+    _DIRECTS[id(bdd)] = weakref.ref(direct)
+    return direct
+
+
+# id(dd BDD) -> weak reference to its Direct.  A live Direct holds its BDD,
+# so while the reference lives the id is that BDD's.
+_DIRECTS = {}
+
+
+def direct_of(bdd):
+    """The :class:`Direct` :func:`probe` made for ``bdd``, if it still lives."""
+    ref = _DIRECTS.get(id(bdd))
+    direct = ref() if ref is not None else None
+    return direct if direct is not None and direct.bdd is bdd else None
 
 
 class Direct:
@@ -220,6 +241,46 @@ class Direct:
         if CHECK:
             _same(r, _let(self.bdd, mapping, u), "swap (is the BDD over one side only?)")
         return r
+
+    def export_dag(self, roots: dict, rename=None):
+        """:func:`~gr1kit.symbolic.backend.export_dag`, walking CUDD's nodes
+        by their pointers (no dd object made per node).
+
+        A pointer's low bit is CUDD's complement mark: the semantic children
+        of a complemented node are its children complemented.  The BDDs in
+        ``roots`` are referenced by their dd objects for the whole walk, so
+        no node met can be freed meanwhile.
+        """
+        lib = self._lib
+        t_of, e_of, index_of = lib.Cudd_T, lib.Cudd_E, lib.Cudd_NodeReadIndex
+        names = self.bdd._var_with_index
+        one = int(self.bdd.true) - 2          # the regular constant node
+        memo = {one: 1, one ^ 1: 0}
+        nodes = []
+        for u in roots.values():
+            self._mine(u)
+        for root in roots.values():
+            p0 = int(root) - 2
+            if p0 in memo:
+                continue
+            stack = [p0]
+            while stack:
+                p = stack[-1]
+                if p in memo:
+                    stack.pop()
+                    continue
+                reg, neg = p & ~1, p & 1
+                hi = (t_of(reg) or 0) ^ neg
+                lo = (e_of(reg) or 0) ^ neg
+                pending = [w for w in (lo, hi) if w not in memo]
+                if pending:
+                    stack.extend(pending)
+                    continue
+                stack.pop()
+                name = names[index_of(reg)]
+                nodes.append([name if rename is None else rename(name), memo[lo], memo[hi]])
+                memo[p] = len(nodes) + 1
+        return nodes, {name: memo[int(u) - 2] for name, u in roots.items()}
 
     def _grows(self, pairs, inverse_pairs) -> bool:
         """Whether the mapping with ``pairs`` (and its ``inverse_pairs``) is a

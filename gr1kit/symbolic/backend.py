@@ -282,6 +282,17 @@ def export_dag(bdd, roots: dict, rename=None):
     maps a BDD variable name to what to write (e.g. ``x@1'`` to
     ``("x@1", True)``).  Iterative: any depth.
     """
+    direct = _cudd_direct.direct_of(bdd)
+    if direct is not None:
+        nodes, refs = direct.export_dag(roots, rename)
+        if _cudd_direct.CHECK:
+            if (nodes, refs) != _export_dag(bdd, roots, rename):
+                raise AssertionError("direct CUDD export_dag differs from dd's walk")
+        return nodes, refs
+    return _export_dag(bdd, roots, rename)
+
+
+def _export_dag(bdd, roots: dict, rename=None):
     memo = {}
     nodes = []
     true, false = bdd.true, bdd.false
