@@ -220,3 +220,36 @@ def progress_printer(quiet: bool = False):
         sys.stderr.write(f"\r[{time.perf_counter() - start:7.1f}s] {msg}\x1b[K")
         sys.stderr.flush()
     return say
+
+
+class RunProgress:
+    """A run's progress on stderr: a tqdm bar of the steps, with the
+    controller, region and goal, and a line per re-synthesis (an observer
+    of :func:`gr1kit.run.explore`)."""
+
+    def __init__(self, total):
+        from tqdm import tqdm
+        self.bar = tqdm(total=total, unit="step", file=sys.stderr, dynamic_ncols=True,
+                        mininterval=0.2, leave=False)
+        self.done = 0
+
+    def step(self, row):
+        if row["step"] > self.done:
+            self.bar.update(row["step"] - self.done)
+            self.done = row["step"]
+        self.bar.set_postfix_str(f"controller {row['controller']}, in {row['region']},"
+                                 f" goal {row['goal_id']}", refresh=False)
+
+    def resynthesis(self, e):
+        if e["realizable"]:
+            self.bar.write(f"step {e['step']}: found {e['region']} in {e['location']};"
+                           f" controller {e['new_controller']} in"
+                           f" {e['seconds']['total']:.2f} s, goals"
+                           f" {' '.join(e['goal_order'])}; history"
+                           f" {'certified' if e['history']['passed'] else 'FAILED'}")
+
+    def message(self, text):
+        self.bar.write(text)
+
+    def close(self):
+        self.bar.close()

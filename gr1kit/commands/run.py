@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import sys
 
-from ._common import add_run_arguments, within_budget
+from ._common import RunProgress, add_run_arguments, within_budget
 
 __all__ = ["add_parser", "run"]
 
@@ -38,44 +38,13 @@ def run(args) -> int:
                          lambda: {"out": args.out, "over_budget": True, "phase": "run"})
 
 
-class _Progress:
-    """A progress bar on stderr (tqdm) with a line per re-synthesis."""
-
-    def __init__(self, total):
-        from tqdm import tqdm
-        self.bar = tqdm(total=total, unit="step", file=sys.stderr, dynamic_ncols=True,
-                        mininterval=0.2, leave=False)
-        self.done = 0
-
-    def step(self, row):
-        if row["step"] > self.done:
-            self.bar.update(row["step"] - self.done)
-            self.done = row["step"]
-        self.bar.set_postfix_str(f"controller {row['controller']}, in {row['region']},"
-                                 f" goal {row['goal_id']}", refresh=False)
-
-    def resynthesis(self, e):
-        if e["realizable"]:
-            self.bar.write(f"step {e['step']}: found {e['region']} in {e['location']};"
-                           f" controller {e['new_controller']} in"
-                           f" {e['seconds']['total']:.2f} s, goals"
-                           f" {' '.join(e['goal_order'])}; history"
-                           f" {'certified' if e['history']['passed'] else 'FAILED'}")
-
-    def message(self, text):
-        self.bar.write(text)
-
-    def close(self):
-        self.bar.close()
-
-
 def _run(args) -> int:
     from ..run import RunOptions, explore
     options = RunOptions(order=args.order, steps=args.steps, seed=args.seed,
                          max_states=args.max_states)
     progress = None
     if not (args.quiet or args.json) and sys.stderr.isatty():
-        progress = _Progress(args.steps or 100)
+        progress = RunProgress(args.steps or 100)
     try:
         result = explore(args.task, args.events, args.out, options, resume=args.resume,
                          observer=progress)

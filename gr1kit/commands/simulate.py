@@ -12,8 +12,7 @@ from __future__ import annotations
 import json
 import sys
 
-from ._common import add_run_arguments, plural, within_budget
-from .run import _Progress
+from ._common import RunProgress, add_run_arguments, plural, within_budget
 
 __all__ = ["add_parser", "run"]
 
@@ -42,7 +41,7 @@ def _simulate(args) -> int:
     from ..sim import simulate
     progress = None
     if not (args.quiet or args.json) and sys.stderr.isatty():
-        progress = _Progress(args.steps or 100)
+        progress = RunProgress(args.steps or 100)
     try:
         result = simulate(args.scenario, args.out, steps=args.steps, seed=args.seed,
                           order=args.order, max_states=args.max_states, resume=args.resume,
