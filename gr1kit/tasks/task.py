@@ -30,6 +30,8 @@ from shapely.ops import unary_union
 from ..formats import read_text
 from ..formats.jsonspec import decode_json
 from ..formats.schemas import validate_document
+from ..lang.model import EXPLORATION_ORDERS
+from ..logic.semantics import SEMANTICS
 from . import TASK_FORMAT
 from .convex import convex_pieces
 
@@ -82,8 +84,8 @@ TASK_SCHEMA = {
             "type": "object", "additionalProperties": False,
             "properties": {
                 "encoding": {"enum": ["onehot", "int"], "default": "onehot"},
-                "semantics": {"enum": ["standard", "robotics"], "default": "robotics"},
-                "exploration": {"enum": ["dfs", "bfs"], "default": "dfs"},
+                "semantics": {"enum": list(SEMANTICS), "default": "robotics"},
+                "exploration": {"enum": list(EXPLORATION_ORDERS), "default": "dfs"},
             },
         },
     },
