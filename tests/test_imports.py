@@ -199,3 +199,15 @@ def test_every_module_imports_without_matplotlib():
             "    if m.name != 'gr1kit.__main__':\n"
             "        importlib.import_module(m.name)\n")
     subprocess.run([sys.executable, "-c", code], check=True, cwd=REPO)
+
+
+def test_the_test_folders_mirror_the_package():
+    """Each folder of tests/ is named after a package or module of gr1kit
+    (or is the oracle, or the benchmarks' tests)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    faces = {d for d in os.listdir(ROOT) if os.path.isdir(os.path.join(ROOT, d))
+             and not d.startswith("__")}
+    faces |= {f[:-3] for f in os.listdir(ROOT) if f.endswith(".py")}
+    folders = {d for d in os.listdir(here) if os.path.isdir(os.path.join(here, d))
+               and not d.startswith(("__", "."))}
+    assert folders - faces <= {"oracle", "benchmarks", "fuzz_crashers"}, folders - faces

@@ -13,7 +13,7 @@ from ..errors import InputError
 from ._common import plural, warn
 
 #: ``gr1kit.lang.ENCODINGS``, spelled out so that building the command line
-#: does not import the language compiler (tests/cli checks they agree).
+#: does not import the language compiler (tests/commands checks they agree).
 ENCODINGS = ("onehot", "int")
 
 __all__ = ["add_parser", "run"]
