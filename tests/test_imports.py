@@ -14,7 +14,7 @@ ROOT = os.path.dirname(gr1kit.__file__)
 REPO = os.path.dirname(ROOT)
 
 # Each module's layer: a package, or a top-level module of the pipeline.
-TOP_LEVEL = {"errors.py": "errors", "files.py": "errors", "synthesis.py": "pipeline", "explanation.py": "pipeline",
+TOP_LEVEL = {"errors.py": "errors", "files.py": "errors", "limits.py": "errors", "synthesis.py": "pipeline", "explanation.py": "pipeline",
              "testing.py": "testing", "cli.py": "face", "__init__.py": "errors",
              "__main__.py": "face"}
 PACKAGE_LAYER = {"commands": "face"}

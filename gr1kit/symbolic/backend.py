@@ -7,10 +7,14 @@ suite against each.  This package is the only place that imports ``dd``.
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import functools
 import time
 import warnings
+import weakref
 from typing import Iterable, Protocol
 
+from ..limits import memory_budget, recognise_exhaustion
 from . import _cudd_direct
 
 __all__ = ["BACKENDS", "BDDManager", "make_manager", "available_backends", "export_dag",
@@ -54,6 +58,8 @@ class Manager:
 
     def __init__(self, backend: str = "auto", reordering: bool = True):
         self.name, self._mod = _load(backend)
+        budget = memory_budget()
+        self.max_memory = None if budget is None else budget * 2**20
         if self.name == "cudd":
             # CUDD's initial allocation grows with the memory estimate, and
             # its tables grow on demand anyway.  So create the manager with
@@ -63,11 +69,17 @@ class Manager:
             # grows as before.  The computed table starts small too
             # (``_INITIAL_CACHE``; CUDD grows it while its hit rate is
             # high): allocating dd's default would dominate a tiny game.
+            # The memory budget (gr1kit.limits) is CUDD's hard limit: an
+            # operation that would pass it fails instead of growing on.
             total = _memory_estimate()
+            if self.max_memory is not None:
+                total = min(total, self.max_memory)
             self.bdd = self._mod.BDD(memory_estimate=min(_INITIAL_MEMORY, total),
                                      initial_cache_size=_INITIAL_CACHE)
             self.bdd.configure(reordering=reordering,
                                loose_up_to=_loose_up_to(total))
+            if self.max_memory is not None:
+                self.bdd.configure(max_memory=self.max_memory)
         else:
             self.bdd = self._mod.BDD()
             self.bdd.configure(reordering=reordering)
@@ -79,6 +91,21 @@ class Manager:
         self._started = time.perf_counter()
         self._next_budget_check = self._started + _BUDGET_CHECK_SECONDS
         self.reordering_stopped = None   # seconds into the solve, once stopped
+        if self.max_memory is not None and self.name == "cudd":
+            _LIMITED.add(self)
+
+    def ran_out_of_memory(self) -> bool:
+        """Whether CUDD refused an allocation (its memory limit, or malloc
+        failing) since the last time this said so."""
+        if self._direct is not None:
+            read, clear = _error_code_calls(self._mod)
+            if read(self._direct._mgr) in _CUDD_MEMORY_ERRORS:
+                clear(self._direct._mgr)
+                return True
+            return False
+        # Without the manager's pointer: in use within a node page of the limit.
+        used = self.cudd_statistics().get("mem", 0)
+        return self.max_memory is not None and used >= 0.95 * self.max_memory
 
     # reordering budget ---------------------------------------------------
     def check_reordering_budget(self) -> None:
@@ -214,6 +241,33 @@ class Manager:
                        reordering_seconds=s.get("reordering_time"),
                        reordering_stopped_at=self.reordering_stopped)
         return out
+
+
+_LIMITED = weakref.WeakSet()   # the CUDD managers made under a memory budget
+_CUDD_MEMORY_ERRORS = (1, 3)   # CUDD_MEMORY_OUT, CUDD_MAX_MEM_EXCEEDED
+
+
+@functools.lru_cache(maxsize=None)
+def _error_code_calls(mod):
+    """CUDD's ``Cudd_ReadErrorCode`` and ``Cudd_ClearErrorCode`` from the
+    library dd links (dd exposes neither)."""
+    lib = ctypes.PyDLL(mod.__file__)
+    read, clear = lib.Cudd_ReadErrorCode, lib.Cudd_ClearErrorCode
+    read.argtypes, read.restype = [ctypes.c_void_p], ctypes.c_int
+    clear.argtypes, clear.restype = [ctypes.c_void_p], None
+    return read, clear
+
+
+def _cudd_exhaustion(exc) -> str | None:
+    """``"CUDD"`` when a manager under a budget refused an allocation
+    (dd then raises ValueError or RuntimeError on the NULL result)."""
+    if isinstance(exc, (ValueError, RuntimeError, MemoryError)) \
+            and any(m.ran_out_of_memory() for m in list(_LIMITED)):
+        return "CUDD"
+    return None
+
+
+recognise_exhaustion(_cudd_exhaustion)
 
 
 REORDERING_BUDGET_MIN_SECONDS = 5.0
