@@ -43,6 +43,7 @@ from ..errors import SchemaError
 from ..logic.ast import top_conjuncts
 from ..logic.printer import to_text
 from ..logic.semantics import SEMANTICS
+from ._solving import is_sat
 from .z3_encoding import BitEncoding, int_width
 from .explicit import resolve_semantics
 from .journal import Journal, check_key
@@ -517,7 +518,7 @@ class _CertChecker:
             s.add(*self._state_equals(want, primed=False))
             s.add(z3.Not(inv))
             self.queries += 1
-            if s.check() == z3.sat:
+            if is_sat(s):
                 self.fail("initial", f"required initial state (extra obligation {k}) is not"
                           " in the invariant",
                           [StateView(None, None, tuple((v.name, want[v.name])
@@ -530,7 +531,7 @@ class _CertChecker:
             s.add(*[e for _, e in sys_init])
             s.add(z3.Not(inv))
             self.queries += 1
-            if s.check() == z3.sat:
+            if is_sat(s):
                 m = s.model()
                 self.fail("initial", "a state meeting env init and sys init is outside the"
                           " invariant (robotics semantics)",
@@ -543,7 +544,7 @@ class _CertChecker:
                 s.add(enc.bit(b) == self.cur[u])
             s.add(z3.Not(z3.And(*concl)))
             self.queries += 1
-            if s.check() == z3.sat:
+            if is_sat(s):
                 m = s.model()
                 viol = [c for c, e in sys_init if z3.is_false(m.eval(e, model_completion=True))]
                 self.fail("initial", "the certificate's initial choice for an env valuation"
@@ -561,15 +562,12 @@ class _CertChecker:
                       z3.Implies(z3.And(*[e for _, e in env_init]), z3.And(*concl)))
         s.add(z3.Not(z3.Exists(sys_bits, good)) if sys_bits else z3.Not(good))
         self.queries += 1
-        got = s.check()
-        if got == z3.sat:
+        if is_sat(s):
             m = s.model()
             self.fail("initial", "an env valuation allowed by env init has no sys valuation"
                       " meeting sys init inside the invariant (standard semantics)",
                       input=self.decode(m, False, ("env",)),
                       conjuncts=[c for c, _ in env_init + sys_init])
-        elif got == z3.unknown:  # pragma: no cover - z3 decides Boolean QBF
-            self.fail("initial", f"z3 could not decide the initial obligation: {s.reason_unknown()}")
 
     def _state_equals(self, valuation, primed):
         out = []
@@ -605,12 +603,10 @@ class _CertChecker:
             lit = z3.Bool(f"__claim_{j}_{self.queries}")
             s.add(z3.Implies(lit, z3.Not(claim)))
             t = time.perf_counter()
-            got = s.check(lit)
+            got = is_sat(s, lit)
             self.z3_seconds[obligation] = (self.z3_seconds.get(obligation, 0.0)
                                            + time.perf_counter() - t)
-            if got == z3.unknown:  # pragma: no cover
-                raise RuntimeError(f"z3 returned unknown: {s.reason_unknown()}")
-            return s.model() if got == z3.sat else None
+            return s.model() if got else None
 
         def views(m):
             return [StateView(None, j, self.decode(m, False)),

@@ -44,6 +44,7 @@ import z3
 
 from ..errors import InputError
 from ..logic.ast import Var, postorder, top_conjuncts
+from ._solving import is_sat
 from .z3_encoding import IntEncoding
 from .result import (CheckResult, ConjunctRef, ExtraObligations, Failure, Lasso,
                      StateView, conjunct_ref)
@@ -418,7 +419,7 @@ class _Checker:
             solver.add(z3.Not(_conj([enc.var(self.names[i]) == enc.value(self.names[i], val[i])
                                      for i in idx])))
         self.queries += 1
-        if solver.check() == z3.sat:
+        if is_sat(solver):
             m = solver.model()
             row = [_model_value(m, enc.var(n), self.vars[i]) for i, n in enumerate(self.names)]
             shown = tuple((self.names[i], row[i]) for i in idx)
@@ -589,7 +590,7 @@ class _Checker:
                                                      for i in self.env_idx]))
                 assume.append(lit)
             self.queries += 1
-            if solver.check(*assume) == z3.sat:
+            if is_sat(solver, *assume):
                 m = solver.model()
                 shown = tuple((self.names[i], _model_value(m, enc.var(self.names[i], True),
                                                            self.vars[i]))

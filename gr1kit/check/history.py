@@ -46,6 +46,7 @@ from shapely.ops import linemerge
 from ..errors import InputError
 from ..formats.jsonspec import spec_from_document
 from ..logic.ast import Var, postorder
+from ._solving import is_sat
 from .z3_encoding import IntEncoding
 from .explicit import verify_strategy
 
@@ -195,11 +196,11 @@ def _init_allows_only(spec, valuation) -> list:
     out = []
     s = z3.Solver()
     s.add(init, same)
-    if s.check() != z3.sat:
+    if not is_sat(s):
         out.append("the rewritten initial condition does not allow the captured state")
     s = z3.Solver()
     s.add(init, z3.Not(same), *ranges)
-    if s.check() == z3.sat:
+    if is_sat(s):
         m = s.model()
         other = {v.name: m.eval(enc.var(v.name), model_completion=True) for v in spec.variables}
         diff = [n for n in other if str(other[n]).lower() != str(valuation[n]).lower()]

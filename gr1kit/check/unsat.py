@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import z3
 
+from ._solving import answer
 from .z3_encoding import IntEncoding
 
 __all__ = ["env_init_core", "env_step_core", "init_core", "init_witness", "minimal_core"]
@@ -78,7 +79,7 @@ def minimal_core(hard, soft: dict, timeout_ms: int = 60_000):
         solver.add(z3.Implies(t, f))
 
     def check(keys):
-        r = solver.check(*[tracks[k] for k in keys])
+        r = answer(solver, solver.check(*[tracks[k] for k in keys]))
         if r == z3.unknown:
             raise RuntimeError(f"z3 gave up: {solver.reason_unknown()}")
         return r
@@ -176,7 +177,7 @@ def init_witness(spec, timeout_ms: int = 60_000):
     solver.add(enc.types("env"), env_init_1, *ranges_1)
     sys_consts = [enc.var(v.name) for v in sys_]
     solver.add(z3.ForAll(sys_consts, z3.Not(both)) if sys_consts else z3.Not(both))
-    if solver.check() != z3.sat:
+    if answer(solver, solver.check()) != z3.sat:
         return None
     model = solver.model()
     out = {}
