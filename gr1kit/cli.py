@@ -17,7 +17,9 @@ import json
 import os
 import sys
 
+from .commands._common import add_memory_argument, memory_exceeded
 from .errors import Gr1kitError
+from .limits import default_memory_mb, memory_budget, set_memory_budget
 
 __all__ = ["main", "entry", "COMMANDS"]
 
@@ -38,7 +40,7 @@ DESCRIPTION = ("Provably correct high-level controllers from GR(1) specification
                " with z3, and explain a specification that cannot be met.")
 EPILOG = ("Exit codes: 0 success (check: realizable), 1 unrealizable (check), 2 bad input"
           " or usage,"
-          " 3 over the --timeout budget or interrupted, 4 a strategy failed"
+          " 3 over the --timeout or --memory budget or interrupted, 4 a strategy failed"
           " verification (a bug of gr1kit's), 5 an internal error, 141 the reader of"
           " standard output went away (as a Unix tool stopped by SIGPIPE).  'gr1kit"
           " COMMAND --help' lists a command's options.")
@@ -59,27 +61,39 @@ def build_parser() -> argparse.ArgumentParser:
     for name, module in COMMANDS.items():
         mod = importlib.import_module(f"{__package__}.commands.{module}")
         mod.add_parser(sub)
+        add_memory_argument(sub.choices[name])
     return parser
 
 
 def entry() -> int:
     """The ``gr1kit`` program (console script and ``python -m gr1kit``):
-    :func:`main` with the hard stop of ``--timeout``."""
+    :func:`main` with the hard stops of ``--timeout`` and ``--memory``."""
     return main(supervise=True)
 
 
 def main(argv=None, supervise: bool = False) -> int:
     """Run the command line ``argv`` (default ``sys.argv[1:]``); return the
-    exit code.  With ``supervise``, a command given ``--timeout`` runs in a
-    forked child that is killed, helpers and all, if it overruns its budget
-    by more than a few seconds (:mod:`gr1kit.commands._supervise`)."""
+    exit code.
+
+    The command runs under its memory budget (``--memory``, by default
+    :func:`gr1kit.limits.default_memory_mb`), which CUDD and z3 honour.
+    With ``supervise``, a command given ``--timeout`` or ``--memory`` runs
+    in a forked child that is killed, helpers and all, if it overruns its
+    time budget by more than a few seconds or its processes together hold
+    a tenth more than the memory budget (:mod:`gr1kit.commands._supervise`).
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     seconds = getattr(args, "timeout", None)
-    if supervise and seconds:
-        from .commands._supervise import supervised
-        return supervised(seconds, lambda: _dispatch(args))
-    return _dispatch(args)
+    before = memory_budget()
+    set_memory_budget(args.memory or default_memory_mb())
+    try:
+        if supervise and (seconds or args.memory):
+            from .commands._supervise import supervised
+            return supervised(seconds, lambda: _dispatch(args), args.memory)
+        return _dispatch(args)
+    finally:
+        set_memory_budget(before)   # main() called from Python leaves no budget behind
 
 
 def _dispatch(args) -> int:
@@ -95,13 +109,14 @@ def _dispatch(args) -> int:
     except KeyboardInterrupt:
         _error(args, "interrupted", 3)
         return 3
-    except MemoryError:
-        _error(args, "out of memory", 3)
-        return 3
     except RecursionError:
         _error(args, "formula too deeply nested", 2)
         return 2
     except Exception as exc:
+        over = memory_exceeded(exc)
+        if over is not None:
+            _error(args, str(over), over.exit_code)
+            return over.exit_code
         if os.environ.get("GR1KIT_TRACEBACK"):
             raise
         return _internal(exc)
@@ -126,9 +141,11 @@ def _error(args, message: str, code: int, json_too: bool = True) -> None:
 
 def _say(text: str) -> None:
     try:
-        sys.stderr.write(text)
+        # On a terminal, over the status line of a progress printer.
+        clear = "\r\x1b[K" if sys.stderr.isatty() else ""
+        sys.stderr.write(clear + text)
         sys.stderr.flush()
-    except (BrokenPipeError, ValueError):
+    except (OSError, ValueError):
         pass
 
 

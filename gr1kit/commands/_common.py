@@ -1,4 +1,4 @@
-"""What several commands share: writing outputs, the time budget."""
+"""What several commands share: writing outputs, the time and memory budgets."""
 from __future__ import annotations
 
 import json
@@ -9,13 +9,15 @@ import threading
 import time
 from contextlib import contextmanager
 
-from ..errors import BudgetExceeded, InputError
+from ..errors import BudgetExceeded, Gr1kitError, InputError
+from ..limits import default_memory_mb, exhausted_by, memory_budget
 from ..logic.semantics import SEMANTICS
-from ._supervise import publish
+from ._supervise import current_phase, publish
 
 __all__ = ["write_output", "deadline", "add_spec_arguments",
            "positive_int", "positive_float", "dumps_document", "add_timeout_argument",
-           "within_budget", "check_output_paths", "plural", "add_run_arguments", "ORDERS"]
+           "add_memory_argument", "memory_exceeded", "within_budget", "check_output_paths",
+           "plural", "add_run_arguments", "ORDERS"]
 
 ORDERS = ("dfs", "bfs")   # gr1kit.lang.EXPLORATION_ORDERS, without importing the compiler
 
@@ -129,11 +131,35 @@ def add_timeout_argument(p) -> None:
                         " are killed at most 5 s later if one operation holds it up)")
 
 
+def add_memory_argument(p) -> None:
+    """``--memory MB``: every command's memory budget (gr1kit.limits)."""
+    p.add_argument("--memory", type=positive_int, default=None, metavar="MB",
+                   help="give up once CUDD or z3 would pass MB megabytes (exit 3, naming the"
+                        " phase; given, the command's processes together are also held to"
+                        " it, stopped at most a tenth above it); default: half this"
+                        f" machine's memory, {default_memory_mb()} MB")
+
+
+def memory_exceeded(exc) -> BudgetExceeded | None:
+    """The one-line error for ``exc`` if it is a library's refusal to pass
+    the memory budget, or a MemoryError (None for any other error)."""
+    who = None if isinstance(exc, Gr1kitError) else exhausted_by(exc)
+    if who is None:
+        return None
+    phase = current_phase()
+    where = f" in phase {phase}" if phase else ""
+    if who == "Python" or memory_budget() is None:
+        return BudgetExceeded(f"out of memory{where} ({who})")
+    return BudgetExceeded(f"over the memory budget of {memory_budget()} MB ({who} reached"
+                          f" it{where})")
+
+
 def within_budget(args, body, phase: str, document):
-    """``body()`` under ``args.timeout`` (:func:`deadline`).
+    """``body()`` under ``args.timeout`` (:func:`deadline`) and the memory
+    budget (:func:`memory_exceeded`).
 
     ``document()`` is the JSON report of a run stopped in ``phase``
-    (printed with ``--json``): printed here when the budget runs out
+    (printed with ``--json``): printed here when a budget runs out
     between two Python steps, and published first for the supervising
     process (gr1kit.commands._supervise), which prints it if it has to stop
     this one.  A body with phases of its own publishes each (``publish``).
@@ -141,11 +167,17 @@ def within_budget(args, body, phase: str, document):
     publish(phase, document() if args.json else None)
     try:
         with deadline(args.timeout):
-            return body()
+            try:
+                return body()
+            except Exception as exc:  # noqa: BLE001 - only memory's refusals are taken
+                over = memory_exceeded(exc)
+                if over is None:
+                    raise
+                raise over from None
     except BudgetExceeded as exc:
         if args.json:
             print(json.dumps(document(), indent=1))
-            publish(phase, None)  # printed: a hard stop prints none
+            publish(current_phase() or phase, None)  # printed: a hard stop prints none
             exc.reported = True   # the report is the JSON output; no error object
         raise
 
@@ -209,14 +241,38 @@ def positive_float(text: str) -> float:
     return value
 
 
-def progress_printer(quiet: bool = False):
-    """A ``say(message)`` that rewrites one status line on stderr, or None
-    when ``quiet`` or stderr is not a terminal."""
-    if quiet or not sys.stderr.isatty():
+#: Seconds between two rewrites of the status line: a fixpoint may report
+#: thousands of iterations a second.
+PROGRESS_INTERVAL = 0.2
+
+
+def progress_printer(quiet: bool = False, stream=None, clock=time.perf_counter):
+    """A ``say(message)`` that rewrites one status line on ``stream``
+    (stderr), at most every :data:`PROGRESS_INTERVAL` seconds (a message
+    coming sooner is dropped: the next one tells more); None when ``quiet``
+    or the stream is not a terminal.
+
+    >>> import io
+    >>> out, now = io.StringIO(), [0.0]
+    >>> out.isatty = lambda: True
+    >>> say = progress_printer(stream=out, clock=lambda: now[0])
+    >>> for t in (0.0, 0.1, 0.3):
+    ...     now[0] = t
+    ...     say(f"at {t}")
+    >>> out.getvalue().count("at 0.1"), out.getvalue().count("at 0.3")
+    (0, 1)
+    """
+    stream = sys.stderr if stream is None else stream
+    if quiet or not stream.isatty():
         return None
-    start = time.perf_counter()
+    start = clock()
+    shown = [start - PROGRESS_INTERVAL]
 
     def say(msg):
-        sys.stderr.write(f"\r[{time.perf_counter() - start:7.1f}s] {msg}\x1b[K")
-        sys.stderr.flush()
+        now = clock()
+        if now - shown[0] < PROGRESS_INTERVAL:
+            return
+        shown[0] = now
+        stream.write(f"\r[{now - start:7.1f}s] {msg}\x1b[K")
+        stream.flush()
     return say

@@ -1,4 +1,4 @@
-"""The hard stop behind ``--timeout``.
+"""The hard stop behind ``--timeout`` and ``--memory``.
 
 :func:`~gr1kit.commands._common.deadline` stops a command with ``SIGALRM``,
 whose handler runs between two Python steps: a BDD operation that runs for
@@ -10,6 +10,14 @@ started, removes the temporary files they made, prints what the child last
 published (the JSON report it would have printed) and exits 3.  ``SIGTERM``
 or ``SIGHUP`` sent to this process does the same with exit ``128 + signal``,
 the report then saying ``"over_budget": false`` and ``"stopped_by"``.
+
+Given a memory budget, the supervising process also reads the memory of
+the child and of every process below it (their proportional set sizes,
+so that pages a fork shares are counted once) twice a second, and stops
+them the same way once they hold :func:`memory_grace` more than the
+budget: CUDD and z3 each refuse to pass the budget themselves
+(:mod:`gr1kit.limits`), but the processes together, and Python's own
+heap, are only held here.
 
 Only the command-line entry point supervises (:func:`gr1kit.cli.entry`);
 ``main()`` called from Python runs the command in the calling process.
@@ -27,10 +35,13 @@ import sys
 import tempfile
 import time
 
-__all__ = ["supervised", "publish", "grace", "can_supervise"]
+__all__ = ["supervised", "publish", "current_phase", "grace", "memory_grace",
+           "can_supervise", "tree_memory_mb", "say_line"]
 
 _SLOT = 1 << 15
 _board = None  # the child's _Board while supervised
+_phase = None  # what publish() last said
+_MEMORY_POLL = 0.5   # seconds between two readings of the processes' memory
 
 
 def grace(seconds: float) -> float:
@@ -38,6 +49,13 @@ def grace(seconds: float) -> float:
     at least 1 and at most 5 (room for the soft stop to close its helpers
     and print its report)."""
     return min(5.0, max(1.0, 0.1 * seconds))
+
+
+def memory_grace(mb: int) -> int:
+    """MB past the memory budget before the hard stop: a tenth of the
+    budget, at least 64 (room for the soft stop, CUDD's or z3's refusal,
+    to end the command with its own report)."""
+    return max(64, mb // 10)
 
 
 def can_supervise() -> bool:
@@ -77,13 +95,22 @@ class _Board:
 def publish(phase: str, document=None) -> None:
     """Tell the supervising process (if any) the phase the command is in and
     the JSON ``document`` to print (None: none) if it has to stop it."""
+    global _phase
+    _phase = phase
     if _board is not None:
         _board.write({"phase": phase, "document": document})
 
 
-def supervised(seconds: float, body) -> int:
+def current_phase() -> str | None:
+    """The phase :func:`publish` last named in this process."""
+    return _phase
+
+
+def supervised(seconds: float | None, body, memory_mb: int | None = None) -> int:
     """Run ``body() -> exit code`` in a forked child with a hard stop
-    :func:`grace` seconds after ``seconds``; return its exit code."""
+    :func:`grace` seconds after ``seconds`` (None: no time limit) and once
+    the processes hold :func:`memory_grace` more than ``memory_mb`` MB
+    (None: not watched); return its exit code."""
     global _board
     if not can_supervise():
         return body()
@@ -122,12 +149,14 @@ def supervised(seconds: float, body) -> int:
                 except (OSError, ValueError):
                     pass
             os._exit(code)
-    return _wait(pid, start + seconds + grace(seconds), seconds, board, base)
+    hard_at = None if seconds is None else start + seconds + grace(seconds)
+    return _wait(pid, hard_at, seconds, board, base, memory_mb)
 
 
-def _wait(pid, hard_at, seconds, board, base) -> int:
+def _wait(pid, hard_at, seconds, board, base, memory_mb=None) -> int:
     waited = {signal.SIGCHLD, signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
     old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, waited)
+    limit = None if memory_mb is None else memory_mb + memory_grace(memory_mb)
     try:
         while True:
             done, status = os.waitpid(pid, os.WNOHANG)
@@ -135,9 +164,14 @@ def _wait(pid, hard_at, seconds, board, base) -> int:
                 code = os.waitstatus_to_exitcode(status)
                 _kill_tree()  # anything the child left running
                 return code if code >= 0 else 128 - code
-            left = hard_at - time.monotonic()
+            left = _MEMORY_POLL if hard_at is None else hard_at - time.monotonic()
             if left <= 0:
                 return _hard_stop(pid, seconds, board)
+            if limit is not None:
+                held = tree_memory_mb(os.getpid())
+                if held > limit:
+                    return _memory_stop(pid, memory_mb, held, board)
+                left = min(left, _MEMORY_POLL)
             info = signal.sigtimedwait(waited, left)
             if info is None or info.si_signo in (signal.SIGCHLD, signal.SIGINT):
                 # SIGINT: the terminal sends it to the child and its
@@ -146,7 +180,7 @@ def _wait(pid, hard_at, seconds, board, base) -> int:
                 continue
             name = signal.Signals(info.si_signo).name
             _stop(pid, board, over_budget=False, stopped_by=name)
-            sys.stderr.write(f"gr1kit: stopped by {name}\n")
+            say_line(f"gr1kit: stopped by {name}")
             return 128 + info.si_signo
     finally:
         _reap_orphans()
@@ -177,10 +211,53 @@ def _stop(pid, board, **note) -> str:
 
 def _hard_stop(pid, seconds, board) -> int:
     phase = _stop(pid, board)
-    sys.stderr.write(f"gr1kit: over the time budget of {seconds:g} s (stopped"
-                     f" {grace(seconds):g} s later in phase {phase}: one operation did"
-                     " not return)\n")
+    say_line(f"gr1kit: over the time budget of {seconds:g} s (stopped"
+             f" {grace(seconds):g} s later in phase {phase}: one operation did"
+             " not return)")
     return 3
+
+
+def say_line(text: str) -> None:
+    """Write ``text`` as one line on stderr; on a terminal, over the status
+    line a progress printer may have left (``_common.progress_printer``)."""
+    try:
+        clear = "\r\x1b[K" if sys.stderr.isatty() else ""
+        sys.stderr.write(f"{clear}{text}\n")
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
+
+
+def _memory_stop(pid, memory_mb, held, board) -> int:
+    phase = _stop(pid, board)
+    say_line(f"gr1kit: over the memory budget of {memory_mb} MB (stopped in phase {phase}:"
+             f" its processes held {held:.0f} MB)")
+    return 3
+
+
+def tree_memory_mb(root: int) -> float:
+    """The memory, in MB, of the processes below ``root``: the sum of their
+    proportional set sizes (Linux's ``smaps_rollup``; the resident set
+    where that cannot be read)."""
+    total_kb = 0
+    for p in _descendants(root):
+        total_kb += _memory_kb(p)
+    return total_kb / 1024
+
+
+def _memory_kb(pid: int) -> int:
+    try:
+        with open(f"/proc/{pid}/smaps_rollup", "rb") as f:
+            for line in f:
+                if line.startswith(b"Pss:"):
+                    return int(line.split()[1])
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        with open(f"/proc/{pid}/statm", "rb") as f:
+            return int(f.read().split()[1]) * (os.sysconf("SC_PAGE_SIZE") // 1024)
+    except (OSError, ValueError, IndexError):
+        return 0
 
 
 def _reap(pid) -> None:
