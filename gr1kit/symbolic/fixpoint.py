@@ -64,7 +64,7 @@ def cpre(game: Game, target):
 
 
 def mu_y(game: Game, z, goal, iters: dict | None = None, layers: list | None = None,
-         hint: tuple | None = None, final_xs: list | None = None):
+         hint: tuple | None = None, final_xs: list | None = None, progress=None):
     """Compute ``mu Y. \\/_i nu X. Z & Cpre((J & Z') | Y' | (!J^e_i & X'))`` for goal ``J``.
 
     Parameters
@@ -88,6 +88,9 @@ def mu_y(game: Game, z, goal, iters: dict | None = None, layers: list | None = N
     final_xs : list, optional
         Receives the ``X`` sets of the last (unchanging) step, None for each
         when ``Y`` reached ``Z`` and that step was not run.
+    progress : callable, optional
+        Called with the number of ``Y`` steps done after each step that
+        grew ``Y`` (a goal far away takes one step per move towards it).
 
     Returns
     -------
@@ -166,6 +169,8 @@ def mu_y(game: Game, z, goal, iters: dict | None = None, layers: list | None = N
             y_p = game.prime(y_new)
         y = y_new
         step += 1
+        if progress is not None:
+            progress(step)
 
 
 def winning_set(game: Game, start=None, iters: dict | None = None):

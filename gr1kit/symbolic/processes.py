@@ -292,6 +292,7 @@ def _partner_main(conn, parent_end, goals, left, ends, z, tmp):
     try:
         bdd = goals.game.mgr.bdd
         goals.iters = {"Y": 0, "X": 0, "goals_reused": 0}
+        goals.on_step = None    # the parent reports the progress
         mine = [left[-1]]
         z = goals.run(left[-1], z)
         while True:

@@ -252,10 +252,14 @@ def solve_game(game: Game, semantics: str = "standard", options: SolveOptions = 
     goals = _Goals(game, list(range(n)), iters, options)
     say = progress or (lambda msg: None)
 
-    def said(j):
+    def said(j, steps=None):
         extra = (" (2 processes)" if partner is not None
                  else " (racing a second variable order)" if rival is not None else "")
-        say(f"Z iteration {iters['Z']}, goal {j + 1}/{n}{extra}")
+        inside = "" if steps is None else f", Y iteration {steps}"
+        say(f"Z iteration {iters['Z']}, goal {j + 1}/{n}{inside}{extra}")
+
+    if progress is not None:
+        goals.on_step = said
 
     try:
         while won is None:
@@ -527,6 +531,7 @@ class _Goals:
         self.recycle, self.keep_layers = options.recycle, options.keep_layers
         self.reuse = options.reuse
         self.z_at, self.y_at, self.held = [None] * n, [None] * n, [None] * n
+        self.on_step = None   # on_step(j, Y steps of goal j so far), for progress
 
     def run(self, j, z):
         """``z & mu Y`` of goal ``j`` at ``z``, computed or reused."""
@@ -537,7 +542,9 @@ class _Goals:
         hint = self.held[j] if self.recycle else None
         layers = [] if (self.recycle or self.keep_layers) else None
         final_xs = [] if self.recycle else None
-        self.y_at[j] = mu_y(game, z, game.sys_live[j], self.iters, layers, hint, final_xs)
+        step = None if self.on_step is None else (lambda r: self.on_step(j, r))
+        self.y_at[j] = mu_y(game, z, game.sys_live[j], self.iters, layers, hint, final_xs,
+                            step)
         del hint
         self.z_at[j] = z
         self.held[j] = (layers, final_xs)
