@@ -38,12 +38,22 @@ def read_text(path: str) -> str:
         raise InputError(f"not UTF-8 text (byte {exc.start})", path) from None
     except OSError as exc:
         raise InputError(exc.strerror or str(exc), path) from None
+    except ValueError:   # a NUL in the name: no file can have it
+        raise InputError("no such file (its name holds a NUL byte)",
+                         path.replace("\0", "\\0")) from None
+
+
+#: The most digits of a whole number in JSON: any larger is no count, size
+#: or coordinate, and a float cannot hold it.
+MAX_JSON_DIGITS = 300
 
 
 def decode_json(text: str, path: str):
     """``json.loads(text)``, with JSON's errors as one-line
     :class:`~gr1kit.errors.SpecSyntaxError` naming ``path``, line and
-    column; ``NaN`` and ``Infinity`` (not JSON) refused.
+    column; ``NaN`` and ``Infinity`` (not JSON) refused, and so are
+    numbers no float holds (``1e999``, more than :data:`MAX_JSON_DIGITS`
+    digits), so that every number read is finite as a float too.
 
     >>> decode_json('{"a": [1, 2]}', "x.json")
     {'a': [1, 2]}
@@ -53,17 +63,33 @@ def decode_json(text: str, path: str):
     gr1kit.errors.SpecSyntaxError: x.json:1:7: malformed JSON: Expecting value
     """
     def refuse_constant(name):
-        raise ValueError(name)
+        raise _Refused(f"{name} is not a JSON value")
+
+    def whole(digits):
+        if len(digits.lstrip("-")) > MAX_JSON_DIGITS:
+            raise _Refused(f"a number of {len(digits)} digits is too large")
+        return int(digits)
+
+    def real(digits):
+        x = float(digits)
+        if x in (float("inf"), float("-inf")):
+            raise _Refused(f"the number {digits[:40]} is too large")
+        return x
 
     try:
-        return json.loads(text, parse_constant=refuse_constant)
+        return json.loads(text, parse_constant=refuse_constant, parse_int=whole,
+                          parse_float=real)
     except json.JSONDecodeError as exc:
         raise SpecSyntaxError(f"malformed JSON: {exc.msg}", path, exc.lineno,
                               exc.colno) from None
-    except ValueError as exc:  # NaN, Infinity: not JSON
-        raise SpecSyntaxError(f"malformed JSON: {exc} is not a JSON value", path) from None
+    except _Refused as exc:
+        raise SpecSyntaxError(f"malformed JSON: {exc}", path) from None
     except RecursionError:
         raise InputError("JSON nested too deeply", path) from None
+
+
+class _Refused(ValueError):
+    """A JSON number or constant :func:`decode_json` does not take."""
 
 
 def read_json(path: str):
