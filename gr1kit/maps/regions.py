@@ -610,7 +610,8 @@ def map_from_geojson(doc: Mapping, source: str = "<map>") -> Map:
         try:
             name = f["properties"]["name"]
             geom = shape(f["geometry"])
-        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        except (KeyError, TypeError, ValueError, AttributeError,
+                shapely.errors.ShapelyError) as exc:
             raise SchemaError(f"{where}: expected a Feature with properties.name and a"
                               f" Polygon geometry ({exc})", source) from None
         if not isinstance(geom, Polygon):
