@@ -33,6 +33,7 @@ verdict needs it and how its pieces differ from LTLMoP's).
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 from dataclasses import dataclass, replace
@@ -49,6 +50,7 @@ from ..logic.ast import And, Iff, Implies, Temporal, Var, conj, disj, fold, neg
 from ..logic.ast import _rebuild  # shared rebuild of a node from new children
 from ..logic.spec import Conjunct, Source, validate_spec
 from ..maps.regions import Map, Region, adjacency_graph
+from ..files import decode_json
 from ..formats import read_text
 from .task import map_locations
 
@@ -213,8 +215,11 @@ def _region_polygon(d: dict, path: str) -> Polygon:
         else:
             pts = [(float(x), float(y)) for x, y in d["points"]]
             holes = [[(float(x), float(y)) for x, y in hole] for hole in d.get("holeList") or []]
-    except (KeyError, TypeError, ValueError) as exc:
+    except (KeyError, TypeError, ValueError, OverflowError) as exc:
         raise InputError(f"region {name!r}: malformed ({exc})", path) from None
+    if not all(math.isfinite(c) for p in [(px, py), *pts, *(q for h in holes for q in h)]
+               for c in p):
+        raise InputError(f"region {name!r}: a coordinate is too large", path)
     shift = lambda ps: [(x + px, y + py) for x, y in ps]  # noqa: E731
     return Polygon(shift(pts), [shift(h) for h in holes])
 
@@ -232,11 +237,16 @@ def parse_regions_file(path: str):
     f = _fields(text, path)
     raw = "\n".join(l for _, l in f.get("Regions", []))
     regs = []
-    try:
-        data = json.loads(raw)
+    if raw.lstrip().startswith("["):
+        try:
+            data = decode_json(raw, path)
+        except SpecSyntaxError as exc:
+            raise SpecSyntaxError(f"Regions: {exc.message}", path) from None
+        if not all(isinstance(d, dict) and "name" in d for d in data):
+            raise SpecSyntaxError("Regions: expected a list of objects with a name", path)
         for d in data:
             regs.append(Region(str(d["name"]), _region_polygon(d, path)))
-    except json.JSONDecodeError:
+    else:
         # The older format: Name, Type, PosX, PosY, Width, Height, R, G, B, x1, y1, ...
         for no, l in _values(f.get("Regions", [])):
             cells = l.split("\t")
@@ -268,14 +278,24 @@ def parse_regions_file(path: str):
     return tuple(free), tuple(obst), boundary, tuple(trans)
 
 
-def _fix(poly: Polygon) -> Polygon:
-    """LTLMoP files hold slightly self-touching rings; repair them like Polygon.py does."""
+def _fix(region: Region, path: str) -> Region:
+    """LTLMoP files hold slightly self-touching rings; repair them like Polygon.py does.
+
+    Raises
+    ------
+    InputError
+        Nothing of the region is left a polygon (its points on a line).
+    """
+    poly = region.polygon
     if poly.is_valid:
-        return poly
+        return region
     from shapely import make_valid
     fixed = make_valid(poly)
     parts = [g for g in getattr(fixed, "geoms", [fixed]) if isinstance(g, Polygon)]
-    return max(parts, key=lambda g: g.area) if parts else poly
+    if not parts:
+        raise InputError(f"region {region.name!r} is not a polygon: its points enclose no"
+                         " area", path)
+    return Region(region.name, max(parts, key=lambda g: g.area))
 
 
 def _project_map(path: str, proj: LtlmopProject):
@@ -284,8 +304,8 @@ def _project_map(path: str, proj: LtlmopProject):
         raise InputError("the project names no RegionFile", path)
     rpath = os.path.join(os.path.dirname(os.path.abspath(path)), proj.region_file)
     regs, obst, boundary, trans = parse_regions_file(rpath)
-    regs = tuple(Region(r.name, _fix(r.polygon)) for r in regs)
-    obst = tuple(Region(r.name, _fix(r.polygon)) for r in obst)
+    regs = tuple(_fix(r, rpath) for r in regs)
+    obst = tuple(_fix(r, rpath) for r in obst)
     return Map(regs, obst, name=rpath), boundary, trans, rpath
 
 
@@ -295,7 +315,7 @@ def _project_locations(proj: LtlmopProject, m: Map, boundary, trans, rpath, loca
     if opt.get("decompose", True) is True:
         if boundary is None:
             raise InputError("decompose needs a region named 'boundary' (as in LTLMoP)", rpath)
-        locs, covering = map_locations(m, locatives, _fix(boundary.polygon),
+        locs, covering = map_locations(m, locatives, _fix(boundary, rpath).polygon,
                                        convexify=opt.get("convexify", True) is True)
         g = adjacency_graph(locs)
         return Topology.from_graph(g, covering, source=rpath), locs
