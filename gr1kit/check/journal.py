@@ -36,6 +36,7 @@ from pathlib import Path
 import z3
 
 from ..errors import InputError
+from ..files import read_text
 from ..logic.ast import Node, fold
 from ..logic.spec import PARTS
 
@@ -129,11 +130,7 @@ class Journal:
         self.path = str(path)
         self.key = key
         self.done = {}
-        try:
-            text = Path(path).read_text(encoding="utf-8") if Path(path).exists() else ""
-        except (OSError, UnicodeDecodeError) as exc:
-            raise InputError(f"cannot read the journal: {getattr(exc, 'strerror', None) or exc}",
-                             self.path) from None
+        text = read_text(self.path) if Path(path).exists() else ""
         # The last item is "" after a complete last line, else a line cut short.
         lines = text.split("\n")[:-1]
         complete = text.endswith("\n")

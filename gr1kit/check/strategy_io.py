@@ -9,10 +9,10 @@ is left to the checker, which reports it as a failed obligation.
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 
-from ..errors import SchemaError
+from ..errors import SchemaError, SpecSyntaxError
+from ..files import decode_json
 from ..logic.semantics import SEMANTICS
 
 __all__ = ["ExplicitStrategy", "read_strategy", "load_json_document",
@@ -74,9 +74,10 @@ def load_json_document(source, what: str = "document"):
         path = str(source)
         text = read_text(path)
     try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise SchemaError(f"$: not JSON: {exc.msg}", path, exc.lineno, exc.colno) from None
+        doc = decode_json(text, path)
+    except SpecSyntaxError as exc:   # JSON's own errors, and numbers no float holds
+        why = exc.message.removeprefix("malformed JSON: ")
+        raise SchemaError(f"$: not JSON: {why}", path, exc.line, exc.column) from None
     if not isinstance(doc, dict):
         raise SchemaError(f"$: a {what} is a JSON object", path)
     return doc, path
