@@ -41,7 +41,7 @@ from ..errors import InputError, SchemaError, SpecSyntaxError
 from ..files import decode_json, write_text_atomic
 from ..logic.parser import RESERVED_WORDS, is_name, parse_formula
 from ..logic.printer import to_text
-from ..logic.spec import (PARTS, SECTION_OF_PART, GR1Spec, Source,
+from ..logic.spec import (PARTS, SECTION_OF_PART, GR1Spec, Source, whole_number,
                           Variable, make_conjuncts, validate_spec)
 from .schemas import load_schema
 
@@ -176,8 +176,11 @@ def _read_variables(block: dict, path, locator) -> tuple:
             if isinstance(item, str):
                 m = _SHORTHAND.match(item)
                 name = m.group(1)
-                lo = None if m.group(2) is None else int(m.group(2))
-                hi = None if m.group(3) is None else int(m.group(3))
+                try:
+                    lo = None if m.group(2) is None else whole_number(m.group(2))
+                    hi = None if m.group(3) is None else whole_number(m.group(3))
+                except ValueError as exc:
+                    raise _schema_error(path, locator, jpath, str(exc)) from None
             else:
                 name = item["name"]
                 lo = int(item["lo"]) if item["type"] == "int" else None

@@ -20,13 +20,20 @@ from ..errors import SpecSyntaxError
 from ..logic.ast import (And, Const, FALSE, Iff, Implies, Not, Or, TRUE,
                          Temporal, Var, Xor, children, postorder)
 from ..logic.bitblast import IntLayout, bit_names, blast_formula, range_constraint
-from ..logic.spec import GR1Spec, SECTION_OF_PART, Variable, validate_spec
+from ..logic.spec import GR1Spec, SECTION_OF_PART, Variable, validate_spec, whole_number
 from ._sections import read_parts, split_sections
 
 __all__ = ["parse_slugsin", "parse_prefix", "dump_slugsin"]
 
 
 _TOKEN = re.compile(r"\S+")   # \s is str.isspace for str patterns
+
+
+def _count(token, err) -> int:
+    try:
+        return whole_number(token[0])
+    except ValueError as exc:
+        raise err(str(exc), token[1]) from None
 
 
 def parse_prefix(line: str, path: str | None = None, line_no: int = 1, col0: int = 1):
@@ -55,9 +62,9 @@ def parse_prefix(line: str, path: str | None = None, line_no: int = 1, col0: int
             stack.append([tok, 1 if tok == "!" else 2, [], col])
             continue
         if tok == "$":
-            if i >= len(tokens) or not tokens[i][0].isdigit() or int(tokens[i][0]) < 1:
+            if i >= len(tokens) or not tokens[i][0].isdigit() or _count(tokens[i], err) < 1:
                 raise err("'$' must be followed by a positive buffer size", col)
-            size = int(tokens[i][0])
+            size = _count(tokens[i], err)
             i += 1
             stack.append(["$", size, [], col])
             buffers.append(stack[-1][2])
@@ -65,7 +72,7 @@ def parse_prefix(line: str, path: str | None = None, line_no: int = 1, col0: int
         if tok == "?":
             if i >= len(tokens) or not tokens[i][0].isdigit():
                 raise err("'?' must be followed by a buffer index", col)
-            idx = int(tokens[i][0])
+            idx = _count(tokens[i], err)
             i += 1
             if not buffers:
                 raise err(f"'? {idx}' outside any '$' buffer", col)

@@ -11,7 +11,7 @@ import re
 
 from ..errors import SpecSyntaxError
 from ..logic.parser import parse_formula
-from ..logic.spec import GR1Spec, Variable, validate_spec
+from ..logic.spec import GR1Spec, Variable, validate_spec, whole_number
 from ._sections import read_parts, split_sections
 
 __all__ = ["parse_structuredslugs", "looks_structured"]
@@ -49,7 +49,10 @@ def parse_structuredslugs(text: str, path: str = "<structuredslugs>") -> GR1Spec
         for no, col, line in sections.get(section, []):
             m = _INT_DECL.match(line)
             if m:
-                lo, hi = int(m.group(2)), int(m.group(3))
+                try:
+                    lo, hi = whole_number(m.group(2)), whole_number(m.group(3))
+                except ValueError as exc:
+                    raise SpecSyntaxError(str(exc), path, no, col) from None
                 if lo > hi:
                     raise SpecSyntaxError(f"empty range {lo}...{hi} for {m.group(1)}",
                                           path, no, col)

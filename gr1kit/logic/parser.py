@@ -21,6 +21,7 @@ from lark import Lark, Transformer, Token
 from ..errors import SpecSyntaxError, FragmentError
 from .ast import (Arith, Compare, Const, FALSE, Iff, Implies, Not, Num,
                   Temporal, TRUE, Var, Xor, conj, disj, is_term, prime)
+from .spec import whole_number
 
 __all__ = ["parse_formula", "RESERVED_WORDS", "is_name"]
 
@@ -175,7 +176,10 @@ class _Build(Transformer):
         return FALSE
 
     def number(self, items):
-        return Num(int(items[0]))
+        try:
+            return Num(whole_number(items[0]))
+        except ValueError as exc:
+            raise _Located(str(exc), items[0], SpecSyntaxError) from None
 
     def name(self, items):
         tok = items[0]

@@ -22,8 +22,35 @@ from .semantics import SEMANTICS
 
 __all__ = [
     "Variable", "Source", "Conjunct", "GR1Spec", "PARTS", "SECTION_OF_PART",
-    "PART_OF_SECTION", "validate_spec", "make_conjuncts",
+    "PART_OF_SECTION", "validate_spec", "make_conjuncts", "whole_number", "MAX_DIGITS",
 ]
+
+#: The most digits a number in a specification may have (a bound, a
+#: constant, a buffer size): already a 330-bit integer, and well inside
+#: what Python converts from text.
+MAX_DIGITS = 100
+
+
+def whole_number(digits: str) -> int:
+    """``int(digits)`` for a number a reader found in a specification.
+
+    Raises
+    ------
+    ValueError
+        More than :data:`MAX_DIGITS` digits (the message says so; the
+        reader adds where).
+
+    >>> whole_number("42")
+    42
+    >>> whole_number("9" * 101)
+    Traceback (most recent call last):
+    ...
+    ValueError: a number of 101 digits: at most 100 are read
+    """
+    n = len(digits.lstrip("+-"))
+    if n > MAX_DIGITS:
+        raise ValueError(f"a number of {n} digits: at most {MAX_DIGITS} are read")
+    return int(digits)
 
 PARTS = ("env_init", "sys_init", "env_safety", "sys_safety",
          "env_liveness", "sys_liveness")
