@@ -184,7 +184,7 @@ class CheckResult:
     def summary(self) -> str:
         """One line: verdict and size."""
         st = dict(self.stats)
-        size = ", ".join(f"{v} {k}" for k, v in st.items())
+        size = ", ".join(_counted(v, k) for k, v in st.items())
         if self.ok:
             reused = ""
             if self.journal and self.journal["goals_from_journal"]:
@@ -249,3 +249,18 @@ def _show(v) -> str:
     if isinstance(v, bool):
         return "1" if v else "0"
     return str(v)
+
+
+def _counted(n, noun: str) -> str:
+    """``"1 z3 query"``, ``"2 z3 queries"``: a statistic, its plural name
+    made singular for one.
+
+    >>> _counted(1, "z3 queries"), _counted(1, "jobs"), _counted(3, "states")
+    ('1 z3 query', '1 job', '3 states')
+    """
+    if n == 1:
+        if noun.endswith("ies"):
+            noun = noun[:-3] + "y"
+        elif noun.endswith("s"):
+            noun = noun[:-1]
+    return f"{n} {noun}"

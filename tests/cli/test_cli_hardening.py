@@ -89,3 +89,17 @@ def test_an_empty_file_is_warned_about_and_plurals_agree(capsys, tmp_path):
     out, err = capsys.readouterr()
     assert "no variables and no conjuncts" in err
     assert "strategy: 1 state (explicit)" in out
+
+
+def test_a_verification_summary_counts_one_in_the_singular(capsys, tmp_path):
+    p = tmp_path / "empty.slugsin"
+    p.write_text("")
+    cert, strat = tmp_path / "c.json", tmp_path / "s.json"
+    assert main(["check", str(p), "--certificate", str(cert), "--strategy", str(strat)]) == 0
+    capsys.readouterr()
+    assert main(["verify", str(p), str(cert), "--jobs", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "1 goal," in out and "1 job;" in out and "goals" not in out and "jobs" not in out
+    assert main(["verify", str(p), str(strat)]) == 0
+    out = capsys.readouterr().out
+    assert "1 state," in out and " 1 states" not in out
