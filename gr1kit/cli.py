@@ -17,7 +17,8 @@ import json
 import os
 import sys
 
-from .commands._common import add_memory_argument, memory_exceeded
+from .commands._common import (add_memory_argument, asynchronous_stops, memory_exceeded,
+                               noted_stop)
 from .errors import Gr1kitError
 from .limits import default_memory_mb, memory_budget, set_memory_budget
 
@@ -97,8 +98,21 @@ def main(argv=None, supervise: bool = False) -> int:
 
 
 def _dispatch(args) -> int:
+    with asynchronous_stops():
+        return _run_command(args)
+
+
+def _run_command(args) -> int:
     try:
-        return int(args.run(args) or 0)
+        try:
+            return int(args.run(args) or 0)
+        except Exception as exc:
+            # An alarm or Ctrl-C that surfaced as another error (ctypes
+            # wraps one raised while it converts an argument) is that stop.
+            stop = noted_stop()
+            if stop is None or exc is stop or isinstance(exc, Gr1kitError):
+                raise
+            raise stop from None
     except BrokenPipeError:
         if _stdout_closed():
             return _reader_gone()

@@ -17,6 +17,7 @@ from ._supervise import current_phase, publish
 __all__ = ["write_output", "deadline", "add_spec_arguments",
            "positive_int", "positive_float", "dumps_document", "add_timeout_argument",
            "add_memory_argument", "memory_exceeded", "within_budget", "check_output_paths",
+           "note_stop", "noted_stop", "asynchronous_stops",
            "plural", "add_run_arguments", "ORDERS"]
 
 ORDERS = ("dfs", "bfs")   # gr1kit.lang.EXPLORATION_ORDERS, without importing the compiler
@@ -113,7 +114,7 @@ def deadline(seconds):
         return
 
     def on_alarm(signum, frame):
-        raise BudgetExceeded(f"over the time budget of {seconds:g} s")
+        raise note_stop(BudgetExceeded(f"over the time budget of {seconds:g} s"))
 
     old = signal.signal(signal.SIGALRM, on_alarm)
     signal.setitimer(signal.ITIMER_REAL, seconds)
@@ -122,6 +123,50 @@ def deadline(seconds):
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
+
+
+_noted = []   # the asynchronous stop (alarm, Ctrl-C) raised in this command, if any
+
+
+def note_stop(exc: BaseException) -> BaseException:
+    """Record ``exc``, raised by a signal handler, as the command's stop; return it.
+
+    A signal handler's exception lands wherever Python is: inside
+    ``ctypes`` converting an argument it becomes ``ctypes.ArgumentError``,
+    inside a library's own handler something else again.  Whatever error
+    the command then ends with, :func:`noted_stop` says what stopped it.
+    """
+    if not _noted:
+        _noted.append(exc)
+    return exc
+
+
+def noted_stop() -> BaseException | None:
+    """The stop :func:`note_stop` recorded in this command (None: none)."""
+    return _noted[0] if _noted else None
+
+
+@contextmanager
+def asynchronous_stops():
+    """A command's extent: no stop noted at its start, and Ctrl-C noted
+    (:func:`note_stop`) as well as raised, where SIGINT is Python's
+    default handler in the main thread (a background job's ignored SIGINT
+    stays ignored)."""
+    _noted.clear()
+    main = threading.current_thread() is threading.main_thread()
+    if not main or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        yield
+        return
+
+    def on_interrupt(signum, frame):
+        raise note_stop(KeyboardInterrupt())
+
+    signal.signal(signal.SIGINT, on_interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        _noted.clear()
 
 
 def add_timeout_argument(p) -> None:
@@ -169,7 +214,10 @@ def within_budget(args, body, phase: str, document):
         with deadline(args.timeout):
             try:
                 return body()
-            except Exception as exc:  # noqa: BLE001 - only memory's refusals are taken
+            except Exception as exc:  # noqa: BLE001 - only the budgets' own are taken
+                stop = noted_stop()
+                if isinstance(stop, BudgetExceeded) and exc is not stop:
+                    raise stop from None
                 over = memory_exceeded(exc)
                 if over is None:
                     raise

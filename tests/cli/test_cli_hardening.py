@@ -103,3 +103,48 @@ def test_a_verification_summary_counts_one_in_the_singular(capsys, tmp_path):
     assert main(["verify", str(p), str(strat)]) == 0
     out = capsys.readouterr().out
     assert "1 state," in out and " 1 states" not in out
+
+
+class _SlowInt:
+    """A ctypes argument type whose conversion is Python code taking 10 ms:
+    a signal handler's exception raised in it reaches the caller as
+    ``ctypes.ArgumentError``, as inside z3's and CUDD's bindings."""
+
+    @classmethod
+    def from_param(cls, obj):
+        import ctypes
+        import time
+        end = time.perf_counter() + 0.01
+        while time.perf_counter() < end:
+            pass
+        return ctypes.c_int(obj)
+
+
+def _busy_in_ctypes(args):
+    import ctypes
+    f = ctypes.CDLL(None).abs
+    f.argtypes = [_SlowInt]
+    while True:
+        f(-3)
+
+
+@pytest.mark.parametrize("stop", ["alarm", "ctrl-c"])
+def test_a_stop_raised_inside_ctypes_is_still_that_stop(capsys, stop):
+    import argparse
+    import signal
+    import threading
+
+    from gr1kit.cli import _dispatch
+    from gr1kit.commands._common import within_budget
+
+    if stop == "alarm":
+        args = argparse.Namespace(timeout=0.05, json=False)
+        args.run = lambda a: within_budget(a, lambda: _busy_in_ctypes(a), "solve", dict)
+    else:
+        args = argparse.Namespace(json=False, run=_busy_in_ctypes)
+        threading.Timer(0.05, signal.raise_signal, (signal.SIGINT,)).start()
+    code = _dispatch(args)
+    err = capsys.readouterr().err
+    assert code == 3
+    assert err == ("gr1kit: over the time budget of 0.05 s\n" if stop == "alarm"
+                   else "gr1kit: interrupted\n")
