@@ -117,15 +117,18 @@ def deadline(seconds):
         raise note_stop(BudgetExceeded(f"over the time budget of {seconds:g} s"))
 
     old = signal.signal(signal.SIGALRM, on_alarm)
+    _armed.append(True)
     signal.setitimer(signal.ITIMER_REAL, seconds)
     try:
         yield
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
+        _armed.clear()
         signal.signal(signal.SIGALRM, old)
 
 
 _noted = []   # the asynchronous stop (alarm, Ctrl-C) raised in this command, if any
+_armed = []   # non-empty while a deadline's alarm handler is in place
 
 
 def note_stop(exc: BaseException) -> BaseException:
@@ -148,24 +151,42 @@ def noted_stop() -> BaseException | None:
 
 @contextmanager
 def asynchronous_stops():
-    """A command's extent: no stop noted at its start, and Ctrl-C noted
+    """A command's extent: no stop noted at its start; Ctrl-C noted
     (:func:`note_stop`) as well as raised, where SIGINT is Python's
     default handler in the main thread (a background job's ignored SIGINT
-    stays ignored)."""
+    stays ignored); and a noted stop that Python could not raise (it came
+    during a ``__del__``) sent again instead of printed."""
     _noted.clear()
     main = threading.current_thread() is threading.main_thread()
-    if not main or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+    if not main:
         yield
         return
+    hook = sys.unraisablehook
+
+    def redeliver(unraisable):
+        # The stop landed where Python cannot raise (a __del__, z3's
+        # finalizers among them): send it again rather than print it.
+        stop = noted_stop()
+        if stop is None or unraisable.exc_value is not stop:
+            return hook(unraisable)
+        if isinstance(stop, KeyboardInterrupt):
+            signal.raise_signal(signal.SIGINT)
+        elif _armed:
+            signal.setitimer(signal.ITIMER_REAL, 0.001)
 
     def on_interrupt(signum, frame):
         raise note_stop(KeyboardInterrupt())
 
-    signal.signal(signal.SIGINT, on_interrupt)
+    interrupts = signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    if interrupts:
+        signal.signal(signal.SIGINT, on_interrupt)
+    sys.unraisablehook = redeliver
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+        sys.unraisablehook = hook
+        if interrupts:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
         _noted.clear()
 
 

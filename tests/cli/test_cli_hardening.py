@@ -148,3 +148,35 @@ def test_a_stop_raised_inside_ctypes_is_still_that_stop(capsys, stop):
     assert code == 3
     assert err == ("gr1kit: over the time budget of 0.05 s\n" if stop == "alarm"
                    else "gr1kit: interrupted\n")
+
+
+class _SlowToDie:
+    def __del__(self):
+        _spin(0.1)
+
+
+def _spin(seconds):
+    import time
+    end = time.perf_counter() + seconds
+    while time.perf_counter() < end:
+        pass
+
+
+def test_an_alarm_during_a_finalizer_still_stops_the_command(capsys):
+    # Python prints an exception raised in __del__ and drops it; z3's
+    # objects have finalizers that run throughout a check.
+    import argparse
+
+    from gr1kit.cli import _dispatch
+    from gr1kit.commands._common import within_budget
+
+    def body():
+        _SlowToDie()          # the alarm comes while this one is finalized
+        for _ in range(200):
+            _spin(0.01)
+        return 0
+
+    args = argparse.Namespace(timeout=0.05, json=False)
+    args.run = lambda a: within_budget(a, body, "verify", dict)
+    assert _dispatch(args) == 3
+    assert capsys.readouterr().err == "gr1kit: over the time budget of 0.05 s\n"
