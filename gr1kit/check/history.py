@@ -46,8 +46,9 @@ from shapely.ops import linemerge
 from ..errors import InputError
 from ..formats.jsonspec import spec_from_document
 from ..logic.ast import Var, postorder
+from ..logic.spec import GR1Spec
 from ._solving import is_sat
-from .z3_encoding import IntEncoding
+from .z3_encoding import Closing, IntEncoding
 from .explicit import verify_strategy
 
 __all__ = ["HISTORY_OBLIGATIONS", "Obligation", "HistoryResult", "check_resynthesis",
@@ -125,25 +126,27 @@ class _Monitor:
     def __init__(self, spec):
         self.spec = spec
         self.enc = IntEncoding(spec)
-        self._exprs = {}
+        self._closings = {}
         self._cache = {}
 
     def holds(self, conj, cur: dict, nxt: dict | None = None) -> bool:
-        got = self._exprs.get(conj.id)
+        got = self._closings.get(conj.id)
         if got is None:
             vs = sorted({(n.name, n.primed) for n in postorder(conj.formula)
                          if isinstance(n, Var)})
-            got = self._exprs[conj.id] = (self.enc.formula(conj.formula), vs)
-        expr, vs = got
+            got = self._closings[conj.id] = (Closing(self.enc, conj.formula, vs), vs)
+        truth, vs = got
         values = tuple((nxt if primed else cur)[name] for name, primed in vs)
         key = (conj.id, values)
         hit = self._cache.get(key)
         if hit is None:
-            pairs = [(self.enc.var(name, primed), self.enc.value(name, v))
-                     for (name, primed), v in zip(vs, values)]
-            e = z3.simplify(z3.substitute(expr, *pairs) if pairs else expr)
-            hit = self._cache[key] = z3.is_true(e)
+            hit = self._cache[key] = truth(values)
         return hit
+
+
+def _spec(doc):
+    """A specification: parsed from its ``gr1kit-spec`` document, or given."""
+    return doc if isinstance(doc, GR1Spec) else spec_from_document(doc)
 
 
 def _polygon(item) -> Polygon:
@@ -156,7 +159,10 @@ def _regions(map_doc) -> dict:
 
 def _door(a: Polygon, b: Polygon) -> float:
     """The longest shared stretch of boundary of ``a`` and ``b``."""
-    common = a.boundary.intersection(b.boundary)
+    # The part of a's boundary within a hair of b: coordinates read back
+    # from a file rarely put one region's vertex exactly on another's edge.
+    hair = 1e-9 * max(1.0, *(abs(c) for c in a.bounds + b.bounds))
+    common = a.boundary.intersection(b.buffer(hair, quad_segs=2))
     if common.is_empty:
         return 0.0
     lines = [g for g in getattr(common, "geoms", [common]) if g.geom_type in
@@ -169,12 +175,18 @@ def _door(a: Polygon, b: Polygon) -> float:
 
 
 def _adjacent(regions: dict, width: float) -> set:
+    """The pairs of regions sharing a door at least ``width`` wide (only
+    pairs whose boxes meet are measured)."""
+    from shapely import STRtree
     names = sorted(regions)
+    polys = [regions[n] for n in names]
+    tree = STRtree(polys)
     out = set()
-    for i, a in enumerate(names):
-        for b in names[i + 1:]:
-            if _door(regions[a], regions[b]) >= width * (1 - 1e-9):
-                out.add(frozenset((a, b)))
+    for i, p in enumerate(polys):
+        for j in tree.query(p.buffer(1e-9 * max(1.0, *(abs(c) for c in p.bounds)))):
+            j = int(j)
+            if j > i and _door(p, polys[j]) >= width * (1 - 1e-9):
+                out.add(frozenset((names[i], names[j])))
     return out
 
 
@@ -219,11 +231,13 @@ def check_resynthesis(before: dict, after: dict, entry: dict, trace: list, run: 
     ----------
     before, after : dict
         The controller folders' documents: ``spec``, ``strategy``, ``map``
-        and ``controller`` (``docs/formats/run.md``), before and after.
+        and ``controller`` (``docs/formats/run.md``), before and after
+        (``spec`` a ``gr1kit-spec`` document or the parsed specification).
     entry : dict
         The summary's record of the re-synthesis.
     trace : list of dict
-        The run's trace up to the resumed controller's first state.
+        The trace of the replaced controller's run, from its first state (or
+        earlier) to the resumed controller's first state.
     run : dict
         ``run.json`` (the order, the robot's ``min_width``).
     verify : bool
@@ -231,8 +245,8 @@ def check_resynthesis(before: dict, after: dict, entry: dict, trace: list, run: 
         verification, recorded in ``entry["verified"]``.
     """
     ob = {name: Obligation(name) for name in HISTORY_OBLIGATIONS}
-    spec0 = spec_from_document(before["spec"])
-    spec1 = spec_from_document(after["spec"])
+    spec0 = _spec(before["spec"])
+    spec1 = _spec(after["spec"])
     meta0, meta1 = before["controller"], after["controller"]
     strat1 = after["strategy"]
     # H1
@@ -367,7 +381,7 @@ def _monitor(o, trace, controllers: dict, summary, run) -> None:
     def info(k):
         if k not in cache:
             docs = controllers[k]
-            spec = spec_from_document(docs["spec"])
+            spec = _spec(docs["spec"])
             regions = _regions(docs["map"])
             states = {s["id"]: s for s in docs["strategy"]["states"]}
             cache[k] = (spec, _Monitor(spec), (set(regions), _adjacent(regions, width)),
@@ -452,7 +466,7 @@ def verify_history(path: str) -> HistoryResult:
                           for name in ("spec", "strategy", "map", "controller")}
     ob = {name: Obligation(name) for name in HISTORY_OBLIGATIONS}
     for k, docs in controllers.items():
-        spec = spec_from_document(docs["spec"])
+        spec = _spec(docs["spec"])
         res = verify_strategy(spec, docs["strategy"], docs["controller"].get("semantics"))
         ob["H1"].checked += 1
         if not res.ok:
