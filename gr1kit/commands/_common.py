@@ -167,7 +167,7 @@ def asynchronous_stops():
         # The stop landed where Python cannot raise (a __del__, z3's
         # finalizers among them): send it again rather than print it.
         stop = noted_stop()
-        if stop is None or unraisable.exc_value is not stop:
+        if stop is None or not _is_stop(unraisable.exc_value, stop):
             return hook(unraisable)
         if isinstance(stop, KeyboardInterrupt):
             signal.raise_signal(signal.SIGINT)
@@ -188,6 +188,14 @@ def asynchronous_stops():
         if interrupts:
             signal.signal(signal.SIGINT, signal.default_int_handler)
         _noted.clear()
+
+
+def _is_stop(exc, stop) -> bool:
+    """Whether ``exc`` is ``stop``, as raised or as ctypes wraps it
+    (``ArgumentError("argument 2: BudgetExceeded: ...")``)."""
+    import ctypes
+    return exc is stop or (isinstance(exc, ctypes.ArgumentError)
+                           and f": {type(stop).__name__}:" in str(exc))
 
 
 def add_timeout_argument(p) -> None:
