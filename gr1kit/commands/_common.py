@@ -1,6 +1,7 @@
 """What several commands share: writing outputs, the time and memory budgets."""
 from __future__ import annotations
 
+import gc
 import json
 import os
 import signal
@@ -154,21 +155,28 @@ def asynchronous_stops():
     """A command's extent: no stop noted at its start; Ctrl-C noted
     (:func:`note_stop`) as well as raised, where SIGINT is Python's
     default handler in the main thread (a background job's ignored SIGINT
-    stays ignored); and a noted stop that Python could not raise (it came
-    during a ``__del__``) sent again instead of printed."""
+    stays ignored); a noted stop that Python could not raise (it came
+    during a ``__del__``) sent again instead of printed; and after a stop,
+    the finalizers of what it cut short run before the command ends,
+    without printing their errors."""
     _noted.clear()
     main = threading.current_thread() is threading.main_thread()
     if not main:
         yield
         return
     hook = sys.unraisablehook
+    ending = []
 
     def redeliver(unraisable):
-        # The stop landed where Python cannot raise (a __del__, z3's
-        # finalizers among them): send it again rather than print it.
         stop = noted_stop()
-        if stop is None or not _is_stop(unraisable.exc_value, stop):
+        if stop is None and not ending:
             return hook(unraisable)
+        # After a stop a finalizer may fail on what the stop cut short (z3's
+        # AstRef.__del__ on an object whose __init__ it interrupted): that
+        # is the stop's doing, not news.  The stop itself landed where
+        # Python cannot raise (a __del__): send it again.
+        if ending or not _is_stop(unraisable.exc_value, stop):
+            return
         if isinstance(stop, KeyboardInterrupt):
             signal.raise_signal(signal.SIGINT)
         elif _armed:
@@ -184,6 +192,10 @@ def asynchronous_stops():
     try:
         yield
     finally:
+        if _noted:
+            ending.append(True)
+            _noted.clear()   # its traceback holds what it cut short
+            gc.collect()
         sys.unraisablehook = hook
         if interrupts:
             signal.signal(signal.SIGINT, signal.default_int_handler)

@@ -209,3 +209,38 @@ def test_an_alarm_inside_ctypes_inside_a_finalizer_still_stops_the_command(capsy
     args.run = lambda a: within_budget(a, body, "verify", dict)
     assert _dispatch(args) == 3
     assert capsys.readouterr().err == "gr1kit: over the time budget of 0.05 s\n"
+
+
+class _CutShort:
+    """An object whose __init__ the alarm interrupts before ``ready`` is
+    set, kept alive by a cycle until a garbage collection (as z3's AstRef
+    whose __init__ is cut before ``self.ctx``)."""
+
+    def __init__(self):
+        self.me = self
+        _spin(0.1)
+        self.ready = True
+
+    def __del__(self):
+        self.ready.bit_length()   # AttributeError when cut short
+
+
+def test_what_a_stop_cut_short_is_finalized_quietly(capsys):
+    import argparse
+    import gc
+    import sys
+
+    from gr1kit.cli import _dispatch
+    from gr1kit.commands._common import within_budget
+
+    args = argparse.Namespace(timeout=0.05, json=False)
+    args.run = lambda a: within_budget(a, _CutShort, "verify", dict)
+    heard, hook = [], sys.unraisablehook
+    sys.unraisablehook = heard.append
+    try:
+        assert _dispatch(args) == 3
+        gc.collect()
+    finally:
+        sys.unraisablehook = hook
+    assert heard == []
+    assert capsys.readouterr().err == "gr1kit: over the time budget of 0.05 s\n"
