@@ -1,6 +1,7 @@
-"""What several commands share: writing outputs, the time budget."""
+"""What several commands share: writing outputs, the time and memory budgets."""
 from __future__ import annotations
 
+import gc
 import json
 import os
 import signal
@@ -9,13 +10,16 @@ import threading
 import time
 from contextlib import contextmanager
 
-from ..errors import BudgetExceeded, InputError
+from ..errors import BudgetExceeded, Gr1kitError, InputError
+from ..limits import default_memory_mb, exhausted_by, memory_budget
 from ..logic.semantics import SEMANTICS
-from ._supervise import publish
+from ._supervise import current_phase, publish
 
 __all__ = ["write_output", "deadline", "add_spec_arguments",
            "positive_int", "positive_float", "dumps_document", "add_timeout_argument",
-           "within_budget", "check_output_paths", "plural", "add_run_arguments", "ORDERS"]
+           "add_memory_argument", "memory_exceeded", "within_budget", "check_output_paths",
+           "note_stop", "noted_stop", "asynchronous_stops",
+           "plural", "add_run_arguments", "ORDERS"]
 
 ORDERS = ("dfs", "bfs")   # gr1kit.lang.EXPLORATION_ORDERS, without importing the compiler
 
@@ -111,15 +115,99 @@ def deadline(seconds):
         return
 
     def on_alarm(signum, frame):
-        raise BudgetExceeded(f"over the time budget of {seconds:g} s")
+        raise note_stop(BudgetExceeded(f"over the time budget of {seconds:g} s"))
 
     old = signal.signal(signal.SIGALRM, on_alarm)
+    _armed.append(True)
     signal.setitimer(signal.ITIMER_REAL, seconds)
     try:
         yield
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
+        _armed.clear()
         signal.signal(signal.SIGALRM, old)
+
+
+_noted = []   # the asynchronous stop (alarm, Ctrl-C) raised in this command, if any
+_armed = []   # non-empty while a deadline's alarm handler is in place
+
+
+def note_stop(exc: BaseException) -> BaseException:
+    """Record ``exc``, raised by a signal handler, as the command's stop; return it.
+
+    A signal handler's exception lands wherever Python is: inside
+    ``ctypes`` converting an argument it becomes ``ctypes.ArgumentError``,
+    inside a library's own handler something else again.  Whatever error
+    the command then ends with, :func:`noted_stop` says what stopped it.
+    """
+    if not _noted:
+        _noted.append(exc)
+    return exc
+
+
+def noted_stop() -> BaseException | None:
+    """The stop :func:`note_stop` recorded in this command (None: none)."""
+    return _noted[0] if _noted else None
+
+
+@contextmanager
+def asynchronous_stops():
+    """A command's extent: no stop noted at its start; Ctrl-C noted
+    (:func:`note_stop`) as well as raised, where SIGINT is Python's
+    default handler in the main thread (a background job's ignored SIGINT
+    stays ignored); a noted stop that Python could not raise (it came
+    during a ``__del__``) sent again instead of printed; and after a stop,
+    the finalizers of what it cut short run before the command ends,
+    without printing their errors."""
+    _noted.clear()
+    main = threading.current_thread() is threading.main_thread()
+    if not main:
+        yield
+        return
+    hook = sys.unraisablehook
+    ending = []
+
+    def redeliver(unraisable):
+        stop = noted_stop()
+        if stop is None and not ending:
+            return hook(unraisable)
+        # After a stop a finalizer may fail on what the stop cut short (z3's
+        # AstRef.__del__ on an object whose __init__ it interrupted): that
+        # is the stop's doing, not news.  The stop itself landed where
+        # Python cannot raise (a __del__): send it again.
+        if ending or not _is_stop(unraisable.exc_value, stop):
+            return
+        if isinstance(stop, KeyboardInterrupt):
+            signal.raise_signal(signal.SIGINT)
+        elif _armed:
+            signal.setitimer(signal.ITIMER_REAL, 0.001)
+
+    def on_interrupt(signum, frame):
+        raise note_stop(KeyboardInterrupt())
+
+    interrupts = signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    if interrupts:
+        signal.signal(signal.SIGINT, on_interrupt)
+    sys.unraisablehook = redeliver
+    try:
+        yield
+    finally:
+        if _noted:
+            ending.append(True)
+            _noted.clear()   # its traceback holds what it cut short
+            gc.collect()
+        sys.unraisablehook = hook
+        if interrupts:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+        _noted.clear()
+
+
+def _is_stop(exc, stop) -> bool:
+    """Whether ``exc`` is ``stop``, as raised or as ctypes wraps it
+    (``ArgumentError("argument 2: BudgetExceeded: ...")``)."""
+    import ctypes
+    return exc is stop or (isinstance(exc, ctypes.ArgumentError)
+                           and f": {type(stop).__name__}:" in str(exc))
 
 
 def add_timeout_argument(p) -> None:
@@ -129,11 +217,35 @@ def add_timeout_argument(p) -> None:
                         " are killed at most 5 s later if one operation holds it up)")
 
 
+def add_memory_argument(p) -> None:
+    """``--memory MB``: every command's memory budget (gr1kit.limits)."""
+    p.add_argument("--memory", type=positive_int, default=None, metavar="MB",
+                   help="give up once CUDD or z3 would pass MB megabytes (exit 3, naming the"
+                        " phase; given, the command's processes together are also held to"
+                        " it, stopped at most a tenth above it); default: half this"
+                        f" machine's memory, {default_memory_mb()} MB")
+
+
+def memory_exceeded(exc) -> BudgetExceeded | None:
+    """The one-line error for ``exc`` if it is a library's refusal to pass
+    the memory budget, or a MemoryError (None for any other error)."""
+    who = None if isinstance(exc, Gr1kitError) else exhausted_by(exc)
+    if who is None:
+        return None
+    phase = current_phase()
+    where = f" in phase {phase}" if phase else ""
+    if who == "Python" or memory_budget() is None:
+        return BudgetExceeded(f"out of memory{where} ({who})")
+    return BudgetExceeded(f"over the memory budget of {memory_budget()} MB ({who} reached"
+                          f" it{where})")
+
+
 def within_budget(args, body, phase: str, document):
-    """``body()`` under ``args.timeout`` (:func:`deadline`).
+    """``body()`` under ``args.timeout`` (:func:`deadline`) and the memory
+    budget (:func:`memory_exceeded`).
 
     ``document()`` is the JSON report of a run stopped in ``phase``
-    (printed with ``--json``): printed here when the budget runs out
+    (printed with ``--json``): printed here when a budget runs out
     between two Python steps, and published first for the supervising
     process (gr1kit.commands._supervise), which prints it if it has to stop
     this one.  A body with phases of its own publishes each (``publish``).
@@ -141,11 +253,20 @@ def within_budget(args, body, phase: str, document):
     publish(phase, document() if args.json else None)
     try:
         with deadline(args.timeout):
-            return body()
+            try:
+                return body()
+            except Exception as exc:  # noqa: BLE001 - only the budgets' own are taken
+                stop = noted_stop()
+                if isinstance(stop, BudgetExceeded) and exc is not stop:
+                    raise stop from None
+                over = memory_exceeded(exc)
+                if over is None:
+                    raise
+                raise over from None
     except BudgetExceeded as exc:
         if args.json:
             print(json.dumps(document(), indent=1))
-            publish(phase, None)  # printed: a hard stop prints none
+            publish(current_phase() or phase, None)  # printed: a hard stop prints none
             exc.reported = True   # the report is the JSON output; no error object
         raise
 
@@ -209,16 +330,40 @@ def positive_float(text: str) -> float:
     return value
 
 
-def progress_printer(quiet: bool = False):
-    """A ``say(message)`` that rewrites one status line on stderr, or None
-    when ``quiet`` or stderr is not a terminal."""
-    if quiet or not sys.stderr.isatty():
+#: Seconds between two rewrites of the status line: a fixpoint may report
+#: thousands of iterations a second.
+PROGRESS_INTERVAL = 0.2
+
+
+def progress_printer(quiet: bool = False, stream=None, clock=time.perf_counter):
+    """A ``say(message)`` that rewrites one status line on ``stream``
+    (stderr), at most every :data:`PROGRESS_INTERVAL` seconds (a message
+    coming sooner is dropped: the next one tells more); None when ``quiet``
+    or the stream is not a terminal.
+
+    >>> import io
+    >>> out, now = io.StringIO(), [0.0]
+    >>> out.isatty = lambda: True
+    >>> say = progress_printer(stream=out, clock=lambda: now[0])
+    >>> for t in (0.0, 0.1, 0.3):
+    ...     now[0] = t
+    ...     say(f"at {t}")
+    >>> out.getvalue().count("at 0.1"), out.getvalue().count("at 0.3")
+    (0, 1)
+    """
+    stream = sys.stderr if stream is None else stream
+    if quiet or not stream.isatty():
         return None
-    start = time.perf_counter()
+    start = clock()
+    shown = [start - PROGRESS_INTERVAL]
 
     def say(msg):
-        sys.stderr.write(f"\r[{time.perf_counter() - start:7.1f}s] {msg}\x1b[K")
-        sys.stderr.flush()
+        now = clock()
+        if now - shown[0] < PROGRESS_INTERVAL:
+            return
+        shown[0] = now
+        stream.write(f"\r[{now - start:7.1f}s] {msg}\x1b[K")
+        stream.flush()
     return say
 
 

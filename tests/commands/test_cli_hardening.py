@@ -89,3 +89,158 @@ def test_an_empty_file_is_warned_about_and_plurals_agree(capsys, tmp_path):
     out, err = capsys.readouterr()
     assert "no variables and no conjuncts" in err
     assert "strategy: 1 state (explicit)" in out
+
+
+def test_a_verification_summary_counts_one_in_the_singular(capsys, tmp_path):
+    p = tmp_path / "empty.slugsin"
+    p.write_text("")
+    cert, strat = tmp_path / "c.json", tmp_path / "s.json"
+    assert main(["check", str(p), "--certificate", str(cert), "--strategy", str(strat)]) == 0
+    capsys.readouterr()
+    assert main(["verify", str(p), str(cert), "--jobs", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "1 goal," in out and "1 job;" in out and "goals" not in out and "jobs" not in out
+    assert main(["verify", str(p), str(strat)]) == 0
+    out = capsys.readouterr().out
+    assert "1 state," in out and " 1 states" not in out
+
+
+class _SlowInt:
+    """A ctypes argument type whose conversion is Python code taking 10 ms:
+    a signal handler's exception raised in it reaches the caller as
+    ``ctypes.ArgumentError``, as inside z3's and CUDD's bindings."""
+
+    @classmethod
+    def from_param(cls, obj):
+        import ctypes
+        import time
+        end = time.perf_counter() + 0.01
+        while time.perf_counter() < end:
+            pass
+        return ctypes.c_int(obj)
+
+
+def _busy_in_ctypes(args):
+    import ctypes
+    f = ctypes.CDLL(None).abs
+    f.argtypes = [_SlowInt]
+    while True:
+        f(-3)
+
+
+@pytest.mark.parametrize("stop", ["alarm", "ctrl-c"])
+def test_a_stop_raised_inside_ctypes_is_still_that_stop(capsys, stop):
+    import argparse
+    import signal
+    import threading
+
+    from gr1kit.cli import _dispatch
+    from gr1kit.commands._common import within_budget
+
+    if stop == "alarm":
+        args = argparse.Namespace(timeout=0.05, json=False)
+        args.run = lambda a: within_budget(a, lambda: _busy_in_ctypes(a), "solve", dict)
+    else:
+        args = argparse.Namespace(json=False, run=_busy_in_ctypes)
+        threading.Timer(0.05, signal.raise_signal, (signal.SIGINT,)).start()
+    code = _dispatch(args)
+    err = capsys.readouterr().err
+    assert code == 3
+    assert err == ("gr1kit: over the time budget of 0.05 s\n" if stop == "alarm"
+                   else "gr1kit: interrupted\n")
+
+
+class _SlowToDie:
+    def __del__(self):
+        _spin(0.1)
+
+
+def _spin(seconds):
+    import time
+    end = time.perf_counter() + seconds
+    while time.perf_counter() < end:
+        pass
+
+
+def test_an_alarm_during_a_finalizer_still_stops_the_command(capsys):
+    # Python prints an exception raised in __del__ and drops it; z3's
+    # objects have finalizers that run throughout a check.
+    import argparse
+
+    from gr1kit.cli import _dispatch
+    from gr1kit.commands._common import within_budget
+
+    def body():
+        _SlowToDie()          # the alarm comes while this one is finalized
+        for _ in range(200):
+            _spin(0.01)
+        return 0
+
+    args = argparse.Namespace(timeout=0.05, json=False)
+    args.run = lambda a: within_budget(a, body, "verify", dict)
+    assert _dispatch(args) == 3
+    assert capsys.readouterr().err == "gr1kit: over the time budget of 0.05 s\n"
+
+
+class _SlowToDieInCtypes:
+    def __del__(self):
+        import ctypes
+        f = ctypes.CDLL(None).abs
+        f.argtypes = [_SlowInt]
+        for _ in range(10):
+            f(-3)
+
+
+def test_an_alarm_inside_ctypes_inside_a_finalizer_still_stops_the_command(capsys):
+    # z3's AstRef.__del__ calls Z3_dec_ref through ctypes: the alarm there
+    # is an ArgumentError that Python prints and drops.
+    import argparse
+
+    from gr1kit.cli import _dispatch
+    from gr1kit.commands._common import within_budget
+
+    def body():
+        _SlowToDieInCtypes()
+        for _ in range(200):
+            _spin(0.01)
+        return 0
+
+    args = argparse.Namespace(timeout=0.05, json=False)
+    args.run = lambda a: within_budget(a, body, "verify", dict)
+    assert _dispatch(args) == 3
+    assert capsys.readouterr().err == "gr1kit: over the time budget of 0.05 s\n"
+
+
+class _CutShort:
+    """An object whose __init__ the alarm interrupts before ``ready`` is
+    set, kept alive by a cycle until a garbage collection (as z3's AstRef
+    whose __init__ is cut before ``self.ctx``)."""
+
+    def __init__(self):
+        self.me = self
+        _spin(0.1)
+        self.ready = True
+
+    def __del__(self):
+        self.ready.bit_length()   # AttributeError when cut short
+
+
+def test_what_a_stop_cut_short_is_finalized_quietly(capsys):
+    import argparse
+    import gc
+    import sys
+
+    from gr1kit.cli import _dispatch
+    from gr1kit.commands._common import within_budget
+
+    args = argparse.Namespace(timeout=0.05, json=False)
+    args.run = lambda a: within_budget(a, _CutShort, "verify", dict)
+    heard, hook = [], sys.unraisablehook
+    sys.unraisablehook = heard.append
+    try:
+        assert _dispatch(args) == 3
+        gc.collect()
+    finally:
+        sys.unraisablehook = hook
+    assert heard == []
+    assert capsys.readouterr().err == "gr1kit: over the time budget of 0.05 s\n"
