@@ -1,32 +1,37 @@
 #!/usr/bin/env python
-"""Time gr1kit against other GR(1) solvers on the same files; write CSV, plot, docs.
+"""Time gr1kit against slugs, gr1c and omega on the same files; write CSV, plot, docs.
 
-Tools (each run is a fresh process; runs alternate gr1kit, peer, gr1kit, peer
-for every instance so that a slow spell of the machine hits both):
+Every run is a whole process, timed from its start to its exit (interpreter
+start-up, imports and writing the controller included), and the tools take
+turns for every instance and repetition (gr1kit, gr1kit-lib, slugs, gr1c,
+omega, gr1kit, ...) so that a slow spell of the machine hits them all.
 
-``gr1kit``  ``benchmarks/_gr1kit_driver.py`` in this Python: load, encode,
-            fixpoint, initial check and (mode ``strategy``) the symbolic
-            strategy -- the work omega's solver does (``--gr1kit-jobs N``:
-            processes for the strategy relations; default gr1kit's own
-            choice, which forks for large games, so on this 2-core machine
-            gr1kit may use both cores where omega uses one).  ``gr1kit check`` also
-            enumerates and verifies an explicit strategy, which the peers do
-            not; ``--with-check`` adds ``check --no-verify`` runs as a third
-            gr1kit column for reference.
-``omega``   omega 0.4.0 in its own venv (``benchmarks/install_peers.sh``),
-            through ``benchmarks/_omega_driver.py``; files whose liveness
-            formulas have primes are "unsupported" by omega's solver.
-``slugs``   if ``slugs`` is on PATH: ``slugs FILE`` (realizability) and
-            ``slugs --symbolicStrategy FILE OUT`` (strategy); wall time only.
-``gr1c``    reads only its own input language, not slugsin: listed as not
-            applicable, never run.
+Modes:
 
-Modes: ``realizability`` (winning set and initial check only) and
-``strategy`` (plus the strategy).  Per instance, mode and tool: median of
-``--repeats`` runs (default 3), min and max, peak memory, and the ratio
-gr1kit / fastest peer of the medians.  Times are the tools' own phase
-timings (parse/encode through strategy, no interpreter start-up); wall
-times, with start-up, are in the CSV too.
+``realizability``  decide realizability only.
+``controller``     decide, and write an explicit controller to a file.
+
+Tools (the exact command lines are :func:`commands_text`):
+
+``gr1kit``      ``gr1kit check FILE --no-verify`` with ``--realizability-only``
+                or ``--strategy OUT.json``.
+``gr1kit-lib``  the same pipeline in the process that calls it, as the
+                explorer does (``benchmarks/_gr1kit_driver.py``): its time is
+                the pipeline's own (load to the controller written), with the
+                modules it uses imported before the clock starts.
+``slugs``       ``slugs FILE`` and ``slugs --explicitStrategy --jsonOutput FILE
+                OUT``.
+``gr1c``        ``gr1c -r`` and ``gr1c -t json -o OUT`` on the file written in
+                gr1c's language by :func:`gr1kit.formats.gr1c.dump_gr1c`
+                (before the clock; ``-n`` as it says).
+``omega``       omega 0.4.0 in its own venv through ``benchmarks/_omega_driver.py``
+                (realizability only: omega writes no explicit controller; files
+                whose liveness formulas have primes are "unsupported").
+
+slugs and gr1c are found in ``PEERS_DIR/bin`` (``benchmarks/install_peers.sh``)
+or on ``PATH``; a peer that is not there is skipped.  Per instance, mode and
+tool: median of ``--repeats`` runs (default 3), min and max, peak memory, and
+the ratios gr1kit / fastest peer and gr1kit-lib / fastest peer of the medians.
 
 Writes ``benchmarks/results/<tag>-runs.csv`` (every run),
 ``<tag>-summary.csv``, ``<tag>.png`` (log-log time vs parameter, one line per
@@ -41,7 +46,6 @@ import os
 import platform
 import re
 import shlex
-import shutil
 import statistics
 import subprocess
 import sys
@@ -50,16 +54,18 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
+from _peers import PEERS_DIR, peer_binary  # noqa: E402
 from _proc import last_json_line, run_child  # noqa: E402
 from run_benchmarks import (DEFAULT_BENCHMARKS, DEFAULT_OUT, REPO,  # noqa: E402
                             parse_name)
 
-#: The peers' venv: ``$PEERS_VENV``, else ``peers/venv`` next to the repository
-#: (where ``benchmarks/install_peers.sh`` puts it).
+#: The peers' venv: ``$PEERS_VENV``, else ``PEERS_DIR/venv`` (where
+#: ``benchmarks/install_peers.sh`` puts it).
 DEFAULT_PEER_PYTHON = (Path(os.environ["PEERS_VENV"]) if os.environ.get("PEERS_VENV")
-                       else REPO.parent / "peers" / "venv") / "bin" / "python"
+                       else PEERS_DIR / "venv") / "bin" / "python"
 DEFAULT_FAMILIES = "genbuf,amba_synt15,amba_jcss12,grid_robot,slugs_examples"
-MODES = ("realizability", "strategy")
+MODES = ("realizability", "controller")
+DEFAULT_TOOLS = "gr1kit,gr1kit-lib,slugs,gr1c,omega"
 DOC = REPO / "docs" / "performance.md"
 #: The part of the docs page this script writes; the rest is hand-written.
 BLOCK_BEGIN = ("<!-- compare_peers:begin (written by benchmarks/compare_peers.py;"
@@ -70,6 +76,14 @@ BLOCK_END = "<!-- compare_peers:end -->"
 QUICK_MAX = {"genbuf": 5, "amba_synt15": 5, "amba_jcss12": 4, "grid_robot": 16,
              "slugs_examples": None}
 EXCLUDE = {"slugs_examples/basicEvasion"}  # unknown verdict, > 5 min for slugs
+
+#: The issue's targets: the fastest peer's whole-process median (s) above
+#: which gr1kit's whole process must be within a ratio of it, and below which
+#: gr1kit's whole process must be within an absolute time and its pipeline
+#: in-process within a ratio of the peer's whole process.
+TARGET_SLOW_PEER_S, TARGET_SLOW_RATIO = 1.0, 0.5
+TARGET_PEER_S, TARGET_RATIO = 0.3, 1.0
+TARGET_FAST_WHOLE_S, TARGET_FAST_LIB_RATIO = 0.15, 2.0
 
 RUN_COLUMNS = ["file", "family", "series", "param", "mode", "tool", "rep", "status",
                "verdict", "time_s", "wall_s", "peak_rss_mb", "phases", "note"]
@@ -90,20 +104,17 @@ def parse_args(argv=None):
     p.add_argument("--quick", action="store_true",
                    help=f"small instances only ({QUICK_MAX})")
     p.add_argument("--modes", default=",".join(MODES),
-                   help="comma-separated: realizability,strategy (default both)")
-    p.add_argument("--tools", default="gr1kit,omega,slugs",
+                   help="comma-separated: realizability,controller (default both)")
+    p.add_argument("--tools", default=DEFAULT_TOOLS,
                    help="comma-separated; a peer that is not installed is skipped")
     p.add_argument("--gr1kit-jobs", type=int, default=None, metavar="N",
-                   help="processes gr1kit may use for the strategy relations"
-                        " (default: its own choice)")
+                   help="gr1kit's --jobs (default: its own choice)")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--timeout", type=float, default=300.0, help="seconds per run")
     p.add_argument("--peer-python", type=Path, default=DEFAULT_PEER_PYTHON,
                    help="Python of the peers' venv (default $PEERS_VENV/bin/python,"
-                   " else ../peers/venv/bin/python next to the repository)")
-    p.add_argument("--with-check", action="store_true",
-                   help="also time `gr1kit check --no-verify` (explicit enumeration"
-                   " included) as tool gr1kit-check")
+                   " else PEERS_DIR/venv/bin/python, PEERS_DIR defaulting to peers/"
+                   " next to the repository)")
     p.add_argument("--keep-going", action="store_true",
                    help="after a tool times out on N, still try larger N of that family")
     p.add_argument("--from-runs", type=Path, nargs="+", default=None, metavar="RUNS.csv",
@@ -123,16 +134,33 @@ def _sum(secs, keys):
 
 
 class Tool:
+    """One program measured: how to run it on a file in a mode, and read it."""
+
     name = "?"
     peer = True
+    modes = MODES
 
     def available(self):
         return True
 
+    def why_not(self):
+        return "not installed"
+
+    def version(self):
+        return ""
+
+    def prepare(self, path, workdir):
+        """Make what the tool reads from ``path`` before any clock runs."""
+
     def command(self, path, mode, tmp):
         raise NotImplementedError
 
-    def interpret(self, res, mode):
+    def template(self, mode):
+        """The command line, with FILE and OUT for the file names."""
+        return " ".join(shlex.quote(c) for c in self.command(Path("FILE"), mode, "TMP")
+                        ).replace("TMP/", "")
+
+    def interpret(self, res, mode, tmp):
         """Return (status, verdict, time_s or None, phases dict, note)."""
         raise NotImplementedError
 
@@ -143,38 +171,52 @@ class Gr1kit(Tool):
     jobs = None
 
     def command(self, path, mode, tmp):
-        return ([sys.executable, str(HERE / "_gr1kit_driver.py"), str(path),
-                 "--until", mode] + ([] if self.jobs is None else ["--jobs", str(self.jobs)]))
+        cmd = [sys.executable, "-m", "gr1kit", "check", str(path), "--no-verify",
+               "--json", "--quiet"]
+        cmd += (["--realizability-only"] if mode == "realizability"
+                else ["--strategy", str(Path(tmp) / "OUT.json")])
+        return cmd + ([] if self.jobs is None else ["--jobs", str(self.jobs)])
 
-    def interpret(self, res, mode):
+    def template(self, mode):
+        return super().template(mode).replace(sys.executable, ".venv/bin/python")
+
+    def interpret(self, res, mode, tmp):
+        d = last_json_line(res.stdout)
+        if res.returncode not in (0, 1) or not d or "realizable" not in d:
+            return "error", "", None, {}, _tail(res.stderr)
+        if mode == "controller" and d["realizable"] and not d.get("explicit_complete"):
+            return "too-large", "", None, d["seconds"], d.get("explicit_stopped", "")
+        return "ok", _verdict(d["realizable"]), res.wall, d["seconds"], ""
+
+
+class Gr1kitLib(Tool):
+    name = "gr1kit-lib"
+    peer = False
+    jobs = None
+
+    def command(self, path, mode, tmp):
+        cmd = [sys.executable, str(HERE / "_gr1kit_driver.py"), str(path)]
+        cmd += (["--until", "realizability"] if mode == "realizability"
+                else ["--until", "explicit", "--strategy", str(Path(tmp) / "OUT.json")])
+        return cmd + ([] if self.jobs is None else ["--jobs", str(self.jobs)])
+
+    def template(self, mode):
+        return super().template(mode).replace(sys.executable + " " + str(HERE) + "/",
+                                              ".venv/bin/python benchmarks/")
+
+    def interpret(self, res, mode, tmp):
         d = last_json_line(res.stdout)
         if res.returncode != 0 or not d:
             return "error", "", None, {}, _tail(res.stderr)
         s = d["seconds"]
-        keys = ["load", "encode", "fixpoint", "initial", "gather"]
-        if mode == "strategy":
-            keys.append("strategy")
-        return "ok", _verdict(d["realizable"]), _sum(s, keys), s, ""
-
-
-class Gr1kitCheck(Tool):
-    name = "gr1kit-check"
-    peer = False
-
-    def command(self, path, mode, tmp):
-        return [sys.executable, "-m", "gr1kit", "check", str(path), "--json", "--quiet",
-                "--no-verify"]
-
-    def interpret(self, res, mode):
-        d = last_json_line(res.stdout)
-        if res.returncode not in (0, 1) or not d:
-            return "error", "", None, {}, _tail(res.stderr)
-        s = d["seconds"]
+        if mode == "controller" and d["realizable"] and not d.get("explicit_complete"):
+            return "too-large", "", None, s, ""
         return "ok", _verdict(d["realizable"]), _sum(s, s.keys()), s, ""
 
 
 class Omega(Tool):
     name = "omega"
+    modes = ("realizability",)
 
     def __init__(self, python):
         self.python = Path(python)
@@ -186,48 +228,112 @@ class Omega(Tool):
                            capture_output=True)
         return r.returncode == 0
 
+    def why_not(self):
+        return f"no omega at {self.python} (run benchmarks/install_peers.sh)"
+
     def version(self):
         r = subprocess.run([str(self.python), "-c",
-                            "import importlib.metadata as m, dd;"
+                            "import importlib.metadata as m;"
                             "print(m.version('omega'), m.version('dd'))"],
                            capture_output=True, text=True)
-        return r.stdout.strip()
+        om, _, odd = r.stdout.strip().partition(" ")
+        return f"{om} (with dd {odd}, in a venv of its own)"
 
     def command(self, path, mode, tmp):
-        cmd = [str(self.python), str(HERE / "_omega_driver.py"), str(path)]
-        if mode == "realizability":
-            cmd.append("--realizability-only")
-        return cmd
+        return [str(self.python), str(HERE / "_omega_driver.py"), str(path),
+                "--realizability-only"]
 
-    def interpret(self, res, mode):
+    def template(self, mode):
+        return "PEERS_DIR/venv/bin/python benchmarks/_omega_driver.py FILE --realizability-only"
+
+    def interpret(self, res, mode, tmp):
         d = last_json_line(res.stdout)
         if not d:
             return "error", "", None, {}, _tail(res.stderr)
         if d.get("status") != "ok":
             return d.get("status", "error"), "", None, {}, d.get("reason", "")
-        s = d["seconds"]
-        keys = ["parse", "fixpoint", "initial"] + (["strategy"] if mode == "strategy" else [])
-        return "ok", _verdict(d["realizable"]), _sum(s, keys), s, ""
+        return "ok", _verdict(d["realizable"]), res.wall, d["seconds"], ""
 
 
 class Slugs(Tool):
     name = "slugs"
 
     def available(self):
-        return shutil.which("slugs") is not None
+        return peer_binary("slugs") is not None
+
+    def why_not(self):
+        return "no `slugs` in PEERS_DIR/bin or on PATH (benchmarks/install_peers.sh --slugs)"
 
     def command(self, path, mode, tmp):
-        if mode == "strategy":
-            return ["slugs", "--symbolicStrategy", str(path), str(Path(tmp) / "strategy.bdd")]
-        return ["slugs", str(path)]
+        exe = peer_binary("slugs") or "slugs"
+        if mode == "controller":
+            return [exe, "--explicitStrategy", "--jsonOutput", str(path),
+                    str(Path(tmp) / "OUT.json")]
+        return [exe, str(path)]
 
-    def interpret(self, res, mode):
+    def template(self, mode):
+        return super().template(mode).replace(peer_binary("slugs") or "slugs", "slugs")
+
+    def interpret(self, res, mode, tmp):
         text = res.stdout + res.stderr
         if re.search(r"RESULT: Specification is unrealizable", text):
-            return "ok", "unrealizable", None, {}, ""
+            return "ok", "unrealizable", res.wall, {}, ""
         if re.search(r"RESULT: Specification is realizable", text):
-            return "ok", "realizable", None, {}, ""
+            if mode == "controller" and not _written(tmp):
+                return "error", "", None, {}, "no controller written"
+            return "ok", "realizable", res.wall, {}, ""
         return "error", "", None, {}, _tail(text)
+
+
+class Gr1c(Tool):
+    name = "gr1c"
+
+    def __init__(self):
+        self.translated = {}
+
+    def available(self):
+        return peer_binary("gr1c") is not None
+
+    def why_not(self):
+        return "no `gr1c` in PEERS_DIR/bin or on PATH (benchmarks/install_peers.sh --gr1c)"
+
+    def version(self):
+        r = subprocess.run([peer_binary("gr1c"), "-V"], capture_output=True, text=True)
+        return (r.stdout.strip().splitlines() or ["?"])[0]
+
+    def prepare(self, path, workdir):
+        if path in self.translated:
+            return
+        from gr1kit.formats.gr1c import dump_gr1c
+        from gr1kit.tasks import load_spec
+        out = dump_gr1c(load_spec(str(path)))
+        spc = Path(workdir) / (f"{len(self.translated)}-" + Path(path).stem + ".spc")
+        spc.write_text(out.text, encoding="utf-8")
+        self.translated[path] = (spc, out.init)
+
+    def command(self, path, mode, tmp):
+        spc, init = self.translated.get(path, (Path("FILE.spc"), "INIT"))
+        exe = peer_binary("gr1c") or "gr1c"
+        if mode == "controller":
+            return [exe, "-n", init, "-t", "json", "-o", str(Path(tmp) / "OUT.json"), str(spc)]
+        return [exe, "-r", "-n", init, str(spc)]
+
+    def template(self, mode):
+        return super().template(mode).replace(peer_binary("gr1c") or "gr1c", "gr1c")
+
+    def interpret(self, res, mode, tmp):
+        if res.returncode == 3:
+            return "ok", "unrealizable", res.wall, {}, ""
+        if res.returncode == 0:
+            if mode == "controller" and not _written(tmp):
+                return "error", "", None, {}, "no controller written"
+            return "ok", "realizable", res.wall, {}, ""
+        return "error", "", None, {}, _tail(res.stdout + res.stderr)
+
+
+def _written(tmp):
+    out = Path(tmp) / "OUT.json"
+    return out.exists() and out.stat().st_size > 0
 
 
 def _verdict(b):
@@ -288,11 +394,11 @@ def run_all(args, tools, todo, sink=None, runs=None):
     bar = tqdm(total=total, unit="run", file=sys.stderr, dynamic_ncols=True,
                disable=None) if tqdm else None
     say = bar.write if bar else (lambda s: print(s, file=sys.stderr, flush=True))
-    given_up = set()  # (tool, series, mode) that timed out or failed at a smaller N
     runs = [] if runs is None else runs
     emit = sink or (lambda row: None)
     try:
-        _run_loop(args, tools, todo, modes, runs, emit, given_up, bar, say)
+        with tempfile.TemporaryDirectory() as workdir:
+            _run_loop(args, tools, todo, modes, runs, emit, bar, say, workdir)
     except KeyboardInterrupt:
         say("interrupted: summarizing the runs so far")
     if bar:
@@ -300,57 +406,56 @@ def run_all(args, tools, todo, sink=None, runs=None):
     return runs
 
 
-def _run_loop(args, tools, todo, modes, runs, emit, given_up, bar, say):
+def _run_loop(args, tools, todo, modes, runs, emit, bar, say, workdir):
+    given_up = set()  # (tool, series, mode) that timed out or failed at a smaller N
+    last = {}         # (file, mode, tool) -> status of its last run
     for path, rel, family, series, param in todo:
+        for tool in tools:
+            tool.prepare(path, workdir)
         for mode in modes:
             for rep in range(1, args.repeats + 1):
                 for tool in tools:  # alternate tools within each repetition
                     if bar:
+                        bar.update(1)
                         bar.set_postfix_str(f"{rel} {mode} {tool.name}")
+                    if mode not in tool.modes:
+                        continue
                     row = dict(file=rel, family=family, series=series,
                                param="" if param is None else param, mode=mode,
                                tool=tool.name, rep=rep)
-                    skip = (tool.name, series, mode) in given_up and param is not None
-                    prev = [r for r in runs if r["file"] == rel and r["mode"] == mode
-                            and r["tool"] == tool.name]
-                    if prev and prev[-1]["status"] not in ("ok",):
+                    key = (rel, mode, tool.name)
+                    if last.get(key, "ok") != "ok":
                         # one timeout / unsupported is enough for this instance
-                        row.update(status=prev[-1]["status"], note="not repeated")
-                        runs.append(_fill(row))
-                        emit(runs[-1])
-                        if bar:
-                            bar.update(1)
-                        continue
-                    if skip:
+                        row.update(status=last[key], note="not repeated")
+                    elif (tool.name, series, mode) in given_up and param is not None:
                         row.update(status="skipped", note="a smaller N timed out or failed")
-                        runs.append(_fill(row))
-                        emit(runs[-1])
-                        if bar:
-                            bar.update(1)
-                        continue
-                    with tempfile.TemporaryDirectory() as tmp:
-                        res = run_child(tool.command(path, mode, tmp), timeout=args.timeout)
-                    if res.killed:
-                        status, verdict, t, phases, note = "timeout", "", None, {}, "killed"
                     else:
-                        status, verdict, t, phases, note = tool.interpret(res, mode)
-                    row.update(status=status, verdict=verdict,
-                               time_s="" if t is None else f"{t:.4f}",
-                               wall_s=f"{res.wall:.4f}",
-                               peak_rss_mb=f"{res.peak_rss_mb:.1f}",
-                               phases=" ".join(f"{k}={float(v):.3f}"
-                                               for k, v in phases.items()),
-                               note=note)
-                    if status in ("timeout", "error") and not args.keep_going:
-                        given_up.add((tool.name, series, mode))
+                        row.update(_measure(args, tool, path, mode))
+                        if row["status"] in ("timeout", "error") and not args.keep_going:
+                            given_up.add((tool.name, series, mode))
+                        shown = row["time_s"] or row["wall_s"]
+                        say(f"{rel:45s} {mode:13s} {tool.name:10s} #{rep} {row['status']:11s}"
+                            f" {row['verdict']:12s} {float(shown):9.3f}s"
+                            f" {row['peak_rss_mb']:>7s} MiB"
+                            + (f"  {row['note']}" if row["note"] and row["status"] != "ok"
+                               else ""))
+                    last[key] = row["status"]
                     runs.append(_fill(row))
                     emit(runs[-1])
-                    shown = row["time_s"] or row["wall_s"]
-                    say(f"{rel:45s} {mode:13s} {tool.name:12s} #{rep} {status:11s}"
-                        f" {verdict:12s} {float(shown):9.3f}s {row['peak_rss_mb']:>7s} MiB"
-                        + (f"  {note}" if note and status != "ok" else ""))
-                    if bar:
-                        bar.update(1)
+
+
+def _measure(args, tool, path, mode) -> dict:
+    """One run of ``tool``: the columns of its row that it decides."""
+    with tempfile.TemporaryDirectory() as tmp:
+        res = run_child(tool.command(path, mode, tmp), timeout=args.timeout)
+        if res.killed:
+            status, verdict, t, phases, note = "timeout", "", None, {}, "killed"
+        else:
+            status, verdict, t, phases, note = tool.interpret(res, mode, tmp)
+    return dict(status=status, verdict=verdict, time_s="" if t is None else f"{t:.4f}",
+                wall_s=f"{res.wall:.4f}", peak_rss_mb=f"{res.peak_rss_mb:.1f}",
+                phases=" ".join(f"{k}={float(v):.3f}" for k, v in phases.items()),
+                note=note)
 
 
 def _fill(row):
@@ -396,9 +501,31 @@ def summarize(runs, tools):
                 r["ratio_vs_fastest_peer"] = (
                     f"{float(r['median_s']) / max(float(fastest['median_s']), 1e-9):.3f}")
                 r["fastest_peer"] = fastest["tool"]
+    order = {t.name: i for i, t in enumerate(tools)}
     rows.sort(key=lambda r: (r["family"], r["series"],
-                             -1 if r["param"] == "" else int(r["param"]), r["mode"], r["tool"]))
+                             -1 if r["param"] == "" else int(r["param"]),
+                             MODES.index(r["mode"]) if r["mode"] in MODES else len(MODES),
+                             order.get(r["tool"], len(order)), r["tool"]))
     return [{k: r.get(k, "") for k in SUMMARY_COLUMNS} for r in rows]
+
+
+def target(whole, lib, peer_s):
+    """Whether the issue's target holds for one instance and mode.
+
+    ``whole`` and ``lib`` are gr1kit's and gr1kit-lib's medians (None when
+    not measured), ``peer_s`` the fastest peer's.  Returns ``(met, rule)``,
+    ``met`` None when a time the rule needs is missing.
+    """
+    if peer_s >= TARGET_SLOW_PEER_S:
+        rule = f"<= {TARGET_SLOW_RATIO:g}x"
+        return (None if whole is None else whole <= TARGET_SLOW_RATIO * peer_s), rule
+    if peer_s >= TARGET_PEER_S:
+        rule = f"<= {TARGET_RATIO:g}x"
+        return (None if whole is None else whole <= TARGET_RATIO * peer_s), rule
+    rule = f"<= {TARGET_FAST_WHOLE_S:g} s, lib <= {TARGET_FAST_LIB_RATIO:g}x"
+    if whole is None or lib is None:
+        return None, rule
+    return whole <= TARGET_FAST_WHOLE_S and lib <= TARGET_FAST_LIB_RATIO * peer_s, rule
 
 
 # ---------------------------------------------------------------- outputs
@@ -414,9 +541,10 @@ def write_plot(summary, png):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    modes = sorted({r["mode"] for r in summary})
+    modes = [m for m in MODES if any(r["mode"] == m for r in summary)]
     fig, axes = plt.subplots(1, len(modes), figsize=(7 * len(modes), 5.5), squeeze=False)
-    styles = {"gr1kit": "-", "omega": "--", "slugs": ":", "gr1kit-check": "-."}
+    styles = {"gr1kit": "-", "gr1kit-lib": (0, (1, 1)), "slugs": ":", "gr1c": "-.",
+              "omega": "--"}
     for ax, mode in zip(axes[0], modes):
         lines = {}
         for r in summary:
@@ -437,16 +565,16 @@ def write_plot(summary, png):
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("family parameter N")
-        ax.set_ylabel("median time [s] (bars: min-max)")
+        ax.set_ylabel("median seconds (bars: min-max)")
         ax.set_title(f"{mode}")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize="x-small")
+        ax.legend(fontsize="xx-small", ncol=2)
     fig.tight_layout()
-    fig.savefig(png, dpi=120)
+    fig.savefig(png, dpi=110)
     plt.close(fig)
 
 
-def machine_info(omega_tool, with_load=True):
+def machine_info(tools, with_load=True):
     info = {"nproc": os.cpu_count()}
     try:
         with open("/proc/cpuinfo", encoding="utf-8") as fh:
@@ -471,8 +599,7 @@ def machine_info(omega_tool, with_load=True):
     except Exception:
         pass
     try:
-        from gr1kit.symbolic import make_manager
-        info["cudd"] = _cudd_version(make_manager)
+        info["cudd"] = _cudd_version()
     except Exception as exc:  # the page says what it could not find
         info["cudd"] = f"unknown ({type(exc).__name__})"
     if with_load:  # measuring now: say which gr1kit tree was measured
@@ -480,9 +607,11 @@ def machine_info(omega_tool, with_load=True):
                            capture_output=True, text=True)
         if r.returncode == 0:
             info["gr1kit tree"] = r.stdout.strip() + " (git describe at the end of the run)"
-    if omega_tool is not None and omega_tool.available():
-        om, _, odd = omega_tool.version().partition(" ")
-        info["omega"] = f"{om} (with dd {odd}, in a venv of its own)"  # no machine path
+    for t in tools:
+        if t.peer and t.available():
+            v = t.version()
+            if v:
+                info[t.name] = v
     try:
         if not with_load:
             raise OSError
@@ -493,7 +622,7 @@ def machine_info(omega_tool, with_load=True):
     return info
 
 
-def _cudd_version(make_manager):
+def _cudd_version():
     """CUDD's version as dd's compiled module states it (dd.cudd.__version__)."""
     import dd.cudd as cudd
     v = getattr(cudd, "__version__", None)
@@ -507,36 +636,76 @@ def _cudd_version(make_manager):
     return "unknown"
 
 
-def _fmt(r):
-    if not r or not r.get("median_s"):
-        return r.get("status", "-") if r else "-"
-    return f"{float(r['median_s']):.3g} [{float(r['min_s']):.3g}-{float(r['max_s']):.3g}]"
+def _num(x):
+    return f"{x:.3g}" if x >= 0.001 else f"{x:.1g}"
+
+
+def _cell(r):
+    if not r:
+        return "-"
+    if not r.get("median_s"):
+        return r.get("status", "-")
+    return _num(float(r["median_s"]))
 
 
 def markdown_table(summary, tools):
+    """One row per instance and mode: every tool's median and the ratios."""
     names = [t.name for t in tools]
+    peers = [t.name for t in tools if t.peer]
     idx = {(r["file"], r["mode"], r["tool"]): r for r in summary}
     keys = []
     for r in summary:
         k = (r["file"], r["mode"])
         if k not in keys:
             keys.append(k)
-    head = (["instance", "N", "mode"] + [f"{n} s (median [min-max])" for n in names]
-            + ["gr1kit / fastest peer"] + [f"{n} MiB" for n in names])
+    head = (["instance", "mode"] + [f"{n} s" for n in names]
+            + ["fastest peer", "gr1kit / fastest", "gr1kit-lib / fastest", "target"])
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for file, mode in keys:
         rs = [idx.get((file, mode, n)) for n in names]
-        any_row = next(r for r in rs if r)
-        g = idx.get((file, mode, "gr1kit"))
-        ratio = g.get("ratio_vs_fastest_peer") if g else ""
-        if ratio:
-            ratio = f"{float(ratio):.2f} (vs {g['fastest_peer']})"
-        cells = ([Path(file).stem, str(any_row["param"]), mode] + [_fmt(r) for r in rs]
-                 + [ratio or "-"]
-                 + [(r.get("peak_rss_mb") or "-") if r else "-" for r in rs])
+        timed = [idx[(file, mode, p)] for p in peers
+                 if (file, mode, p) in idx and idx[(file, mode, p)].get("median_s")]
+        fastest = min(timed, key=lambda r: float(r["median_s"])) if timed else None
+
+        def ratio(tool):
+            g = idx.get((file, mode, tool))
+            return f"{float(g['ratio_vs_fastest_peer']):.2f}" if g and g.get(
+                "ratio_vs_fastest_peer") else "-"
+
+        goal = "-"
+        if fastest is not None:
+            med = {n: float(idx[(file, mode, n)]["median_s"]) for n in ("gr1kit", "gr1kit-lib")
+                   if idx.get((file, mode, n), {}).get("median_s")}
+            met, rule = target(med.get("gr1kit"), med.get("gr1kit-lib"),
+                               float(fastest["median_s"]))
+            goal = ("met" if met else "missed" if met is False else "-") + f" ({rule})"
+        cells = ([Path(file).stem, mode] + [_cell(r) for r in rs]
+                 + [fastest["tool"] if fastest else "-", ratio("gr1kit"), ratio("gr1kit-lib"),
+                    goal])
         if any(r and r["status"] == "DISAGREE" for r in rs):
             cells[0] += " **(verdicts disagree)**"
         lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def target_counts(summary, tools):
+    """``{mode: (met, missed)}`` over the rows of :func:`markdown_table`."""
+    out = {}
+    for line in markdown_table(summary, tools).splitlines()[2:]:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        met, missed = out.get(cells[1], (0, 0))
+        out[cells[1]] = (met + cells[-1].startswith("met"),
+                         missed + cells[-1].startswith("missed"))
+    return out
+
+
+def commands_text(tools):
+    """The command line of every tool in every mode, for the page."""
+    lines = []
+    for t in tools:
+        for mode in MODES:
+            if mode in t.modes:
+                lines.append(f"- {t.name}, {mode}: `{t.template(mode)}`")
     return "\n".join(lines)
 
 
@@ -573,60 +742,43 @@ def write_docs(path, summary, tools, info, command, skipped_tools, args, started
     old = path.read_text(encoding="utf-8") if path.exists() else None
     span = _marked_block(old, path) if old is not None else None
     machine = "\n".join(f"- {k}: {v}" for k, v in info.items())
-    gr = [r for r in summary if r["tool"] == "gr1kit" and r.get("ratio_vs_fastest_peer")]
-    ratio_line = ""
-    if gr:
-        rs = sorted(float(r["ratio_vs_fastest_peer"]) for r in gr)
-        ratio_line = (f"Over the {len(rs)} instance-mode pairs where both finished, "
-                      f"gr1kit / fastest peer ranged from {rs[0]:.2f} to {rs[-1]:.2f} "
-                      f"(median {statistics.median(rs):.2f}); below 1 means gr1kit was "
-                      "faster.")
-        med = {(r["file"], r["mode"], r["tool"]): float(r["median_s"])
-               for r in summary if r.get("median_s")}
-        big = sorted(float(r["ratio_vs_fastest_peer"]) for r in gr
-                     if med.get((r["file"], r["mode"], r["fastest_peer"]), 0.0) >= 1.0)
-        if big:
-            ratio_line += (f"  Where the fastest peer needed at least 1 s ({len(big)} pairs; "
-                           "below that, fixed costs of milliseconds and timing noise "
-                           "dominate), the ratio ranged from "
-                           f"{big[0]:.2f} to {big[-1]:.2f} (median {statistics.median(big):.2f}).")
-        ratio_line += "\n"
+    counts = target_counts(summary, tools)
+    target_line = "".join(
+        f"- {mode}: target met on {met} of {met + missed} instances measured\n"
+        for mode, (met, missed) in counts.items() if met + missed)
     not_run = "".join(f"- {n}: {why}\n" for n, why in skipped_tools)
-    picture_line = (f"\n![Median time against the family parameter N, log-log: a panel"
-                    f" per mode, a colour per family, gr1kit solid, omega dashed]"
+    picture_line = (f"\n![Median seconds against the family parameter N, log-log: a panel"
+                    f" per mode, a colour per family, a line style per tool]"
                     f"({picture.name})\n" if picture else "")
-    jobs_line = ("gr1kit's fixpoint and strategy relations: "
-                 + ("its default process count (in mode `realizability`, as"
-                    " `gr1kit check --realizability-only` does, a second process forked"
-                    " once the solve has run 0.25 s shares the goals, or, when the"
-                    " encoding takes a second or more, solves the game from another"
-                    " variable order, the first to finish giving the result; in mode"
-                    " `strategy` that rival always races, and the relations of large"
-                    " multi-goal games use up to one process per CPU (at most 4),"
-                    f" here {min(os.cpu_count() or 1, 4)};"
-                    " omega uses one; the memory column is this process's, or the"
-                    " largest process's for the relations)" if args.gr1kit_jobs is None
-                    else f"{args.gr1kit_jobs} process(es) (`--gr1kit-jobs`)") + ".")
+    jobs = ("its default process count" if args.gr1kit_jobs is None
+            else f"`--jobs {args.gr1kit_jobs}`")
     block = f"""{BLOCK_BEGIN}
 ### Measured: gr1kit and its peers
 
-How to read the columns: `benchmarks/README.md`.
-
-Run started {started}; {args.repeats} run(s) per tool, instance and mode,
-alternating tools, each a fresh process; per-run limit {args.timeout:g} s.
-Times are the tools' own phase timings in seconds (for gr1kit: load, encode,
-fixpoint, initial check and, in mode `strategy`, the symbolic strategy; for
-omega: slugsin parsing to BDDs, fixpoint, initial check, strategy), without
-interpreter start-up; wall times with start-up are in the CSV.  Memory is the
-peak RSS of the process (MiB), the largest over the runs.  Neither side
-enumerates or verifies an explicit strategy here (that is `gr1kit check`;
-see `benchmarks/run_benchmarks.py`).  {jobs_line}
+Run started {started}; {args.repeats} run(s) per tool, instance and mode, the
+tools taking turns, each run a fresh process; per-run limit {args.timeout:g} s.
+Seconds are medians of whole processes, start to exit, except `gr1kit-lib`:
+the same pipeline timed inside its process (`benchmarks/_gr1kit_driver.py`,
+its modules imported before the clock), as the explorer calls it.  gr1kit
+ran with {jobs}.  The ratios divide gr1kit's medians by the fastest peer's;
+below 1 gr1kit was faster.  Min, max and peak memory of every run are in the
+CSV (`benchmarks/README.md` has its columns).  `target`: the issue's rule
+for the fastest peer's time (at least {TARGET_SLOW_PEER_S:g} s: gr1kit within
+{TARGET_SLOW_RATIO:g}x; {TARGET_PEER_S:g}-{TARGET_SLOW_PEER_S:g} s: within
+{TARGET_RATIO:g}x; below: gr1kit's whole process within
+{TARGET_FAST_WHOLE_S:g} s and gr1kit-lib within {TARGET_FAST_LIB_RATIO:g}x).
 {picture_line}
-Reproduce (from the repository root, after `bash benchmarks/install_peers.sh`):
+Reproduce (from the repository root, after `bash benchmarks/install_peers.sh
+--slugs SLUGS_TREE --gr1c GR1C_TREE`):
 
 ```
 {command}
 ```
+
+Each tool's command (FILE the benchmark file, FILE.spc its translation by
+`benchmarks/gr1c_translation.py`, INIT the `-n` it prints, OUT the controller):
+
+{commands_text(tools)}
 
 Machine:
 
@@ -635,13 +787,14 @@ Machine:
 Tools not run:
 {not_run or "- none"}
 
-{ratio_line}
+{target_line}
 {markdown_table(summary, tools)}
 
 Status words: `timeout` (over the limit), `unsupported` (omega: liveness with
-primed variables, i.e. transition goals, which omega's GR(1) solver does not
-take), `skipped` (a smaller instance of the same family timed out),
-`error`.
+primed variables, which omega's GR(1) solver does not take), `too-large`
+(the explicit controller exceeds gr1kit's `--max-states`), `skipped` (a
+smaller instance of the same family timed out or failed), `error`; `-` not
+run in that mode.
 {BLOCK_END}"""
     if span is None:
         text = f"# Performance: gr1kit and peer GR(1) solvers\n\n{block}\n"
@@ -650,34 +803,29 @@ take), `skipped` (a smaller instance of the same family timed out),
     path.write_text(text, encoding="utf-8")
 
 
-def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    args = parse_args(argv)
-    started = _dt.datetime.now().strftime("%Y-%m-%d %H:%M")
-    wanted = [t.strip() for t in args.tools.split(",") if t.strip()]
-    omega = Omega(args.peer_python)
-    gr1kit = Gr1kit()
-    gr1kit.jobs = args.gr1kit_jobs
-    catalog = {"gr1kit": gr1kit, "omega": omega, "slugs": Slugs()}
+def make_tools(args):
+    """The tools asked for that can run, and (name, why) for those that cannot."""
+    gr1kit, lib = Gr1kit(), Gr1kitLib()
+    gr1kit.jobs = lib.jobs = args.gr1kit_jobs
+    catalog = {"gr1kit": gr1kit, "gr1kit-lib": lib, "slugs": Slugs(), "gr1c": Gr1c(),
+               "omega": Omega(args.peer_python)}
     tools, skipped = [], []
-    for name in wanted:
-        if name == "gr1c":
-            skipped.append(("gr1c", "reads its own input language only, not slugsin"))
-            continue
+    for name in [t.strip() for t in args.tools.split(",") if t.strip()]:
         if name not in catalog:
-            raise SystemExit(f"unknown tool {name!r}; choose from {sorted(catalog)} or gr1c")
+            raise SystemExit(f"unknown tool {name!r}; choose from {', '.join(catalog)}")
         t = catalog[name]
         if t.available():
             tools.append(t)
         else:
-            where = (f"no omega at {args.peer_python} (run benchmarks/install_peers.sh)"
-                     if name == "omega" else f"`{name}` not on PATH")
-            skipped.append((name, where))
-    if "gr1c" not in wanted:
-        skipped.append(("gr1c", "reads its own input language only, not slugsin"
-                        + ("; not on PATH either" if not shutil.which("gr1c") else "")))
-    if args.with_check:
-        tools.insert(1, Gr1kitCheck())
+            skipped.append((name, t.why_not()))
+    return tools, skipped
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    args = parse_args(argv)
+    started = _dt.datetime.now().strftime("%Y-%m-%d %H:%M")
+    tools, skipped = make_tools(args)
     for n, why in skipped:
         print(f"not running {n}: {why}", file=sys.stderr)
     if not any(t.peer for t in tools):
@@ -694,9 +842,7 @@ def main(argv=None):
                    + ", ".join(f"`{f.name}`" for f in args.from_runs) + ")")
         ran = {r["tool"] for r in runs}
         tools = [t for t in tools if t.name in ran]
-        if "gr1kit-check" in ran and not any(t.name == "gr1kit-check" for t in tools):
-            tools.insert(1, Gr1kitCheck())
-        return _finish(args, argv, tools, skipped, runs, tag, started, omega)
+        return _finish(args, argv, tools, skipped, runs, tag, started)
     todo = select(args)
     if not todo:
         print("no benchmark files selected", file=sys.stderr)
@@ -714,10 +860,10 @@ def main(argv=None):
             w.writerow(row)
             fh.flush()
         runs = run_all(args, tools, todo, sink)
-    return _finish(args, argv, tools, skipped, runs, tag, started, omega)
+    return _finish(args, argv, tools, skipped, runs, tag, started)
 
 
-def _finish(args, argv, tools, skipped, runs, tag, started, omega):
+def _finish(args, argv, tools, skipped, runs, tag, started):
     summary = summarize(runs, tools)
     write_csv(args.out / f"{tag}-summary.csv", summary, SUMMARY_COLUMNS)
     try:
@@ -741,7 +887,7 @@ def _finish(args, argv, tools, skipped, runs, tag, started, omega):
         command = ".venv/bin/python benchmarks/compare_peers.py " + " ".join(shown)
         if args.from_runs and args.command:
             command = "\n".join(args.command)
-        info = machine_info(omega, with_load=not args.from_runs)
+        info = machine_info(tools, with_load=not args.from_runs)
         try:  # a page the script may not write gets neither section nor picture
             if args.docs.exists():
                 _marked_block(args.docs.read_text(encoding="utf-8"), args.docs)

@@ -171,6 +171,43 @@ def test_compare_peers_times_gr1kit_alone(tmp_path):
     assert picture.read_bytes() == drawn
 
 
+def test_compare_peers_times_the_pipeline_in_process_too(tmp_path):
+    """gr1kit-lib beside gr1kit: its time is the driver's pipeline, the
+    controller mode writes the controller, the table has a row per mode."""
+    root = _bench(tmp_path)
+    out = tmp_path / "out"
+    r = _run(PEERS, "--benchmarks", root, "--families", "toy", "--match", "copy_1",
+             "--tools", "gr1kit,gr1kit-lib", "--repeats", 1, "--timeout", 60, "--out", out,
+             "--tag", "p", "--no-docs")
+    assert r.returncode == 0, r.stderr
+    with open(out / "p-runs.csv", newline="", encoding="utf-8") as fh:
+        runs = {(r["tool"], r["mode"]): r for r in csv.DictReader(fh)}
+    assert set(runs) == {(t, m) for t in ("gr1kit", "gr1kit-lib")
+                         for m in ("realizability", "controller")}
+    assert {r["status"] for r in runs.values()} == {"ok"}
+    lib = runs["gr1kit-lib", "controller"]
+    assert "write=" in lib["phases"] and float(lib["time_s"]) < float(lib["wall_s"])
+    whole = runs["gr1kit", "realizability"]
+    assert whole["time_s"] == whole["wall_s"]
+    assert "| copy_1 | realizability |" in r.stdout and "| copy_1 | controller |" in r.stdout
+
+
+def test_compare_peers_targets():
+    """The page's target column: a ratio above a second's peer or 0.3 s,
+    an absolute bound (and the in-process ratio) below."""
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    try:
+        import compare_peers as cp
+    finally:
+        sys.path.pop(0)
+    assert cp.target(0.9, None, 2.0)[0] is True and cp.target(1.1, None, 2.0)[0] is False
+    assert cp.target(0.5, None, 0.5)[0] is True and cp.target(0.6, None, 0.5)[0] is False
+    assert cp.target(0.14, 0.02, 0.01)[0] is True
+    assert cp.target(0.16, 0.02, 0.01)[0] is False      # whole process over 0.15 s
+    assert cp.target(0.14, 0.03, 0.01)[0] is False      # in process over 2x the peer
+    assert cp.target(None, 0.01, 0.01)[0] is None       # not measured: no verdict
+
+
 def test_omega_driver_reads_slugsin():
     """The omega driver's own slugsin reading, without omega installed."""
     sys.path.insert(0, str(REPO / "benchmarks"))
