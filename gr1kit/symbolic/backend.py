@@ -12,6 +12,7 @@ import warnings
 from typing import Iterable, Protocol
 
 from . import _cudd_direct
+from ._dd_import import import_dd
 
 __all__ = ["BACKENDS", "BDDManager", "make_manager", "available_backends", "export_dag",
            "import_dag", "let"]
@@ -248,20 +249,18 @@ def _load(backend: str):
         raise ValueError(f"unknown BDD backend {backend!r}; choose one of {', '.join(BACKENDS)}")
     if backend in ("auto", "cudd"):
         try:
-            import dd.cudd as mod
-            return "cudd", mod
+            return "cudd", import_dd("dd.cudd")
         except ImportError:
             if backend == "cudd":
                 raise
-    import dd.autoref as mod
-    return "autoref", mod
+    return "autoref", import_dd("dd.autoref")
 
 
 def available_backends() -> list:
     """Backends that import on this machine, best first."""
     out = []
     try:
-        import dd.cudd  # noqa: F401
+        import_dd("dd.cudd")
         out.append("cudd")
     except ImportError:
         pass
