@@ -50,15 +50,18 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The ``gr1kit`` argument parser, with every command, or with command
+    ``only`` alone (which imports that command's module only)."""
     parser = _Parser(prog="gr1kit", description=DESCRIPTION, epilog=EPILOG)
     from . import __version__
     parser.add_argument("--version", action="version", version=f"gr1kit {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name, module in COMMANDS.items():
-        mod = importlib.import_module(f"{__package__}.commands.{module}")
-        mod.add_parser(sub)
+        if only is None or name == only:
+            mod = importlib.import_module(f"{__package__}.commands.{module}")
+            mod.add_parser(sub)
     return parser
 
 
@@ -73,7 +76,10 @@ def main(argv=None, supervise: bool = False) -> int:
     exit code.  With ``supervise``, a command given ``--timeout`` runs in a
     forked child that is killed, helpers and all, if it overruns its budget
     by more than a few seconds (:mod:`gr1kit.commands._supervise`)."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # A command line naming its command needs that command's parser alone;
+    # any other (--help, --version, a misspelt command) gets all of them.
+    parser = build_parser(argv[0] if argv and argv[0] in COMMANDS else None)
     args = parser.parse_args(argv)
     seconds = getattr(args, "timeout", None)
     if supervise and seconds:

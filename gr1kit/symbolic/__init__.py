@@ -7,18 +7,32 @@ options and result), ``processes`` (the solver's forked helpers),
 ``certificates`` (the checker's certificate), ``unrealizable`` (why a
 specification fails: cores) and ``counter`` (the environment's side).
 """
+from __future__ import annotations
+
+import importlib
+
 from ..logic.semantics import SEMANTICS
-from .backend import available_backends, make_manager
-from .certificates import FUNCTION_KINDS, certificate, function_kind
-from .counter import (CounterRun, CounterStrategy, counter_run, counter_strategy,
-                      extract_counter)
-from .explicit import ExplicitStrategy, extract_explicit
-from .fixpoint import cpre, goal_layers
-from .game import Game, encode_spec
-from .solver import Solution, SolveOptions, solve_game, solve_gr1
-from .strategy import (SymbolicStrategy, dump_symbolic_strategy, load_symbolic_strategy,
-                       reachable_states, synthesize_strategy)
-from .unrealizable import Diagnosis, diagnose, quickxplain, subgame
+
+#: Each public name -> the module that defines it.  A name is imported
+#: when first used, so that a command loads only the modules it needs (a
+#: realizability check never imports the counter-strategy or the cores).
+_HOME = {
+    "available_backends": "backend", "make_manager": "backend",
+    "FUNCTION_KINDS": "certificates", "certificate": "certificates",
+    "function_kind": "certificates",
+    "CounterRun": "counter", "CounterStrategy": "counter", "counter_run": "counter",
+    "counter_strategy": "counter", "extract_counter": "counter",
+    "ExplicitStrategy": "explicit", "extract_explicit": "explicit",
+    "cpre": "fixpoint", "goal_layers": "fixpoint",
+    "Game": "game", "encode_spec": "game",
+    "Solution": "solver", "SolveOptions": "solver", "solve_game": "solver",
+    "solve_gr1": "solver",
+    "SymbolicStrategy": "strategy", "dump_symbolic_strategy": "strategy",
+    "load_symbolic_strategy": "strategy", "reachable_states": "strategy",
+    "synthesize_strategy": "strategy",
+    "Diagnosis": "unrealizable", "diagnose": "unrealizable", "quickxplain": "unrealizable",
+    "subgame": "unrealizable",
+}
 
 __all__ = ["available_backends", "make_manager", "Game", "encode_spec", "SEMANTICS",
            "Solution", "SolveOptions", "cpre", "goal_layers", "solve_game", "solve_gr1",
@@ -28,3 +42,16 @@ __all__ = ["available_backends", "make_manager", "Game", "encode_spec", "SEMANTI
            "diagnose", "quickxplain", "subgame",
            "CounterRun", "CounterStrategy", "counter_run", "counter_strategy",
            "extract_counter"]
+
+
+def __getattr__(name):
+    home = _HOME.get(name)
+    if home is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{home}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -1,0 +1,42 @@
+"""What a command imports: only what it uses (start-up is most of a small
+game's whole process)."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+GAME = "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\n! ^ b' a'\n[SYS_LIVENESS]\nb\n[ENV_LIVENESS]\na\n"
+WATCHED = ("networkx", "numpy", "z3", "lark", "shapely", "jsonschema",
+           "gr1kit.symbolic.counter", "gr1kit.symbolic.unrealizable", "gr1kit.check",
+           "gr1kit.lang", "gr1kit.maps", "gr1kit.run", "gr1kit.sim",
+           "gr1kit.commands.run", "gr1kit.commands.simulate", "gr1kit.commands.explain")
+
+
+def _loaded(*argv) -> set:
+    code = ("import json, sys\n"
+            "from gr1kit.cli import main\n"
+            f"code = main({list(argv)!r})\n"
+            f"print(json.dumps([code, [m for m in {WATCHED!r} if m in sys.modules]]))\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stderr
+    code, mods = json.loads(r.stdout.strip().splitlines()[-1])
+    assert code == 0
+    return set(mods)
+
+
+def test_a_realizability_check_imports_the_solver_only(tmp_path):
+    spec = tmp_path / "g.slugsin"
+    spec.write_text(GAME)
+    assert _loaded("check", str(spec), "--realizability-only", "--no-verify", "-q") == set()
+
+
+@pytest.mark.parametrize("argv", [["--version"], ["--help"]])
+def test_help_and_version_import_no_solver(argv):
+    code = ("import sys\nfrom gr1kit.cli import main\n"
+            f"try:\n    main({argv!r})\nexcept SystemExit:\n    pass\n"
+            "print(sorted(m for m in sys.modules if m.startswith(('dd', 'gr1kit.symbolic'))))\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0 and r.stdout.strip().splitlines()[-1] == "[]", r
