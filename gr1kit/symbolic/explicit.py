@@ -5,14 +5,17 @@ States are valuations of ``x, y`` with a goal counter; from each, one
 successor per input env safety allows, its outputs chosen by the goal's
 output functions (:func:`~gr1kit.symbolic.strategy.output_functions`).
 The enumeration is breadth-first over batches of states, evaluated with
-numpy (:mod:`gr1kit.symbolic.batch`).
+numpy (:mod:`gr1kit.symbolic.batch`).  A small strategy is enumerated in
+plain Python first, the BDDs walked one assignment at a time: importing
+numpy alone costs more than that whole enumeration.  Both make the same
+document, state for state.
 """
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass
 
-from .backend import let
+from .backend import export_dag, let
 from .strategy import SymbolicStrategy, output_functions, variables_doc
 
 __all__ = ["ExplicitStrategy", "extract_explicit"]
@@ -45,7 +48,7 @@ def _strategy_doc(game, sol, init_ids, states) -> dict:
 
 
 def extract_explicit(strategy: SymbolicStrategy, max_states: int = 100_000,
-                     progress=None) -> ExplicitStrategy:
+                     progress=None, *, plain: bool = True) -> ExplicitStrategy:
     """Enumerate the reachable part of ``strategy`` as a Mealy automaton.
 
     Only states reachable from the initial states under the strategy are
@@ -53,13 +56,15 @@ def extract_explicit(strategy: SymbolicStrategy, max_states: int = 100_000,
     ``max_states`` states or ``50 * max_states`` transitions are found.
     Dynamic reordering is paused throughout (the first BDD operation after
     the strategy would otherwise sift a table full of strategy relations,
-    however soon the enumeration stops).
+    however soon the enumeration stops).  With ``plain`` (the default) a
+    small strategy is enumerated without numpy; ``plain=False`` always
+    uses numpy.  Guaranteed: the same result either way.
     """
     with strategy.game.mgr.reordering_paused():
-        return _extract_explicit(strategy, max_states, progress)
+        return _extract_explicit(strategy, max_states, progress, plain)
 
 
-def _extract_explicit(strategy, max_states, progress):
+def _extract_explicit(strategy, max_states, progress, plain=True):
     t0 = time.perf_counter()
     game = strategy.game
     sol = strategy.solution
@@ -91,7 +96,171 @@ def _extract_explicit(strategy, max_states, progress):
             a.update(ya)
             initial.append(a)
 
+    small = _extract_plain(strategy, initial, max_states, progress, t0) if plain else None
+    if small is not None:
+        return small
     return _extract_batched(strategy, initial, max_states, progress, t0)
+
+
+#: The plain enumeration's bounds: input bits (every input of a state is
+#: tried) and BDD nodes visited; past either, the numpy one starts over.
+#: About the time of importing numpy.
+_PLAIN_MAX_INPUT_BITS = 10
+_PLAIN_MAX_STEPS = 500_000
+
+
+class _OverBudget(Exception):
+    """The plain enumeration has done its share of work."""
+
+
+def _extract_plain(strategy, initial, max_states, progress, t0):
+    """:func:`_extract_batched`'s document, made without numpy, or None
+    when the strategy is not small (too many input bits, more work than
+    ``_PLAIN_MAX_STEPS`` node visits, or past ``max_states`` or the
+    transition bound, whose reports the batched enumeration makes).
+
+    It takes the batched enumeration's steps in its order: a batch is the
+    states found and not yet expanded (the transition bound keeps a batch
+    under ``_BATCH_ROWS``), its states' inputs in increasing order (input
+    bit ``k`` is bit ``k`` of the index), the states it finds numbered in
+    the order of :func:`_batched_key`."""
+    game = strategy.game
+    bdd = game.bdd
+    nx = len(game.x)
+    if nx > _PLAIN_MAX_INPUT_BITS:
+        return None
+    cur = list(game.x) + list(game.y)
+    width = len(cur)
+    column = {b: k for k, b in enumerate(cur + list(game.xp) + list(game.yp))}
+    n_goals = len(game.sys_live)
+    max_transitions = _TRANSITIONS_PER_STATE * max_states
+    steps = [0]
+
+    def compile_(roots):
+        nodes, refs = export_dag(bdd, roots)
+        return [(column[v], lo, hi) for v, lo, hi in nodes], refs
+
+    def value(nodes, ref, a):
+        n = 1
+        while ref > 1:
+            c, lo, hi = nodes[ref - 2]
+            ref = hi if a[c] else lo
+            n += 1
+        steps[0] += n
+        if steps[0] > _PLAIN_MAX_STEPS:
+            raise _OverBudget
+        return ref == 1
+
+    env_nodes, env_refs = compile_({"env": game.env_trans})
+    env_ref = env_refs["env"]
+    support = bdd.support(game.env_trans)
+    env_cols = [k for k, b in enumerate(cur) if b in support]
+    inputs = [[bool(i >> k & 1) for k in range(nx)] for i in range(1 << nx)]
+    admissible = {}     # projection onto env safety's support -> admissible inputs
+    goals = [None] * n_goals
+
+    def inputs_of(row):
+        key = tuple(row[k] for k in env_cols)
+        got = admissible.get(key)
+        if got is None:
+            got = admissible[key] = [i for i in range(len(inputs))
+                                     if value(env_nodes, env_ref, row + inputs[i])]
+        return got
+
+    def goal(j):
+        if goals[j] is None:
+            funcs = output_functions(strategy, j, small=False)
+            nodes, refs = compile_({**{b: f for b, f in funcs}, "J": game.sys_live[j]})
+            goals[j] = (nodes, [refs[b] for b, _ in funcs], refs["J"])
+        return goals[j]
+
+    ids, rows, goal_of, successors = {}, [], [], []
+    try:
+        for a in initial:
+            row = [bool(a[b]) for b in cur]
+            key = _batched_key(row, 0)
+            if key not in ids:
+                ids[key] = len(rows)
+                rows.append(row)
+                goal_of.append(0)
+                successors.append(None)
+        init_ids = list(range(len(rows)))
+        known = sum(len(inputs_of(r)) for r in rows)
+        if known > max_transitions:
+            return None
+        head = 0
+        while head < len(rows):
+            if len(rows) > max_states:
+                return None
+            if head + 1 < len(rows) and sum(len(inputs_of(rows[k]))
+                                            for k in range(head, len(rows))) > _BATCH_ROWS:
+                return None     # the batched enumeration would split this batch
+            batch = sorted(range(head, len(rows)), key=goal_of.__getitem__)
+            head = len(rows)
+            found = {}      # key -> (row, goal), of this batch's successors
+            moves = []      # per batch state: its successors' keys
+            for sid in batch:
+                row, j = rows[sid], goal_of[sid]
+                nodes, outs, reached = goal(j)
+                keys = []
+                for i in inputs_of(row):
+                    a = row + inputs[i]
+                    ys = [value(nodes, ref, a) for ref in outs]
+                    nxt_goal = (j + 1) % n_goals if value(nodes, reached, a + ys) else j
+                    nxt = inputs[i] + ys
+                    key = _batched_key(nxt, nxt_goal)
+                    found.setdefault(key, (nxt, nxt_goal))
+                    keys.append(key)
+                moves.append(keys)
+            fresh = []
+            for key in sorted(found):
+                if key not in ids:
+                    if len(rows) >= max_states:
+                        return None
+                    ids[key] = len(rows)
+                    rows.append(found[key][0])
+                    goal_of.append(found[key][1])
+                    successors.append(None)
+                    fresh.append(rows[-1])
+            known += sum(len(inputs_of(r)) for r in fresh)
+            if known > max_transitions:
+                return None
+            for sid, keys in zip(batch, moves):
+                successors[sid] = [ids[k] for k in keys]
+            if progress is not None:
+                progress(f"{head} states expanded, {len(rows)} found")
+    except _OverBudget:
+        return None
+    col = {b: k for k, b in enumerate(cur)}
+    states = []
+    for sid, row in enumerate(rows):
+        valuation = {}
+        for v in game.spec.variables:
+            if v.is_bool:
+                valuation[v.name] = row[col[v.name]]
+            else:
+                valuation[v.name] = v.lo + sum(1 << k for k, b in
+                                               enumerate(game.layout.bits(v.name))
+                                               if row[col[b]])
+        states.append({"id": sid, "valuation": valuation, "goal": goal_of[sid],
+                       "successors": successors[sid]})
+    return ExplicitStrategy(_strategy_doc(game, strategy.solution, init_ids, states), True,
+                            len(states), time.perf_counter() - t0)
+
+
+def _batched_key(row, goal):
+    """The order in which :func:`_extract_batched` numbers the states one
+    batch finds (its ``keys_of``): the bits packed eight to a byte, first
+    bit highest, then the goal in two bytes, big-endian; as a little-endian
+    number where that fits in eight bytes, else as the bytes."""
+    packed = bytearray((len(row) + 7) // 8)
+    for k, bit in enumerate(row):
+        if bit:
+            packed[k >> 3] |= 0x80 >> (k & 7)
+    packed += goal.to_bytes(2, "big")
+    if len(packed) <= 8:
+        return int.from_bytes(packed, "little")
+    return bytes(packed)
 
 
 _BATCH_MAX_INPUT_BITS = 16

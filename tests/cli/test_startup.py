@@ -32,6 +32,14 @@ def test_a_realizability_check_imports_the_solver_only(tmp_path):
     assert _loaded("check", str(spec), "--realizability-only", "--no-verify", "-q") == set()
 
 
+def test_a_small_controller_is_written_without_numpy(tmp_path):
+    spec = tmp_path / "g.slugsin"
+    spec.write_text(GAME)
+    out = tmp_path / "s.json"
+    assert _loaded("check", str(spec), "--no-verify", "-q", "--strategy", str(out)) == set()
+    assert json.loads(out.read_text())["format"] == "gr1kit-strategy"
+
+
 @pytest.mark.parametrize("argv", [["--version"], ["--help"]])
 def test_help_and_version_import_no_solver(argv):
     code = ("import sys\nfrom gr1kit.cli import main\n"

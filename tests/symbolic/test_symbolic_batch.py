@@ -4,6 +4,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
+from gr1kit.testing import gr1_specs
+
 from gr1kit.symbolic import make_manager
 from gr1kit.symbolic.batch import _PACK_ROWS, CompiledBDDs, minterm_columns
 
@@ -80,8 +82,9 @@ def test_minterm_columns_need_every_name_of_the_support():
     assert minterm_columns(bdd, bdd.true, []).shape == (0, 1)
 
 
+@pytest.mark.parametrize("plain", [True, False], ids=["plain", "numpy"])
 @pytest.mark.parametrize("n_env", [5, 6, 7])
-def test_explicit_extraction_counts_admissible_inputs(n_env):
+def test_explicit_extraction_counts_admissible_inputs(n_env, plain):
     # 2^n_env inputs: below 64 env safety is evaluated on bool rows, from 64
     # on on packed words (and batches are sized by admissible inputs).  Every
     # state must have one successor per input env safety allows from it,
@@ -98,7 +101,7 @@ def test_explicit_extraction_counts_admissible_inputs(n_env):
                       "[SYS_TRANS]", "s' <-> e0'", "t' <-> !t",
                       "[ENV_LIVENESS]", "e0", "[SYS_LIVENESS]", "s", ""])
     spec = parse_structuredslugs(text, "batch.structuredslugs")
-    ex = extract_explicit(synthesize_strategy(solve_gr1(spec)))
+    ex = extract_explicit(synthesize_strategy(solve_gr1(spec)), plain=plain)
     assert ex.complete
     res = verify_strategy(spec, ex.doc)
     assert res.ok, res
@@ -179,3 +182,37 @@ def test_explicit_extraction_of_a_wide_game():
     assert {(e0, e1, t) for e0, e1, _, t in later} == {(a, b, c) for a in (False, True)
                                                       for b in (False, True)
                                                       for c in (False, True)}
+
+
+@settings(max_examples=40, deadline=None)
+@given(gr1_specs(max_bits=6), st.sampled_from(["standard", "robotics"]),
+       st.sampled_from([3, 10, 100_000]))
+def test_both_enumerations_make_the_same_automaton(spec, semantics, max_states):
+    # The plain enumeration of a small strategy and numpy's, state for
+    # state; past max_states both give the batched report.
+    from gr1kit.symbolic import extract_explicit, solve_gr1, synthesize_strategy
+    sol = solve_gr1(spec, semantics)
+    if not sol.realizable:
+        return
+    strat = synthesize_strategy(sol)
+    a = extract_explicit(strat, max_states)
+    b = extract_explicit(strat, max_states, plain=False)
+    assert (a.doc, a.complete, a.states, a.reason) == (b.doc, b.complete, b.states, b.reason)
+
+
+def test_the_plain_enumeration_tells_wide_states_apart():
+    # 52 state bits and the goal: the keys are byte strings, ordered as
+    # numpy orders them, so that both number the states alike.
+    from gr1kit.formats.structuredslugs import parse_structuredslugs
+    from gr1kit.symbolic import extract_explicit, solve_gr1, synthesize_strategy
+    from gr1kit.symbolic.explicit import _extract_plain
+    sys_ = [f"s{k}" for k in range(50)]
+    text = "\n".join(["[INPUT]", "a", "b", "[OUTPUT]", *sys_, "[SYS_TRANS]",
+                      *(f"{v}' <-> {'a' if k % 3 else 'b'}'" for k, v in enumerate(sys_)),
+                      "[ENV_LIVENESS]", "b", "!a", "[SYS_LIVENESS]", "s0", "!s1", ""])
+    strat = synthesize_strategy(solve_gr1(parse_structuredslugs(text, "wide")))
+    a = extract_explicit(strat)
+    b = extract_explicit(strat, plain=False)
+    assert a.complete and a.doc == b.doc and a.states > 8
+    assert _extract_plain(strat, [dict(zip(strat.game.x + strat.game.y,
+                                           [False] * (2 + len(sys_))))], 100, None, 0.0)

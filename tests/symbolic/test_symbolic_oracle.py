@@ -187,14 +187,15 @@ def _state_bdd(game, s):
     return game.bdd.cube(bits)
 
 
+@pytest.mark.parametrize("plain", [True, False], ids=["plain", "numpy"])
 @settings(max_examples=40)
 @given(gr1_specs(max_bits=5), st.sampled_from(["standard", "robotics"]),
        st.randoms(use_true_random=False))
-def test_explicit_strategy_never_violates_safety_nor_gets_stuck(spec, semantics, rnd):
+def test_explicit_strategy_never_violates_safety_nor_gets_stuck(plain, spec, semantics, rnd):
     sol = solve_gr1(spec, semantics)
     if not sol.realizable:
         return
-    ex = extract_explicit(synthesize_strategy(sol))
+    ex = extract_explicit(synthesize_strategy(sol), plain=plain)
     assert ex.complete
     doc = ex.doc
     oracle = Game(spec)
