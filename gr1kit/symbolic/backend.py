@@ -7,6 +7,7 @@ suite against each.  This package is the only place that imports ``dd``.
 from __future__ import annotations
 
 import contextlib
+import os
 import time
 import warnings
 from typing import Iterable, Protocol
@@ -82,26 +83,38 @@ class Manager:
         self.reordering_stopped = None   # seconds into the solve, once stopped
 
     # reordering budget ---------------------------------------------------
+    #: (pid, process CPU seconds, CUDD's sifting seconds) when this process
+    #: first checked the budget: what the shares are counted from.
+    _cpu_base = None
+
     def check_reordering_budget(self) -> None:
         """Turn dynamic reordering off for good once CUDD's sifting has
         taken at least ``REORDERING_BUDGET_MIN_SECONDS`` and more than
-        ``REORDERING_BUDGET_FRACTION`` of the time since this manager was
-        made.  Cheap to call often: it reads CUDD's statistics at most
-        every ``_BUDGET_CHECK_SECONDS``.  The encoding and the fixpoints
-        call it; ``reordering_stopped`` records when it fired.
+        ``REORDERING_BUDGET_FRACTION`` of this process's CPU time since it
+        first checked (CUDD times its sifting in CPU time: on a busy
+        machine the wall clock runs far ahead of both, and a forked process
+        counts from the fork).  Cheap to call often: it reads CUDD's
+        statistics at most every ``_BUDGET_CHECK_SECONDS``.  The encoding
+        and the fixpoints call it; ``reordering_stopped`` records when it
+        fired (wall seconds since the manager was made).
         """
+        if self.name != "cudd" or self.reordering_stopped is not None:
+            return
+        base = self._cpu_base
+        if base is None or base[0] != os.getpid():
+            base = self._cpu_base = (os.getpid(), time.process_time(),
+                                     self.cudd_statistics()["reordering_time"])
         now = time.perf_counter()
-        if now < self._next_budget_check or self.name != "cudd" \
-                or self.reordering_stopped is not None:
+        if now < self._next_budget_check:
             return
         self._next_budget_check = now + _BUDGET_CHECK_SECONDS
         if not self.reordering_enabled():
             return
-        spent = self.cudd_statistics()["reordering_time"]
-        elapsed = now - self._started
+        spent = self.cudd_statistics()["reordering_time"] - base[2]
+        elapsed = time.process_time() - base[1]
         if spent >= REORDERING_BUDGET_MIN_SECONDS and spent > REORDERING_BUDGET_FRACTION * elapsed:
             self.bdd.configure(reordering=False)
-            self.reordering_stopped = round(elapsed, 3)
+            self.reordering_stopped = round(now - self._started, 3)
 
     # relational products -------------------------------------------------
     def and_exists(self, u, v, qvars):

@@ -82,6 +82,38 @@ class TestAutoref(BackendConformance):
     backend = "autoref"
 
 
+def test_reordering_budget_counts_cpu_time_from_this_process(monkeypatch):
+    """The budget compares CUDD's sifting (CPU seconds) with this process's
+    CPU seconds: a wall clock that ran far ahead (a busy machine) does not
+    hide that sifting took nearly all of it; a forked process counts from
+    the fork."""
+    import os
+    from gr1kit.symbolic import backend
+    if "cudd" not in available_backends():
+        pytest.skip("dd.cudd not installed")
+    mgr = make_manager("cudd")
+    clock = {"cpu": 10.0, "sift": 0.0}
+    monkeypatch.setattr(backend.time, "process_time", lambda: clock["cpu"])
+    monkeypatch.setattr(type(mgr), "cudd_statistics",
+                        lambda self: {"reordering_time": clock["sift"]})
+    monkeypatch.setattr(backend, "_BUDGET_CHECK_SECONDS", 0.0)
+    monkeypatch.setattr(backend, "REORDERING_BUDGET_MIN_SECONDS", 1.0)
+    mgr._started -= 100.0                      # 100 s of wall clock so far
+    mgr._next_budget_check = 0.0
+    mgr.check_reordering_budget()              # the base: 10 s CPU, no sifting
+    assert mgr._cpu_base == (os.getpid(), 10.0, 0.0)
+    clock.update(cpu=11.0, sift=0.9)
+    mgr.check_reordering_budget()
+    assert mgr.reordering_stopped is None      # under the minimum
+    mgr._cpu_base = (os.getpid() + 1, 0.0, 0.0)  # made before a fork: counted afresh
+    mgr.check_reordering_budget()
+    assert mgr._cpu_base == (os.getpid(), 11.0, 0.9)
+    clock.update(cpu=13.0, sift=2.8)           # 1.9 of 2 CPU seconds sifting
+    mgr.check_reordering_budget()
+    assert mgr.reordering_stopped is not None and mgr.reordering_stopped >= 100.0
+    assert mgr.bdd.configure()["reordering"] is False
+
+
 def test_reordering_budget_turns_reordering_off_for_good(monkeypatch):
     from gr1kit.symbolic import backend
     if "cudd" not in available_backends():
