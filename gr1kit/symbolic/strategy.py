@@ -169,17 +169,20 @@ def _goal_relation(game, j, layers, z_next, allowed, narrow=False):
 def _narrow_first(game, layers, allowed) -> bool:
     """Whether :func:`_goal_relation` should conjoin each layer with
     ``allowed`` before the primed sets, decided once for all goals on the
-    first goal with two layers: whether its first move down a layer is the
-    smaller BDD that way.  A layer times a primed set can be far larger
-    than the relation, or smaller than the layer's part of ``allowed``; the
-    goals of a specification are alike, and deciding per goal costs more
-    than it saves."""
-    for ls in layers:
-        if len(ls) >= 2:
-            (y0, _), (y1, _) = ls[0], ls[1]
-            exact, down = y1 & ~y0, game.prime(y0)
-            return len((allowed & exact) & down) < len(exact & down)
-    return False
+    goal with the most layers: whether its move down from the middle layer
+    is the smaller BDD that way.  A layer times a primed set can be far
+    larger than the relation, or smaller than the layer's part of
+    ``allowed``; the middle layer stands for the many (the first and the
+    last are small on a robot's grid, where the layers are rings of
+    distance around the goal); the goals of a specification are alike, and
+    deciding per goal costs more than it saves."""
+    ls = max(layers, key=len, default=())
+    if len(ls) < 2:
+        return False
+    k = len(ls) // 2
+    (y0, _), (y1, _) = ls[k - 1], ls[k]
+    exact, down = y1 & ~y0, game.prime(y0)
+    return len((allowed & exact) & down) < len(exact & down)
 
 
 _MANY_LAYERS = 8
