@@ -27,7 +27,8 @@ from .solver import Solution
 __all__ = ["SymbolicStrategy", "synthesize_strategy", "output_functions",
            "skolem_functions", "strategy_care_set", "reachable_states",
            "dump_symbolic_strategy", "load_symbolic_strategy", "variables_doc", "bits_doc",
-           "doc_nodes", "PARALLEL_STRATEGY_NODES"]
+           "doc_nodes", "PARALLEL_STRATEGY_NODES",
+           "PARALLEL_STRATEGY_SECONDS"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,8 +56,9 @@ def synthesize_strategy(solution: Solution, jobs: int | None = None,
     relations are the same functions as with one process.  Default: one
     process per CPU, at most ``MAX_BDD_JOBS``, when the iterates have at
     least ``PARALLEL_STRATEGY_NODES`` nodes and there is more than one
-    goal, else 1; 1 without the ``fork`` start method or on a backend other
-    than CUDD.  ``progress`` is called as ``progress(message)`` after each
+    goal, else 1; with more than two goals, 1 as well when the first goal's
+    relation says the rest would take under ``PARALLEL_STRATEGY_SECONDS``;
+    1 without the ``fork`` start method or on a backend other than CUDD.  ``progress`` is called as ``progress(message)`` after each
     goal.  Dynamic reordering is paused throughout.
 
     Raises
@@ -80,19 +82,29 @@ def synthesize_strategy(solution: Solution, jobs: int | None = None,
         allowed = game.sys_trans & z
         layers = [goal_layers(solution, j) for j in range(n)]
         narrow = _narrow_first(game, layers, allowed)
+        chosen = jobs is None
         jobs = _strategy_jobs(mgr, layers, jobs)
 
         def relation(j):
             return _goal_relation(game, j, layers[j], z_next, allowed, narrow)
+        relations = []
+        if chosen and jobs > 1 and n > 2:
+            # The first goal, timed, tells whether the others are worth a
+            # fork (the goals of a specification cost alike).
+            t = time.perf_counter()
+            relations.append(relation(0))
+            say(f"strategy: goal 1/{n}")
+            if (time.perf_counter() - t) * (n - 1) < PARALLEL_STRATEGY_SECONDS:
+                jobs = 1
+        done = len(relations)
         if jobs <= 1:
-            relations = []
-            for j in range(n):
+            for j in range(done, n):
                 relations.append(relation(j))
                 say(f"strategy: goal {j + 1}/{n}")
         else:
-            relations = bdds_in_processes(
-                game.bdd, n, relation, jobs,
-                lambda k: say(f"strategy: goal {k}/{n} ({jobs} processes)"))
+            relations += bdds_in_processes(
+                game.bdd, n - done, lambda k: relation(done + k), min(jobs, n - done),
+                lambda k: say(f"strategy: goal {done + k}/{n} ({jobs} processes)"))
     all_layers = tuple(tuple((y, tuple(xs)) for y, xs in ls) for ls in layers)
     return SymbolicStrategy(solution, tuple(relations), all_layers,
                             time.perf_counter() - t0)
@@ -102,6 +114,12 @@ PARALLEL_STRATEGY_NODES = 1_000
 """Strategies whose iterates (``Y_r`` and ``X_r_i`` of all goals, nodes
 counted with sharing) have fewer nodes are built in one process by default:
 below, a fork and the transfer back cost more than the second process saves."""
+
+PARALLEL_STRATEGY_SECONDS = 0.2
+"""With more than two goals and no ``jobs`` given, the first goal's relation
+is built here first: when it took so little that all the others would take
+less than this many seconds in this process, they are built here too (a fork
+and the transfer back would cost about what a second process saves)."""
 
 
 def _strategy_jobs(mgr, layers, jobs):
