@@ -17,10 +17,10 @@ changes a result (``proofs/gr1-fixpoint.md``, section 1 (g) and (h)).
 """
 from __future__ import annotations
 
-import multiprocessing
 import os
 import queue
 import shutil
+import sys
 import tempfile
 
 __all__ = ["GoalSharer", "OrderRace", "bdds_in_processes", "map_in_processes",
@@ -33,10 +33,20 @@ grow with the CPUs beyond this."""
 
 
 def no_children() -> bool:
-    """Whether this process may not fork workers: no ``fork`` start
-    method, or a daemonic process (multiprocessing refuses it children)."""
-    return ("fork" not in multiprocessing.get_all_start_methods()
-            or multiprocessing.current_process().daemon)
+    """Whether this process may not fork workers: no ``fork``, or a
+    daemonic process (multiprocessing refuses it children; such a process
+    has imported multiprocessing)."""
+    if not hasattr(os, "fork"):
+        return True
+    mp = sys.modules.get("multiprocessing")
+    return mp is not None and mp.current_process().daemon
+
+
+def _fork_context():
+    """multiprocessing's ``fork`` context.  multiprocessing is imported on
+    the first fork: a small solve, which never forks, does without it."""
+    import multiprocessing
+    return multiprocessing.get_context("fork")
 
 
 def goal_jobs(jobs: int | None, n: int, big) -> int:
@@ -72,7 +82,7 @@ def _fork(target, args, tmp, duplex=True):
     unless ``duplex``), and return ``(this end, process)``.  If it cannot
     start, the pipe is closed, the directory ``tmp`` removed and the error
     raised."""
-    ctx = multiprocessing.get_context("fork")
+    ctx = _fork_context()
     conn, child = ctx.Pipe(duplex)
     proc = ctx.Process(target=_helper_main, args=(target, child, conn, *args, tmp),
                        daemon=True)
@@ -206,7 +216,7 @@ class GoalSharer:
         self.tmp = tempfile.mkdtemp(prefix="gr1kit-fixpoint-")
         self.alive = True
         self._rounds = 0
-        ctx = multiprocessing.get_context("fork")
+        ctx = _fork_context()
         # ends[0]: the next index this process takes; ends[1]: the next the
         # partner takes (counting down).  Done when they cross.  The last
         # goal is the partner's from the start, so that it has one even if
@@ -423,7 +433,7 @@ def bdds_in_processes(bdd, n: int, compute, jobs: int, done=None) -> list:
     them.
     """
     done = done or (lambda k: None)
-    ctx = multiprocessing.get_context("fork")
+    ctx = _fork_context()
     counter = ctx.Value("i", 0)
     finished = ctx.Queue()
     out = [None] * n
@@ -508,7 +518,7 @@ def map_in_processes(fn, n: int, jobs: int):
     global _FORKED_TASK
     _FORKED_TASK = fn
     try:
-        ctx = multiprocessing.get_context("fork")
+        ctx = _fork_context()
         with ctx.Pool(jobs) as pool:
             yield from pool.imap_unordered(_run_forked_task, range(n))
     finally:

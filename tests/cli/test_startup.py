@@ -7,7 +7,7 @@ import sys
 import pytest
 
 GAME = "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\n! ^ b' a'\n[SYS_LIVENESS]\nb\n[ENV_LIVENESS]\na\n"
-WATCHED = ("networkx", "numpy", "z3", "lark", "shapely", "jsonschema",
+WATCHED = ("networkx", "numpy", "z3", "lark", "shapely", "jsonschema", "multiprocessing",
            "gr1kit.symbolic.counter", "gr1kit.symbolic.unrealizable", "gr1kit.check",
            "gr1kit.lang", "gr1kit.maps", "gr1kit.run", "gr1kit.sim",
            "gr1kit.commands.run", "gr1kit.commands.simulate", "gr1kit.commands.explain")

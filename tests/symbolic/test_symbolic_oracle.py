@@ -528,7 +528,7 @@ def test_no_fork_means_one_process(monkeypatch, tmp_path, race):
     # in one process and leaves no directory, with a partner or a rival.
     import multiprocessing
     import tempfile
-    from gr1kit.symbolic import encode_spec, goal_layers, processes, solve_game
+    from gr1kit.symbolic import encode_spec, goal_layers, solve_game
     real = multiprocessing.get_context
 
     class NoFork:
@@ -546,7 +546,7 @@ def test_no_fork_means_one_process(monkeypatch, tmp_path, race):
             proc.start = start
             return proc
 
-    monkeypatch.setattr(processes.multiprocessing, "get_context", lambda m: NoFork(real(m)))
+    monkeypatch.setattr(multiprocessing, "get_context", lambda m: NoFork(real(m)))
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     spec = zoo_spec("late_goal")
     game = encode_spec(spec)
