@@ -67,8 +67,34 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 
 def entry() -> int:
     """The ``gr1kit`` program (console script and ``python -m gr1kit``):
-    :func:`main` with the hard stop of ``--timeout``."""
-    return main(supervise=True)
+    :func:`main` with the hard stop of ``--timeout``; the process then ends
+    at once (:func:`_end_now`)."""
+    return _end_now(main(supervise=True))
+
+
+def _end_now(code: int) -> int:
+    """End the process with ``code``: output flushed and the ``atexit``
+    handlers run (multiprocessing's and tempfile's clean-ups among them),
+    but not the interpreter's teardown, which frees every BDD node, CUDD's
+    tables and every module one by one, a sizeable part of a small game's
+    whole run: the operating system takes the memory back at once.
+    Returns ``code`` (a normal exit) where ``atexit`` cannot be run first."""
+    import atexit
+    run_handlers = getattr(atexit, "_run_exitfuncs", None)
+    if run_handlers is None:
+        return code
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    run_handlers()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(code)
 
 
 def main(argv=None, supervise: bool = False) -> int:

@@ -48,3 +48,23 @@ def test_help_and_version_import_no_solver(argv):
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                        timeout=120)
     assert r.returncode == 0 and r.stdout.strip().splitlines()[-1] == "[]", r
+
+
+def test_the_program_ends_at_once_after_running_the_exit_handlers(tmp_path):
+    """The console script's process skips the interpreter's teardown, yet
+    its output is all there, its exit code kept and atexit's handlers run
+    (multiprocessing and tempfile clean up in them)."""
+    spec = tmp_path / "g.slugsin"
+    spec.write_text(GAME.replace("[ENV_LIVENESS]\na\n", ""))   # unrealizable: exit 1
+    code = ("import atexit, sys\n"
+            "atexit.register(lambda: print('handler ran', flush=True))\n"
+            "from gr1kit.cli import entry\n"
+            f"sys.argv = ['gr1kit', 'check', {str(spec)!r}, '--json', '-q']\n"
+            "entry()\n"
+            "print('not reached')\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 1, r.stderr
+    report, _, rest = r.stdout.rpartition("}")
+    assert json.loads(report + "}")["realizable"] is False
+    assert rest.strip() == "handler ran"
