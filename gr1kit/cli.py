@@ -53,23 +53,52 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The ``gr1kit`` argument parser, with every command, or with command
+    ``only`` alone (which imports that command's module only)."""
     parser = _Parser(prog="gr1kit", description=DESCRIPTION, epilog=EPILOG)
     from . import __version__
     parser.add_argument("--version", action="version", version=f"gr1kit {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name, module in COMMANDS.items():
-        mod = importlib.import_module(f"{__package__}.commands.{module}")
-        mod.add_parser(sub)
-        add_memory_argument(sub.choices[name])
+        if only is None or name == only:
+            mod = importlib.import_module(f"{__package__}.commands.{module}")
+            mod.add_parser(sub)
+            add_memory_argument(sub.choices[name])
     return parser
 
 
 def entry() -> int:
     """The ``gr1kit`` program (console script and ``python -m gr1kit``):
-    :func:`main` with the hard stops of ``--timeout`` and ``--memory``."""
-    return main(supervise=True)
+    :func:`main` with the hard stops of ``--timeout`` and ``--memory``; the
+    process then ends at once (:func:`_end_now`)."""
+    return _end_now(main(supervise=True))
+
+
+def _end_now(code: int) -> int:
+    """End the process with ``code``: output flushed and the ``atexit``
+    handlers run (multiprocessing's and tempfile's clean-ups among them),
+    but not the interpreter's teardown, which frees every BDD node, CUDD's
+    tables and every module one by one, a sizeable part of a small game's
+    whole run: the operating system takes the memory back at once.
+    Returns ``code`` (a normal exit) where ``atexit`` cannot be run first."""
+    import atexit
+    run_handlers = getattr(atexit, "_run_exitfuncs", None)
+    if run_handlers is None:
+        return code
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    run_handlers()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(code)
 
 
 def main(argv=None, supervise: bool = False) -> int:
@@ -83,7 +112,10 @@ def main(argv=None, supervise: bool = False) -> int:
     time budget by more than a few seconds or its processes together hold
     a tenth more than the memory budget (:mod:`gr1kit.commands._supervise`).
     """
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # A command line naming its command needs that command's parser alone;
+    # any other (--help, --version, a misspelt command) gets all of them.
+    parser = build_parser(argv[0] if argv and argv[0] in COMMANDS else None)
     args = parser.parse_args(argv)
     seconds = getattr(args, "timeout", None)
     before = memory_budget()

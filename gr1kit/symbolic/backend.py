@@ -9,6 +9,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import functools
+import os
 import time
 import warnings
 import weakref
@@ -16,6 +17,7 @@ from typing import Iterable, Protocol
 
 from ..limits import memory_budget, recognise_exhaustion
 from . import _cudd_direct
+from ._dd_import import import_dd
 
 __all__ = ["BACKENDS", "BDDManager", "make_manager", "available_backends", "export_dag",
            "import_dag", "let"]
@@ -108,26 +110,38 @@ class Manager:
         return self.max_memory is not None and used >= 0.95 * self.max_memory
 
     # reordering budget ---------------------------------------------------
+    #: (pid, process CPU seconds, CUDD's sifting seconds) when this process
+    #: first checked the budget: what the shares are counted from.
+    _cpu_base = None
+
     def check_reordering_budget(self) -> None:
         """Turn dynamic reordering off for good once CUDD's sifting has
         taken at least ``REORDERING_BUDGET_MIN_SECONDS`` and more than
-        ``REORDERING_BUDGET_FRACTION`` of the time since this manager was
-        made.  Cheap to call often: it reads CUDD's statistics at most
-        every ``_BUDGET_CHECK_SECONDS``.  The encoding and the fixpoints
-        call it; ``reordering_stopped`` records when it fired.
+        ``REORDERING_BUDGET_FRACTION`` of this process's CPU time since it
+        first checked (CUDD times its sifting in CPU time: on a busy
+        machine the wall clock runs far ahead of both, and a forked process
+        counts from the fork).  Cheap to call often: it reads CUDD's
+        statistics at most every ``_BUDGET_CHECK_SECONDS``.  The encoding
+        and the fixpoints call it; ``reordering_stopped`` records when it
+        fired (wall seconds since the manager was made).
         """
+        if self.name != "cudd" or self.reordering_stopped is not None:
+            return
+        base = self._cpu_base
+        if base is None or base[0] != os.getpid():
+            base = self._cpu_base = (os.getpid(), time.process_time(),
+                                     self.cudd_statistics()["reordering_time"])
         now = time.perf_counter()
-        if now < self._next_budget_check or self.name != "cudd" \
-                or self.reordering_stopped is not None:
+        if now < self._next_budget_check:
             return
         self._next_budget_check = now + _BUDGET_CHECK_SECONDS
         if not self.reordering_enabled():
             return
-        spent = self.cudd_statistics()["reordering_time"]
-        elapsed = now - self._started
+        spent = self.cudd_statistics()["reordering_time"] - base[2]
+        elapsed = time.process_time() - base[1]
         if spent >= REORDERING_BUDGET_MIN_SECONDS and spent > REORDERING_BUDGET_FRACTION * elapsed:
             self.bdd.configure(reordering=False)
-            self.reordering_stopped = round(elapsed, 3)
+            self.reordering_stopped = round(now - self._started, 3)
 
     # relational products -------------------------------------------------
     def and_exists(self, u, v, qvars):
@@ -302,20 +316,18 @@ def _load(backend: str):
         raise ValueError(f"unknown BDD backend {backend!r}; choose one of {', '.join(BACKENDS)}")
     if backend in ("auto", "cudd"):
         try:
-            import dd.cudd as mod
-            return "cudd", mod
+            return "cudd", import_dd("dd.cudd")
         except ImportError:
             if backend == "cudd":
                 raise
-    import dd.autoref as mod
-    return "autoref", mod
+    return "autoref", import_dd("dd.autoref")
 
 
 def available_backends() -> list:
     """Backends that import on this machine, best first."""
     out = []
     try:
-        import dd.cudd  # noqa: F401
+        import_dd("dd.cudd")
         out.append("cudd")
     except ImportError:
         pass

@@ -187,14 +187,15 @@ def _state_bdd(game, s):
     return game.bdd.cube(bits)
 
 
+@pytest.mark.parametrize("plain", [True, False], ids=["plain", "numpy"])
 @settings(max_examples=40)
 @given(gr1_specs(max_bits=5), st.sampled_from(["standard", "robotics"]),
        st.randoms(use_true_random=False))
-def test_explicit_strategy_never_violates_safety_nor_gets_stuck(spec, semantics, rnd):
+def test_explicit_strategy_never_violates_safety_nor_gets_stuck(plain, spec, semantics, rnd):
     sol = solve_gr1(spec, semantics)
     if not sol.realizable:
         return
-    ex = extract_explicit(synthesize_strategy(sol))
+    ex = extract_explicit(synthesize_strategy(sol), plain=plain)
     assert ex.complete
     doc = ex.doc
     oracle = Game(spec)
@@ -527,7 +528,7 @@ def test_no_fork_means_one_process(monkeypatch, tmp_path, race):
     # in one process and leaves no directory, with a partner or a rival.
     import multiprocessing
     import tempfile
-    from gr1kit.symbolic import encode_spec, goal_layers, processes, solve_game
+    from gr1kit.symbolic import encode_spec, goal_layers, solve_game
     real = multiprocessing.get_context
 
     class NoFork:
@@ -545,7 +546,7 @@ def test_no_fork_means_one_process(monkeypatch, tmp_path, race):
             proc.start = start
             return proc
 
-    monkeypatch.setattr(processes.multiprocessing, "get_context", lambda m: NoFork(real(m)))
+    monkeypatch.setattr(multiprocessing, "get_context", lambda m: NoFork(real(m)))
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     spec = zoo_spec("late_goal")
     game = encode_spec(spec)
