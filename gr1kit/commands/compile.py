@@ -78,6 +78,9 @@ def run(args) -> int:
     if kind == ".slugsin" and spec.semantics == "robotics":
         warn(f"{args.output} is slugs' format, which records no semantics: check it with"
              " --semantics robotics (slugs: --sysInitRoboticsSemantics) as the task asks")
+    if kind == ".slugsin" and (task.groups or task.resynthesis_triggers):
+        warn(f"{args.output} is slugs' format, which records no groups or re-synthesis"
+             " triggers: a .json output keeps them for an explorer")
     for w in task.warnings:
         warn(w)
     return 0

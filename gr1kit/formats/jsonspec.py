@@ -41,7 +41,7 @@ from ..errors import InputError, SchemaError, SpecSyntaxError
 from ..files import decode_json, write_text_atomic
 from ..logic.parser import RESERVED_WORDS, is_name, parse_formula
 from ..logic.printer import to_text
-from ..logic.spec import (PARTS, SECTION_OF_PART, GR1Spec, Source, whole_number,
+from ..logic.spec import (PARTS, SECTION_OF_PART, Exploration, GR1Spec, Source, whole_number,
                           Variable, make_conjuncts, validate_spec)
 from .schemas import load_schema
 
@@ -159,12 +159,35 @@ def _read_spec(doc: dict, path: str | None, locator: "_Locator | None") -> GR1Sp
         located[part] = make_conjuncts(part, formulas, json_sources, ids)
     name = doc.get("name", path if path is not None else "<spec>")
     semantics = doc.get("semantics")
-    spec = GR1Spec(variables=variables, name=name, semantics=semantics, **parts)
+    exploration = _read_exploration(doc.get("exploration"), variables, path, locator)
+    spec = GR1Spec(variables=variables, name=name, semantics=semantics,
+                   exploration=exploration, **parts)
     # Validate a twin whose sources are positions in this file, so that a
     # type or fragment error points at the JSON string the user can edit,
     # even for conjuncts whose recorded source is an English sentence.
     validate_spec(GR1Spec(variables=variables, name=name, **located))
     return spec
+
+
+def _read_exploration(block, variables, path, locator) -> "Exploration | None":
+    """The ``"exploration"`` block (schema-checked), its names checked
+    against the variables: a trigger's sensor is an env variable, its
+    action a sys variable, its group one of the block's groups."""
+    if block is None:
+        return None
+    owners = {v.name: v.owner for v in variables}
+    for i, t in enumerate(block["triggers"]):
+        for key, owner in (("sensor", "env"), ("action", "sys")):
+            if owners.get(t[key]) != owner:
+                raise _schema_error(path, locator, ("exploration", "triggers", i, key),
+                                    f"{t[key]!r} is not a declared {owner} variable")
+        if t["group"] is not None and t["group"] not in block["groups"]:
+            raise _schema_error(path, locator, ("exploration", "triggers", i, "group"),
+                                f"{t['group']!r} is not one of the block's groups")
+    return Exploration(
+        groups=tuple((g, tuple(members)) for g, members in block["groups"].items()),
+        triggers=tuple((t["sensor"], t["action"], t["group"]) for t in block["triggers"]),
+        order=block["order"])
 
 
 def _read_variables(block: dict, path, locator) -> tuple:
@@ -450,6 +473,12 @@ def spec_to_document(spec: GR1Spec, *, sources: bool = True) -> dict:
     doc = {"format": SPEC_FORMAT, "version": SPEC_VERSION, "name": spec.name}
     if spec.semantics is not None:
         doc["semantics"] = spec.semantics
+    if spec.exploration is not None:
+        e = spec.exploration
+        doc["exploration"] = {
+            "groups": {g: list(members) for g, members in e.groups},
+            "triggers": [{"sensor": s, "action": a, "group": g} for s, a, g in e.triggers],
+            "order": e.order}
     doc["variables"] = variables
     for part in PARTS:
         items = []

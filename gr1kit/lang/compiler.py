@@ -38,7 +38,7 @@ from lark import Token, Tree
 from ..errors import SpecSemanticError
 from ..logic.ast import (FALSE, TRUE, Const, Iff, Implies, Var, conj, disj, neg,
                          prime)
-from ..logic.spec import Conjunct, GR1Spec, Source, Variable, validate_spec
+from ..logic.spec import Conjunct, Exploration, GR1Spec, Source, Variable, validate_spec
 from .locations import ENCODINGS, make_encoding
 from .model import (EXPLORATION_ORDERS, CompiledTask, CompileOptions, InitialState,
                     ResynthesisTrigger, Topology, Vocabulary, var_name)
@@ -654,6 +654,10 @@ class _Compiler:
         )
         validate_spec(spec)
         groups = tuple((g, self.groups[g]) for g in self.defined_groups)
+        spec = replace(spec, exploration=Exploration(
+            tuple((g, tuple(members)) for g, members in groups),
+            tuple((var_name(t.sensor), var_name(t.action), t.group) for t in self.triggers),
+            self.options.exploration))
         return CompiledTask(spec, groups, tuple(self.triggers), self.options.encoding,
                             self.options.exploration, self.options.semantics, self.topo,
                             self.vocab, self.program, self.options, tuple(self.memory),

@@ -10,13 +10,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Mapping
 
-from ..logic.spec import GR1Spec
+from ..logic.spec import EXPLORATION_ORDERS, GR1Spec
 from .parser import Program
 
 __all__ = ["Vocabulary", "Topology", "CompileOptions", "InitialState", "ResynthesisTrigger",
            "CompiledTask", "EXPLORATION_ORDERS", "var_name"]
-
-EXPLORATION_ORDERS = ("dfs", "bfs")
 
 
 def var_name(word: str) -> str:

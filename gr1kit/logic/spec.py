@@ -21,7 +21,7 @@ from .ast import Arith, Compare, Temporal, Var, children, is_term
 from .semantics import SEMANTICS
 
 __all__ = [
-    "Variable", "Source", "Conjunct", "GR1Spec", "PARTS", "SECTION_OF_PART",
+    "Variable", "Source", "Conjunct", "GR1Spec", "Exploration", "EXPLORATION_ORDERS", "PARTS", "SECTION_OF_PART",
     "PART_OF_SECTION", "validate_spec", "make_conjuncts", "whole_number", "MAX_DIGITS",
 ]
 
@@ -60,6 +60,31 @@ SECTION_OF_PART = {
     "env_liveness": "ENV_LIVENESS", "sys_liveness": "SYS_LIVENESS",
 }
 PART_OF_SECTION = {v: k for k, v in SECTION_OF_PART.items()}
+
+
+#: The orders in which an explorer pursues the goals a new region brings
+#: (Algorithm 2): depth first (the new goals first) or breadth first.
+EXPLORATION_ORDERS = ("dfs", "bfs")
+
+
+@dataclass(frozen=True)
+class Exploration:
+    """What a compiled task tells an explorer beyond its formulas.
+
+    Parameters
+    ----------
+    groups : tuple of (str, tuple of str)
+        Each group and its members, as the task defines them.
+    triggers : tuple of (str, str, str or None)
+        Each re-synthesis trigger: its sensor, its action and the group a
+        region found joins (None for a plain ``do re-synthesize``).
+    order : {"dfs", "bfs"}
+        The exploration order (:data:`EXPLORATION_ORDERS`).
+    """
+
+    groups: tuple = ()
+    triggers: tuple = ()
+    order: str = "dfs"
 
 
 @dataclass(frozen=True)
@@ -132,6 +157,10 @@ class GR1Spec:
         (:data:`~gr1kit.logic.semantics.SEMANTICS`), when its file says so
         (a task, an LTLMoP project, a spec JSON with ``"semantics"``);
         None when it does not (slugs' formats).
+    exploration : Exploration or None
+        What the task compiled into this specification tells an explorer
+        (its groups, re-synthesis triggers and exploration order); None
+        for a specification that no task made.
     """
 
     variables: tuple = ()
@@ -143,6 +172,7 @@ class GR1Spec:
     sys_liveness: tuple = ()
     name: str = "<spec>"
     semantics: str | None = None
+    exploration: "Exploration | None" = None
 
     @property
     def env_vars(self) -> tuple:

@@ -54,7 +54,7 @@ def test_compile_writes_what_the_suffix_says(capsys, tmp_path):
     assert main(["compile", TASK, "-o", str(out)]) == 0
     assert out.read_text().startswith("[INPUT]")
     err = capsys.readouterr().err
-    assert "records no semantics" in err
+    assert "records no semantics" in err and "records no groups" in err
     spec = load_spec(str(out))
     assert spec.semantics is None and len(spec.variables) == len(load_spec(TASK).variables)
     assert main(["compile", TASK, "-o", str(tmp_path / "t.txt")]) == 2

@@ -124,3 +124,31 @@ def test_a_compiled_task_keeps_its_semantics(tmp_path):
     out = tmp_path / "spec.json"
     assert main(["compile", EX1, "-o", str(out)]) == 0
     assert load_spec(str(out)).semantics == load_spec(EX1).semantics == "robotics"
+
+
+def test_a_compiled_task_keeps_its_groups_triggers_and_exploration_order(tmp_path):
+    out = tmp_path / "spec.json"
+    assert main(["compile", EX1, "-o", str(out)]) == 0
+    written, compiled = load_spec(str(out)).exploration, load_spec(EX1).exploration
+    assert written == compiled
+    assert written.groups == (("Safe", ("r0", "r1")), ("Dangerous", ("r2", "r3")))
+    assert written.triggers == (("safeNewRegion", "re_synthesize", "Safe"),
+                                ("dangerousNewRegion", "re_synthesize", "Dangerous"))
+    assert written.order == "dfs"
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda e: e["triggers"][0].update(sensor="nothing"), "'nothing' is not a declared env"),
+    (lambda e: e["triggers"][0].update(action="safeNewRegion"),
+     "'safeNewRegion' is not a declared sys"),
+    (lambda e: e["triggers"][0].update(group="Nowhere"), "'Nowhere' is not one of the block"),
+    (lambda e: e.update(order="sideways"), "exploration.order"),
+])
+def test_an_exploration_block_names_only_what_the_spec_declares(tmp_path, edit, message):
+    out = tmp_path / "spec.json"
+    assert main(["compile", EX1, "-o", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    edit(doc["exploration"])
+    out.write_text(json.dumps(doc))
+    with pytest.raises(SchemaError, match=message):
+        load_spec(str(out))
