@@ -1,7 +1,7 @@
 """Coverage-guided fuzzing of every reader gr1kit has, bounded in time.
 
     .venv/bin/pip install atheris
-    .venv/bin/python benchmarks/fuzz_readers.py --minutes 60 --out /tmp/gr1kit-fuzz
+    .venv/bin/python benchmarks/fuzz_readers.py --minutes 60 --out ../fuzz-out
 
 Each input is one byte choosing a target (``tests/fuzzing.py``: slugsin,
 structuredslugs, spec JSON, task JSON, map JSON, GeoJSON, LTLMoP .spec and
