@@ -93,6 +93,11 @@ class Manager:
         self._started = time.perf_counter()
         self._next_budget_check = self._started + _BUDGET_CHECK_SECONDS
         self.reordering_stopped = None   # seconds into the solve, once stopped
+        # What encode_spec leaves for a later game on this manager: the bits
+        # it declared (and paired in a reordering group), and the BDD of each
+        # conjunct by (formula, integer bit layout).
+        self.grouped_bits = set()
+        self.formulas = {}
         if self.max_memory is not None and self.name == "cudd":
             _LIMITED.add(self)
 

@@ -196,15 +196,20 @@ def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto"
     bdd = mgr.bdd
     layout = IntLayout(spec.variables)
     env_bits, sys_bits = [], []
+    # Bits a kept manager declared and grouped for an earlier game are
+    # neither declared nor grouped again; bits only declared (in an order
+    # of the caller's, :func:`declare_in_order`) are grouped here.
+    grouped = mgr.grouped_bits
     for v in spec.variables:
         bits = [v.name] if v.is_bool else layout.bits(v.name)
         for b in bits:
-            if b in bdd.vars:      # a kept manager declared it for an earlier game
+            if b in grouped:
                 continue
             bdd.declare(b, b + "'")
             if group_pairs and mgr.name == "cudd" \
                     and bdd.level_of_var(b + "'") == bdd.level_of_var(b) + 1:
                 bdd.group({b: 2})
+            grouped.add(b)
         (env_bits if v.owner == "env" else sys_bits).extend(bits)
     env_type, sys_type = bdd.true, bdd.true
     env_type_p, sys_type_p = bdd.true, bdd.true
@@ -220,7 +225,7 @@ def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto"
             sys_type, sys_type_p = sys_type & c, sys_type_p & cp
     conj_bdds = {}
     parts = {}
-    known = getattr(mgr, "formulas", {})   # the BDDs of an earlier game on this manager
+    known = mgr.formulas   # the BDDs of an earlier game on this manager
     made = {}
     for part in PARTS:
         us = []
