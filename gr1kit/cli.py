@@ -87,17 +87,10 @@ def _end_now(code: int) -> int:
     run_handlers = getattr(atexit, "_run_exitfuncs", None)
     if run_handlers is None:
         return code
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except (OSError, ValueError):
-            pass
+    from .commands._supervise import flush_standard_streams
+    flush_standard_streams()
     run_handlers()
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except (OSError, ValueError):
-            pass
+    flush_standard_streams()
     os._exit(code)
 
 

@@ -36,7 +36,7 @@ import tempfile
 import time
 
 __all__ = ["supervised", "publish", "current_phase", "grace", "memory_grace",
-           "can_supervise", "tree_memory_mb", "say_line"]
+           "can_supervise", "tree_memory_mb", "say_line", "flush_standard_streams"]
 
 _SLOT = 1 << 15
 _board = None  # the child's _Board while supervised
@@ -106,6 +106,16 @@ def current_phase() -> str | None:
     return _phase
 
 
+def flush_standard_streams() -> None:
+    """Flush stdout and stderr before ``os._exit``, which does not; a
+    stream whose reader is gone or that is closed is left as it is."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+
+
 def supervised(seconds: float | None, body, memory_mb: int | None = None) -> int:
     """Run ``body() -> exit code`` in a forked child with a hard stop
     :func:`grace` seconds after ``seconds`` (None: no time limit) and once
@@ -143,11 +153,7 @@ def supervised(seconds: float | None, body, memory_mb: int | None = None) -> int
         except BaseException:  # noqa: BLE001 - body() reports its own errors
             code = 5
         finally:
-            for stream in (sys.stdout, sys.stderr):
-                try:
-                    stream.flush()
-                except (OSError, ValueError):
-                    pass
+            flush_standard_streams()
             os._exit(code)
     hard_at = None if seconds is None else start + seconds + grace(seconds)
     return _wait(pid, hard_at, seconds, board, base, memory_mb)

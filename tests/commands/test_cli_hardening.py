@@ -162,26 +162,6 @@ def _spin(seconds):
         pass
 
 
-def test_an_alarm_during_a_finalizer_still_stops_the_command(capsys):
-    # Python prints an exception raised in __del__ and drops it; z3's
-    # objects have finalizers that run throughout a check.
-    import argparse
-
-    from gr1kit.cli import _dispatch
-    from gr1kit.commands._common import within_budget
-
-    def body():
-        _SlowToDie()          # the alarm comes while this one is finalized
-        for _ in range(200):
-            _spin(0.01)
-        return 0
-
-    args = argparse.Namespace(timeout=0.05, json=False)
-    args.run = lambda a: within_budget(a, body, "verify", dict)
-    assert _dispatch(args) == 3
-    assert capsys.readouterr().err == "gr1kit: over the time budget of 0.05 s\n"
-
-
 class _SlowToDieInCtypes:
     def __del__(self):
         import ctypes
@@ -191,16 +171,19 @@ class _SlowToDieInCtypes:
             f(-3)
 
 
-def test_an_alarm_inside_ctypes_inside_a_finalizer_still_stops_the_command(capsys):
-    # z3's AstRef.__del__ calls Z3_dec_ref through ctypes: the alarm there
-    # is an ArgumentError that Python prints and drops.
+@pytest.mark.parametrize("finalized", [_SlowToDie, _SlowToDieInCtypes])
+def test_an_alarm_during_a_finalizer_still_stops_the_command(capsys, finalized):
+    # Python prints an exception raised in __del__ and drops it; z3's
+    # objects have finalizers that run throughout a check.  z3's
+    # AstRef.__del__ calls Z3_dec_ref through ctypes: the alarm there is an
+    # ArgumentError that Python prints and drops.
     import argparse
 
     from gr1kit.cli import _dispatch
     from gr1kit.commands._common import within_budget
 
     def body():
-        _SlowToDieInCtypes()
+        finalized()          # the alarm comes while this one is finalized
         for _ in range(200):
             _spin(0.01)
         return 0
