@@ -3,13 +3,13 @@
 The robot stands still while it re-synthesizes; this runner measures, in
 the explorer itself, the time from the break to the resumed controller
 (rewrite, compile, solve, extract, verify with z3, certify H1-H5: the
-summary's ``seconds.total``), on random convex partitions of a square into
-``n + 1`` regions of which one is hidden and found, next to the robot, at
-step 1.  The task is the search-and-rescue template of Example 1 over the
-map: a third of the regions dangerous (each a goal), a fifth safe, the
-hidden region dangerous.  Each size is run ``--samples`` times (different
-maps), from scratch and incrementally (``RunOptions.incremental``), in one
-process, alternating, so that both see the same machine.
+summary's ``seconds.total``), on random floor plans of ``n + 1`` regions
+of which one is hidden and found the first time the robot is next to it
+(:func:`gr1kit.bench.make_instance`, the search-and-rescue template of
+Example 1: halls and most rooms dangerous, each a goal; the initial room
+safe).  Each size is run ``--samples`` times (different maps), from
+scratch and incrementally (``RunOptions.incremental``), in one process,
+alternating, so that both see the same machine.
 
 Usage::
 
@@ -25,8 +25,6 @@ import argparse
 import csv
 import json
 import os
-import random
-import statistics
 import sys
 import tempfile
 import time
@@ -34,57 +32,28 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
-from gr1kit.maps import adjacency_graph, map_to_json, random_convex_partition  # noqa: E402
+from dataclasses import replace  # noqa: E402
+
+from gr1kit.bench import RunStopped, StopAfterFinds, make_instance, write_instance  # noqa: E402
 from gr1kit.run import RunOptions, explore  # noqa: E402
 
 
 def instance(n: int, seed: int, encoding: str, where: str):
     """Write a task and an events file for one random map; return their paths."""
-    rng = random.Random(seed)
-    m = random_convex_partition(n + 1, rng)
-    g = adjacency_graph(m, 0.05)
-    names = list(m.names)
-    hidden = rng.choice([r for r in names if g.degree(r) > 0])
-    start = rng.choice(sorted(g.neighbors(hidden)))
-    known = [r for r in m.regions if r.name != hidden]
-    doc = map_to_json(m)
-    doc["regions"] = [r for r in doc["regions"] if r["name"] != hidden]
-    rest = [r.name for r in known]
-    dangerous = rest[1::3] or rest[:1]
-    safe = rest[::5] or rest[:1]
-    task = {
-        "format": "gr1kit-task", "version": 1, "name": f"random{n}-{seed}",
-        "map": doc, "robot": {"size": 0.05, "safety_factor": 1.0},
-        "sensors": ["person", "newDanger"], "actions": ["guide", "re-synthesize"],
-        "initial_region": start,
-        "english": ["Environment starts with false", "Robot starts with false",
-                    f"Group Safe is {', '.join(safe)}",
-                    f"Group Dangerous is {', '.join(dangerous)}",
-                    "If you are activating guide then visit any Safe",
-                    "If you are not activating guide then visit all Dangerous",
-                    "guide is set on person and reset on false",
-                    "If you are sensing newDanger then do re-synthesize and add to Dangerous",
-                    "If you are sensing newDanger then stay there",
-                    "If you are not sensing newDanger then do not re-synthesize",
-                    "Infinitely often not newDanger"],
-        "options": {"encoding": encoding, "semantics": "robotics", "exploration": "dfs"},
-    }
-    poly = next(r for r in map_to_json(m)["regions"] if r["name"] == hidden)["polygon"]
-    events = {"format": "gr1kit-events", "version": 1, "steps": 3, "events": [
-        {"in_region": start, "discover": {"sensor": "newDanger", "region": hidden,
-                                          "polygon": poly}}]}
-    tp, ep = os.path.join(where, f"t{n}-{seed}.json"), os.path.join(where, f"e{n}-{seed}.json")
-    with open(tp, "w") as fh:
-        json.dump(task, fh)
-    with open(ep, "w") as fh:
-        json.dump(events, fh)
-    return tp, ep
+    inst = make_instance(n + 1, n, "search_rescue", seed)
+    task = dict(inst.task, options=dict(inst.task["options"], encoding=encoding))
+    return write_instance(replace(inst, task=task), os.path.join(where, f"{n}-{seed}"))
 
 
 def latency(task, events, where, incremental: bool) -> dict:
     out = tempfile.mkdtemp(dir=where)
-    s = explore(task, events, out, RunOptions(steps=3, incremental=incremental)).summary
-    (e,) = s["resyntheses"]
+    try:
+        explore(task, events, out, RunOptions(incremental=incremental),
+                observer=StopAfterFinds(1))
+    except RunStopped:
+        pass
+    with open(os.path.join(out, "summary.json"), encoding="utf-8") as fh:
+        (e,) = json.load(fh)["resyntheses"]
     assert e["realizable"] and e["history"]["passed"], e
     return e["seconds"]
 
