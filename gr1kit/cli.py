@@ -30,6 +30,7 @@ COMMANDS = {
     "play": "play",
     "run": "run",
     "simulate": "simulate",
+    "bench": "bench",
 }
 
 
