@@ -5,7 +5,7 @@ An :class:`Expansion` of a map starts from a connected known map ``P^0``
 holding the robot's initial region, and reveals every other region once,
 each next to a region already known, its *site*: the robot finds it from
 there (Section V-B: a new region emanates from an edge of the region the
-robot is in).  :func:`random_expansion` draws one; :func:`is_expansion`
+robot is in).  :func:`random_expansion` draws one; :func:`expansion_error`
 checks one against the map, region by region, with
 :func:`gr1kit.maps.add_region`.
 
@@ -29,7 +29,7 @@ from ..errors import InputError
 from ..maps import Map, add_region, adjacency_graph
 
 __all__ = ["Expansion", "Reveal", "random_expansion", "grow_known", "reveal_order",
-           "is_expansion", "expansion_maps"]
+           "is_expansion", "expansion_error", "expansion_maps"]
 
 
 @dataclass(frozen=True)
@@ -195,30 +195,43 @@ def expansion_maps(m: Map, e: Expansion) -> list:
     return out
 
 
-def is_expansion(m: Map, e: Expansion, min_width: float = 0.0) -> bool:
-    """Whether ``e`` is an expansion of ``m`` by Definition 6.
+def expansion_error(m: Map, e: Expansion, min_width: float = 0.0) -> str | None:
+    """Say why ``e`` is not an expansion of ``m`` by Definition 6, or None.
 
-    True when ``P^0`` holds ``start`` and is connected, every region of
-    ``m`` is known at first or found exactly once, and each region found
-    meets Definition 2, overlaps nothing known and shares a door at least
-    ``min_width`` wide with its site, a region already known
+    ``e`` is one when ``P^0`` holds ``start`` and is connected, every
+    region of ``m`` is known at first or found exactly once, and each
+    region found meets Definition 2, overlaps nothing known and shares a
+    door at least ``min_width`` wide with its site, a region already known
     (:func:`gr1kit.maps.add_region` accepts it).
     """
     found = [r.region for r in e.reveals]
-    if e.start not in e.known or sorted(list(e.known) + found) != sorted(m.names):
-        return False
+    if e.start not in e.known:
+        return f"the initial region {e.start} is not in the known map"
+    everything = sorted(list(e.known) + found)
+    if everything != sorted(m.names):
+        twice = sorted({n for n in everything if everything.count(n) > 1})
+        missing = sorted(set(m.names) - set(everything))
+        return ("regions known or found twice: " + ", ".join(twice) if twice else
+                "regions never known nor found: " + ", ".join(missing) if missing else
+                "regions not in the map: " + ", ".join(sorted(set(everything) - set(m.names))))
     byname = {r.name: r for r in m.regions}
-    first = Map(tuple(byname[n] for n in e.known), m.obstacles, m.name)
-    if not nx.is_connected(adjacency_graph(first, min_width)):
-        return False
-    known = first
-    for r in e.reveals:
+    known = Map(tuple(byname[n] for n in e.known), m.obstacles, m.name)
+    if not nx.is_connected(adjacency_graph(known, min_width)):
+        return "the known map is not connected"
+    for k, r in enumerate(e.reveals, 1):
         if r.site not in known.names:
-            return False
+            return f"find {k}: {r.region}'s site {r.site} is not known yet"
         try:
             known = add_region(known, byname[r.region], min_width, min_width)
-        except InputError:
-            return False
+        except InputError as exc:
+            return f"find {k}: {exc.message}"
         if not adjacency_graph(known, min_width).has_edge(r.site, r.region):
-            return False
-    return True
+            return f"find {k}: {r.region} shares no door at least {min_width:g} wide with" \
+                   f" its site {r.site}"
+    return None
+
+
+def is_expansion(m: Map, e: Expansion, min_width: float = 0.0) -> bool:
+    """Whether ``e`` is an expansion of ``m`` by Definition 6 (see
+    :func:`expansion_error`)."""
+    return expansion_error(m, e, min_width) is None

@@ -89,8 +89,12 @@ def steps_bound(plan: FloorPlan, expansion: Expansion) -> int:
 
 
 def make_instance(regions: int, known: int, template_name: str, seed: int,
-                  order: str = "dfs") -> Instance:
+                  order: str = "dfs", rng=None) -> Instance:
     """Draw the instance of ``seed``: ``regions`` regions, ``known`` of them known.
+
+    ``rng`` (a :class:`random.Random`, or hypothesis's ``randoms()``) makes
+    every choice instead of ``random.Random(seed)``; ``seed`` then only
+    names the task.
 
     Raises
     ------
@@ -103,7 +107,7 @@ def make_instance(regions: int, known: int, template_name: str, seed: int,
         raise InputError(f"no order {order!r}; choose dfs or bfs")
     if not 1 <= known <= regions:
         raise InputError(f"the known map needs 1 to {regions} regions, not {known}")
-    rng = random.Random(seed)
+    rng = random.Random(seed) if rng is None else rng
     plan = floor_plan(regions, rng)
     need = max(1, len(t.required))   # the initial region is a room
     start = _start(plan, need, rng)

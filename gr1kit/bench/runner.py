@@ -41,7 +41,8 @@ from .table import require_pyarrow, table_path, write_table
 from .templates import TEMPLATES, template
 
 __all__ = ["BenchOptions", "MapJob", "BenchResult", "BENCH_FORMAT", "REDRAWS", "map_jobs",
-           "run_map", "run_bench", "read_records", "StopAfterFinds", "RunStopped"]
+           "run_map", "run_bench", "read_records", "StopAfterFinds", "RunStopped",
+           "explore_instance"]
 
 BENCH_FORMAT = "gr1kit-bench"
 
@@ -236,13 +237,12 @@ def run_map(job: MapJob) -> dict:
     where = job.keep or tempfile.mkdtemp(prefix="gr1kit-bench-")
     try:
         os.makedirs(where, exist_ok=True)
-        task, events = write_instance(inst, where)
         summaries, sizes = {}, {}
         for kind in job.runs:
             out = os.path.join(where, kind)
             shutil.rmtree(out, ignore_errors=True)    # an attempt cut short before
             t = time.perf_counter()
-            error = _explore(task, events, out, kind, len(inst.expansion.reveals))
+            error = _explore(inst, where, kind)
             record["wall_seconds"][kind] = round(time.perf_counter() - t, 3)
             if error is not None and record["error"] is None:
                 record.update(error=f"{kind} run: {error[1]}", error_kind=error[0])
@@ -274,14 +274,37 @@ def _instance(job: MapJob):
     raise InputError(f"map {job.index}: {REDRAWS} plans from seed {job.seed} on: {why}")
 
 
-def _explore(task, events, out, kind, finds) -> tuple | None:
-    """Run the explorer; return ``(kind, line)`` when it did not end well:
-    ``certification`` (a failed obligation) or ``run`` (any other error)."""
-    options = RunOptions(incremental=kind == "incremental")
+def explore_instance(inst, folder: str, options: RunOptions = RunOptions(),
+                     run: str = "run") -> str:
+    """Run the explorer on an instance until its last find; return the run directory.
+
+    Writes the instance's ``task.json`` and ``events.json`` into ``folder``
+    and runs them into ``folder/run``, stopping once every region the
+    events file holds has been found (:class:`StopAfterFinds`).
+
+    Raises
+    ------
+    CertificationFailed
+        A re-synthesis failed one of H1-H5.
+    InputError
+        ``folder/run`` is not empty; the world broke the task's assumptions.
+    """
+    task, events = write_instance(inst, folder)
+    out = os.path.join(folder, run)
     try:
-        explore(task, events, out, options, observer=StopAfterFinds(finds))
+        explore(task, events, out, options,
+                observer=StopAfterFinds(len(inst.expansion.reveals)))
     except RunStopped:
         pass
+    return out
+
+
+def _explore(inst, where, kind) -> tuple | None:
+    """Run the explorer for ``kind``; return ``(kind of error, line)`` when
+    it did not end well: ``certification`` (a failed obligation) or ``run``
+    (any other error)."""
+    try:
+        explore_instance(inst, where, RunOptions(incremental=kind == "incremental"), run=kind)
     except CertificationFailed as exc:
         return ("certification", f"certification failed: {exc}")
     except Gr1kitError as exc:
