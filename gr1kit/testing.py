@@ -1,10 +1,18 @@
-"""Hypothesis strategies for users' own property tests.
+"""Hypothesis strategies and assertions for users' own property tests.
 
-Needs hypothesis (``pip install gr1kit[test]``).  The strategies build
-formulas with the flattening constructors (:func:`~gr1kit.logic.ast.conj`,
-:func:`~gr1kit.logic.ast.disj`), so what they produce round-trips through
-the printer and parser, and specifications that pass
-:func:`~gr1kit.logic.spec.validate_spec`.
+Needs hypothesis (``pip install gr1kit[test]``).  Specifications: the
+strategies build formulas with the flattening constructors
+(:func:`~gr1kit.logic.ast.conj`, :func:`~gr1kit.logic.ast.disj`), so what
+they produce round-trips through the printer and parser, and
+specifications that pass :func:`~gr1kit.logic.spec.validate_spec`.  Maps
+and tasks: :func:`maps` (polygon maps meeting Definition 2),
+:func:`expansions` (a known map and the order the rest is found in,
+Definition 6), :func:`english_tasks` (random structured English over a
+map) and :func:`template_tasks` (the bench's templates with their
+re-synthesis sentences and events files).  Assertions:
+:func:`assert_realizable`, :func:`assert_verified`,
+:func:`assert_history_certified`, :func:`assert_expansion`.
+``docs/testing.md`` shows a property test written with them.
 
 Examples
 --------
@@ -18,17 +26,34 @@ Examples
 from __future__ import annotations
 
 import math
+import os
 
-from hypothesis import strategies as st
+from hypothesis import reject, strategies as st
+from shapely.geometry import box
+from shapely.ops import unary_union
 
+from .bench import (TEMPLATES, expansion_error, floor_plan, make_instance, random_expansion,
+                    template)
+from .check import verify_history
+from .errors import InputError
+from .explanation import explain, render
+from .files import read_json
+from .formats.jsonspec import spec_from_document
 from .logic.ast import (ARITH_OPS, COMPARE_OPS, FALSE, TRUE, Arith, Compare,
                         Iff, Implies, Not, Num, Temporal, Var, Xor, conj, disj,
                         neg)
 from .logic.parser import is_name
 from .logic.spec import GR1Spec, PARTS, Source, Variable, make_conjuncts, validate_spec
+from .maps import Map, Region, map_to_json
+from .synthesis import SynthesisOptions, SynthesisResult, synthesize
+from .tasks import load_spec, task_from_document
 
 __all__ = ["names", "formulas", "terms", "variables", "gr1_specs", "bits_of",
-           "small_variables", "small_gr1_specs"]
+           "small_variables", "small_gr1_specs",
+           "maps", "floor_plans", "partitions", "expansions", "sentences", "english_tasks",
+           "template_tasks", "SENTENCE_FORMS",
+           "assert_realizable", "assert_verified", "assert_history_certified",
+           "assert_expansion"]
 
 _NAME_PATTERN = r"[A-Za-z_][A-Za-z0-9_@.]{0,5}"
 
@@ -360,3 +385,357 @@ def _sources() -> st.SearchStrategy:
     return st.builds(Source, file=maybe(text), line=maybe(st.integers(1, 10 ** 4)),
                      column=maybe(st.integers(1, 200)), text=maybe(text),
                      sentence=maybe(text))
+
+
+# ---------------------------------------------------------------- maps
+
+#: Map coordinates are multiples of this (exact in binary floating point).
+_GRID = 0.25
+
+
+def floor_plans(min_regions: int = 1, max_regions: int = 10,
+                min_width: float = 0.5) -> st.SearchStrategy:
+    """Floor plans (:class:`gr1kit.bench.FloorPlan`): halls and rooms with doors.
+
+    Guaranteed: what :func:`gr1kit.bench.floor_plan` guarantees (every
+    region meets Definition 2 at ``min_width``, the doors are exactly the
+    adjacency at ``min_width``, which is connected, every room opens onto
+    a hall); ``min_regions <= len(plan.map.regions) <= max_regions``.
+    The draws go through ``randoms()``, so failing plans shrink.
+
+    Parameters
+    ----------
+    min_width : float
+        ``s*D``, at most 1.5 (the widest door).
+    """
+    return st.builds(lambda n, rng: floor_plan(n, rng, min_width=min_width),
+                     st.integers(min_regions, max_regions),
+                     st.randoms(use_true_random=False))
+
+
+def _units(x: float) -> int:
+    return math.ceil(x / _GRID - 1e-9)
+
+
+@st.composite
+def partitions(draw, min_regions: int = 1, max_regions: int = 10,
+               min_width: float = 0.5) -> Map:
+    """Partitions of a rectangle into regions ``r0``, ``r1``, ...
+
+    Guillotine cuts along a grid of cells ``min_width`` (rounded up to a
+    quarter) wide split the rectangle into rectangles; a few pairs of
+    rectangles that share a side are then merged into one L- or T-shaped
+    region.
+
+    Guaranteed: ``validate_map(m, min_width)`` passes; every piece of
+    boundary two regions share is at least one cell long (no sliver door),
+    so the adjacency at ``min_width`` is connected; the regions tile the
+    rectangle; coordinates are multiples of 1/4.
+    """
+    cell = _units(min_width) * _GRID
+    n = draw(st.integers(min_regions, max_regions))
+    merges = draw(st.integers(0, max(0, min(2, n - 1))))
+    total = n + merges
+    width = draw(st.integers(1, 12))
+    height = max(-(-total // width), draw(st.integers(1, 12)))
+    cells = [(0, 0, width, height)]
+    while len(cells) < total:
+        k = draw(st.integers(0, len(cells) - 1))
+        x, y, w, h = cells[k]
+        axes = [a for a, side in (("x", w), ("y", h)) if side >= 2]
+        if not axes:
+            cells.append(cells.pop(k))       # a single cell: split another one
+            continue
+        axis = draw(st.sampled_from(axes))
+        at = draw(st.integers(1, (w if axis == "x" else h) - 1))
+        cells[k:k + 1] = ([(x, y, at, h), (x + at, y, w - at, h)] if axis == "x" else
+                          [(x, y, w, at), (x, y + at, w, h - at)])
+    boxes = [_box(c, cell) for c in cells]
+    shapes = [[b] for b in boxes]
+    for _ in range(merges):
+        pairs = [(i, j) for i in range(len(shapes)) for j in range(i + 1, len(shapes))
+                 if len(shapes[i]) == len(shapes[j]) == 1
+                 and shapes[i][0].boundary.intersection(shapes[j][0].boundary).length > 0]
+        if not pairs:
+            break
+        i, j = draw(st.sampled_from(pairs))
+        shapes[i] = shapes[i] + shapes.pop(j)
+    regions = tuple(Region(f"r{k}", unary_union(s).simplify(0)) for k, s in enumerate(shapes))
+    return Map(regions, name=f"partition{len(regions)}")
+
+
+def _box(c, cell):
+    x, y, w, h = c
+    return box(x * cell, y * cell, (x + w) * cell, (y + h) * cell)
+
+
+def maps(min_regions: int = 1, max_regions: int = 10, min_width: float = 0.5,
+         kinds=("floor_plan", "partition")) -> st.SearchStrategy:
+    """Maps (:class:`gr1kit.maps.Map`) meeting Definition 2 at ``min_width``.
+
+    Parameters
+    ----------
+    min_regions, max_regions : int
+    min_width : float
+        ``s*D``: every region holds a circle this wide, every door is at
+        least this wide.
+    kinds : sequence of str
+        ``floor_plan`` (:func:`floor_plans`, halls and rooms apart but for
+        their doors; ``min_width`` at most 1.5) and ``partition``
+        (:func:`partitions`, regions that tile a rectangle).
+
+    Guaranteed: ``validate_map(m, min_width)`` passes; the adjacency graph
+    at ``min_width`` is connected; names are identifiers; coordinates are
+    multiples of 1/4, so ``map_from_json(map_to_json(m))`` has the same
+    regions and doors; ``min_regions <= len(m.regions) <= max_regions``.
+
+    Examples
+    --------
+    >>> from hypothesis import given
+    >>> from gr1kit.maps import validate_map
+    >>> @given(maps(max_regions=6))
+    ... def test_valid(m):
+    ...     assert validate_map(m, 0.5) is m
+    >>> test_valid()
+    """
+    made = {"floor_plan": lambda: floor_plans(min_regions, max_regions, min_width).map(
+                lambda p: p.map),
+            "partition": lambda: partitions(min_regions, max_regions, min_width)}
+    bad = [k for k in kinds if k not in made]
+    if bad or not kinds:
+        raise ValueError(f"kinds: choose from {', '.join(made)}, not {bad or 'none'}")
+    return st.one_of([made[k]() for k in kinds])
+
+
+@st.composite
+def expansions(draw, min_regions: int = 2, max_regions: int = 10, min_width: float = 0.5,
+               kinds=("floor_plan", "partition"), min_known: int = 1) -> tuple:
+    """A map and an expansion of it: ``(m, e)``, ``e`` a :class:`gr1kit.bench.Expansion`.
+
+    The known map ``P^0`` has ``min_known`` to all but one of the map's
+    regions and grows around a drawn initial region; every other region
+    is then found next to one already known (Definition 6), in a drawn
+    order, from a drawn site.
+
+    Guaranteed: ``assert_expansion(m, e, min_width)`` passes; at least one
+    region is found.
+    """
+    m = draw(maps(max(min_regions, min_known + 1, 2), max_regions, min_width, kinds))
+    k = draw(st.integers(min_known, len(m.regions) - 1))
+    rng = draw(st.randoms(use_true_random=False))
+    return m, random_expansion(m, k, rng, min_width=min_width)
+
+
+# ------------------------------------------------------------- tasks
+
+#: The sentence forms :func:`sentences` draws from; ``{r}`` a region, ``{s}``
+#: and ``{t}`` sensors, ``{a}`` an action, ``{c}`` a custom proposition.
+SENTENCE_FORMS = (
+    "Visit {r}", "Always not {r}", "If you are sensing {s} then go to {r}",
+    "If you are sensing {s} then always not {r}", "If you were in {r} then do {a}",
+    "If you are activating {a} then visit {r}", "Do {a} if and only if you are in {r}",
+    "If you are sensing {t} then stay there", "Infinitely often not {s}",
+    "Go to {r} and stay there", "{c} is set on {s} and reset on {r}",
+    "If you are activating {c} then visit {r}", "Always not {s} and {t}",
+    "If you are sensing {s} then visit {r} at least once",
+    "After each time you are sensing {t}, visit {r}",
+)
+
+
+@st.composite
+def sentences(draw, regions, sensors=("s", "t"), actions=("a",), customs=("c",),
+              min_size: int = 1, max_size: int = 6) -> list:
+    """Lists of structured-English sentences over ``regions``.
+
+    Each is one of :data:`SENTENCE_FORMS` with names drawn from the pools
+    (``sensors`` needs at least one name, ``actions`` and ``customs`` too).
+
+    Guaranteed: the text compiles with any vocabulary holding the pools'
+    names over any map holding ``regions``; the specification may be
+    realizable or not.
+    """
+    names = {"r": list(regions), "s": list(sensors), "t": list(sensors),
+             "a": list(actions), "c": list(customs)}
+    n = draw(st.integers(min_size, max_size))
+    out = []
+    for _ in range(n):
+        form = draw(st.sampled_from(SENTENCE_FORMS))
+        out.append(form.format(**{k: draw(st.sampled_from(v)) for k, v in names.items()}))
+    return out
+
+
+@st.composite
+def english_tasks(draw, min_regions: int = 1, max_regions: int = 6,
+                  kinds=("floor_plan", "partition"), sensors=("s", "t"), actions=("a",),
+                  customs=("c",), max_sentences: int = 6) -> dict:
+    """Task documents (``gr1kit-task``) of random :func:`sentences` over a drawn map.
+
+    The map is inline, the robot as wide as the narrowest door (``s*D`` =
+    0.5), the encoding one-hot or integer (drawn), the semantics robotics.
+
+    Guaranteed: :func:`gr1kit.tasks.task_from_document` compiles it; both
+    verdicts occur.
+    """
+    m = draw(maps(min_regions, max_regions, 0.5, kinds))
+    lines = draw(sentences(m.names, sensors, actions, customs, 1, max_sentences))
+    return {"format": "gr1kit-task", "version": 1, "name": "random",
+            "map": map_to_json(m), "robot": {"size": 0.5, "safety_factor": 1.0},
+            "sensors": list(sensors), "actions": list(actions), "customs": list(customs),
+            "english": lines,
+            "options": {"encoding": draw(st.sampled_from(["onehot", "int"])),
+                        "semantics": "robotics"}}
+
+
+@st.composite
+def template_tasks(draw, templates=None, min_regions: int = 4, max_regions: int = 8,
+                   known: int = 3, orders=("dfs", "bfs")):
+    """Instances of the bench's templates (:class:`gr1kit.bench.Instance`).
+
+    Each is a floor plan, a known map of ``known`` regions, the order its
+    other regions are found in, and the task (``instance.task``) and
+    events (``instance.events``) documents ``gr1kit run`` plays.
+
+    Parameters
+    ----------
+    templates : sequence of str, optional
+        Names from :data:`gr1kit.bench.TEMPLATES` (default all that fit
+        ``known``: ``classroom`` and ``deliver`` need 3 known regions,
+        ``search_rescue`` 2).
+
+    Guaranteed: the task compiles and is realizable on its known map; the
+    events file reads against it; every region not known is found from a
+    site the robot keeps visiting; ``instance.expansion`` passes
+    :func:`assert_expansion`.
+    """
+    names = list(templates) if templates is not None else list(TEMPLATES)
+    fit = [n for n in names if _needs(template(n)) <= known]
+    if not fit:
+        raise ValueError(f"no template of {', '.join(names)} fits {known} known regions")
+    name = draw(st.sampled_from(fit))
+    n = draw(st.integers(max(min_regions, known + 1), max(max_regions, known + 1)))
+    order = draw(st.sampled_from(list(orders)))
+    rng = draw(st.randoms(use_true_random=False))
+    try:
+        return make_instance(n, known, name, 0, order, rng=rng)
+    except InputError:
+        reject()        # this plan's hall has too few rooms for the template's groups
+
+
+def _needs(t) -> int:
+    """Known regions a template needs: its rooms and the initial room's hall."""
+    return len(t.required) + 1 if t.required else 1
+
+
+# ---------------------------------------------------------- assertions
+
+def _spec_of(task):
+    """The GR(1) specification of ``task``: a GR1Spec, a compiled or loaded
+    task, a task or specification document, or the path of any file
+    ``gr1kit check`` reads."""
+    if isinstance(task, GR1Spec):
+        return task
+    if hasattr(task, "compiled"):          # LoadedTask
+        return task.compiled.spec
+    if hasattr(task, "spec") and isinstance(task.spec, GR1Spec):
+        return task.spec
+    if isinstance(task, dict):
+        if task.get("format") == "gr1kit-task":
+            return task_from_document(task).compiled.spec
+        return spec_from_document(task)
+    if isinstance(task, (str, os.PathLike)):
+        return load_spec(os.fspath(task))
+    raise TypeError(f"not a task or specification: {type(task).__name__}")
+
+
+def assert_realizable(task, semantics: str | None = None) -> SynthesisResult:
+    """Assert that ``task`` is realizable; return the synthesis result.
+
+    Parameters
+    ----------
+    task : GR1Spec, LoadedTask, CompiledTask, dict or path
+        A specification, a task (compiled or a ``gr1kit-task`` document),
+        a ``gr1kit-spec`` document, or a file ``gr1kit check`` reads.
+    semantics : {"standard", "robotics"}, optional
+        Default: the specification's.
+
+    Raises
+    ------
+    AssertionError
+        Unrealizable: the message is ``gr1kit explain``'s (the class, a
+        minimal core in the task's sentences, a counter-run).
+    """
+    spec = _spec_of(task)
+    res = synthesize(spec, SynthesisOptions(semantics=semantics, until="strategy"))
+    if not res.realizable:
+        raise AssertionError(f"{spec.name or 'the specification'} is unrealizable:\n"
+                             + render(explain(spec, semantics)))
+    return res
+
+
+def assert_verified(result, semantics: str | None = None) -> SynthesisResult:
+    """Assert that a controller was made and z3 verified it; return the result.
+
+    ``result`` is a :class:`~gr1kit.synthesis.SynthesisResult`, or anything
+    :func:`assert_realizable` takes (then synthesized here, verified).
+
+    Raises
+    ------
+    AssertionError
+        Unrealizable (with the explanation), nothing verified, or a
+        verification that failed (with z3's findings).
+    """
+    if not isinstance(result, SynthesisResult):
+        assert_realizable(result, semantics)
+        result = synthesize(_spec_of(result), SynthesisOptions(semantics=semantics))
+    if not result.realizable:
+        raise AssertionError(f"{result.spec.name or 'the specification'} is unrealizable:"
+                             " no controller to verify")
+    if result.verification is None:
+        raise AssertionError("nothing was verified (SynthesisOptions(until='verify',"
+                             " verify=True) verifies)")
+    if not result.verification.ok:
+        raise AssertionError(f"verification failed: {result.verification.summary}")
+    return result
+
+
+def assert_history_certified(run):
+    """Assert that an explorer run's history is certified (H1-H5); return it.
+
+    ``run`` is a :class:`gr1kit.run.RunResult` or a run directory.  Every
+    re-synthesis the summary records must have passed its obligations,
+    and :func:`gr1kit.check.verify_history` must certify the directory
+    again from its files alone (H1 for every controller, H2-H4 for every
+    re-synthesis, H5 over the trace): that result is returned.
+
+    Raises
+    ------
+    AssertionError
+        Naming the re-synthesis and the obligations that failed.
+    """
+    path = getattr(run, "directory", run)
+    summary = read_json(os.path.join(os.fspath(path), "summary.json"))
+    for e in summary["resyntheses"]:
+        h = e.get("history")
+        if e["realizable"] and not (h and h.get("passed")):
+            failed = [k for k, v in (h or {}).items() if isinstance(v, dict)
+                      and not v.get("passed")]
+            raise AssertionError(f"{path}: the re-synthesis at step {e['step']} failed"
+                                 f" {', '.join(failed) or 'its certification'}")
+    result = verify_history(os.fspath(path))
+    if not result.passed:
+        raise AssertionError(f"{path}: verify_history: {result.describe()}")
+    return result
+
+
+def assert_expansion(m: Map, e, min_width: float = 0.0) -> None:
+    """Assert that ``e`` is an expansion of ``m`` by Definition 6
+    (:func:`gr1kit.bench.expansion_error`).
+
+    Raises
+    ------
+    AssertionError
+        Saying which find breaks it and why.
+    """
+    why = expansion_error(m, e, min_width)
+    if why is not None:
+        raise AssertionError(f"not an expansion of {m.name}: {why}")

@@ -35,7 +35,8 @@ ALLOWED = {
     "run": _LIBRARY,
     "sim": _LIBRARY | {"run"},
     "bench": _LIBRARY | {"run", "sim"},
-    "testing": _LIBRARY | {"run", "sim"},
+    # testing draws maps, expansions and template tasks with bench's generators
+    "testing": _LIBRARY | {"run", "sim", "bench"},
     "face": _LIBRARY | {"run", "sim", "bench", "testing", "face"},
 }
 # Packages whose insides the command line may not reach: their package

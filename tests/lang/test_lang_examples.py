@@ -1,16 +1,17 @@
 """The paper's examples: Sec. IV-A translation, realizability, re-synthesis (Alg. 1, 2)."""
 import os
-import random
 
 import pytest
+from hypothesis import Phase, find, given, settings, strategies as st
 
 from gr1kit.tasks import map_topology, read_task
 from gr1kit.lang import (CompileOptions, InitialState, Topology, Vocabulary,
                          compile_english, order_goals, recompile)
 from gr1kit.logic.parser import parse_formula
 from gr1kit.logic.printer import to_text
-from gr1kit.maps import Region, add_region, random_convex_partition, adjacency_graph
+from gr1kit.maps import Region, add_region, adjacency_graph
 from gr1kit.symbolic import solve_gr1
+from gr1kit.testing import maps, sentences
 from shapely.geometry import Polygon
 
 EX = os.path.join(os.path.dirname(__file__), "..", "..", "docs", "examples")
@@ -92,42 +93,28 @@ def test_example1_resynthesis_section_V():
     assert solve_gr1(dfs.spec, semantics="robotics").realizable
 
 
-TEMPLATES = [
-    "visit {r}", "always not {r}", "if you are sensing s then go to {r}",
-    "if you are sensing s then always not {r}", "if you were in {r} then do a",
-    "if you are activating a then visit {r}", "do a if and only if you are in {r}",
-    "if you are sensing t then stay there", "infinitely often not s",
-    "go to {r} and stay there", "c is set on s and reset on {r}",
-    "if you are activating c then visit {r}", "always not s and t",
-    "if you are sensing s then visit {r} at least once",
-]
+VOCABULARY = Vocabulary(("s", "t"), ("a",), ("c",))
 
 
-@pytest.mark.parametrize("seed", range(20))
-def test_encodings_give_the_same_verdict(seed):
-    rng = random.Random(seed)
-    m = random_convex_partition(rng.randint(2, 6), rng)
-    topo = Topology.from_graph(adjacency_graph(m))
-    names = list(m.names)
-    lines = [rng.choice(TEMPLATES).format(r=rng.choice(names)) for _ in range(rng.randint(2, 6))]
-    text = "\n".join(lines)
-    vocab = Vocabulary(("s", "t"), ("a",), ("c",))
-    verdicts = set()
-    for enc in ("onehot", "int"):
-        task = compile_english(text, vocab, topo, CompileOptions(encoding=enc))
-        verdicts.add(solve_gr1(task.spec, semantics="robotics").realizable)
-    assert len(verdicts) == 1, text
+def _compiled(m, lines, encoding="onehot"):
+    return compile_english("\n".join(lines), VOCABULARY, Topology.from_graph(adjacency_graph(m)),
+                           CompileOptions(encoding=encoding))
+
+
+@settings(max_examples=20)
+@given(maps(max_regions=6), st.data())
+def test_encodings_give_the_same_verdict(m, data):
+    lines = data.draw(sentences(m.names))
+    verdicts = {solve_gr1(_compiled(m, lines, enc).spec, semantics="robotics").realizable
+                for enc in ("onehot", "int")}
+    assert len(verdicts) == 1, lines
 
 
 def test_random_tasks_cover_both_verdicts():
-    seen = set()
-    for seed in range(20):
-        rng = random.Random(seed)
-        m = random_convex_partition(rng.randint(2, 6), rng)
-        topo = Topology.from_graph(adjacency_graph(m))
-        names = list(m.names)
-        text = "\n".join(rng.choice(TEMPLATES).format(r=rng.choice(names))
-                         for _ in range(rng.randint(2, 6)))
-        task = compile_english(text, Vocabulary(("s", "t"), ("a",), ("c",)), topo)
-        seen.add(solve_gr1(task.spec, semantics="robotics").realizable)
-    assert seen == {True, False}
+    pairs = maps(max_regions=6).flatmap(lambda m: st.tuples(st.just(m), sentences(m.names)))
+
+    def verdict(pair):
+        return solve_gr1(_compiled(*pair).spec, semantics="robotics").realizable
+    first = settings(max_examples=200, phases=[Phase.generate])   # found, not shrunk
+    assert verdict(find(pairs, verdict, settings=first))
+    assert not verdict(find(pairs, lambda p: not verdict(p), settings=first))
