@@ -103,11 +103,8 @@ def draw_plots(rows, folder: str) -> tuple:
                     ratios.append((r["regions"], a / b))
             _band(ax, _by_regions(ratios), group, style)
         ax.axhline(1.0, color="grey", linewidth=0.8)
-        ax.set_xlabel("regions of the map synthesized on")
-        ax.set_ylabel("incremental / from scratch (median)")
-        ax.set_title("re-synthesis time, incremental over from scratch")
-        ax.legend(fontsize=8)
-        ax.grid(True, alpha=0.3)
+        _label(ax, "incremental / from scratch (median)",
+               "re-synthesis time, incremental over from scratch")
         written.append(_save(fig, folder, "ratio.png"))
 
     fig, ax = plt.subplots(figsize=(6, 4.2))
@@ -120,13 +117,17 @@ def draw_plots(rows, folder: str) -> tuple:
         ax.plot(xs, [sum(share[x]) / len(share[x]) for x in xs], "-o", markersize=3,
                 label=template)
     ax.set_ylim(-0.05, 1.05)
-    ax.set_xlabel("regions of the map synthesized on")
-    ax.set_ylabel("share of expansions still realizable")
-    ax.set_title("expansions that stay realizable")
-    ax.legend(fontsize=8)
-    ax.grid(True, alpha=0.3)
+    _label(ax, "share of expansions still realizable", "expansions that stay realizable")
     written.append(_save(fig, folder, "realizable.png"))
     return tuple(written)
+
+
+def _label(ax, ylabel: str, title: str) -> None:
+    ax.set_xlabel("regions of the map synthesized on")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
 
 
 def _save(fig, folder, name) -> str:

@@ -103,9 +103,11 @@ class BenchOptions:
                              f" {', '.join(bad) or 'none'}")
 
     def identity(self) -> dict:
-        """What a ``DIR`` started with must match to go on (``maps`` may differ)."""
+        """What a ``DIR`` started with must match to go on (``maps`` and
+        ``keep_runs`` may differ: they change no result)."""
         d = asdict(self)
         d.pop("maps")
+        d.pop("keep_runs")
         d["regions"] = list(self.regions)
         d["runs"] = list(self.runs)
         return d
@@ -213,15 +215,12 @@ def run_map(job: MapJob) -> dict:
         ``map``, ``seed``, ``template``, ``regions``, ``known``, ``order``;
         ``task`` and ``events`` (the documents run); ``rows`` (one per
         expansion step, in the order the robot met them, then the finds it
-        never met; :data:`COLUMNS`); ``error`` (None, or the one line a run
-        ended with, e.g. a failed certification); ``wall_seconds`` and
-        ``run_steps`` per run kind.
-
-    Raises
-    ------
-    InputError
-        The job cannot make an instance (a known map too small for its
-        template).
+        never met; :data:`COLUMNS`); ``error`` and ``error_kind`` (None,
+        or the one line a map ended with and what it was: ``instance``, no
+        plan of :data:`REDRAWS` holds the template's groups; ``certification``,
+        a re-synthesis failed H1-H5; ``run``, any other error of a run);
+        ``wall_seconds`` and ``run_steps`` per run kind.  A map that fails
+        raises nothing: the record says so, and the batch goes on.
     """
     record = {"map": job.index, "seed": job.seed, "template": job.template,
               "regions": job.regions, "known": job.known, "order": job.order,
@@ -462,18 +461,14 @@ def _serial(jobs):
 
 def _pool(jobs, workers: int):
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
     # spawn: a forked child would share the parent's CUDD and z3 state.
-    with ProcessPoolExecutor(max_workers=workers,
-                             mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = [pool.submit(run_map, job) for job in jobs]
-        try:
-            for f in as_completed(futures):
-                yield f.result()
-        except BaseException:
-            for f in futures:
-                f.cancel()
-            raise
+    pool = multiprocessing.get_context("spawn").Pool(workers)
+    try:
+        yield from pool.imap_unordered(run_map, jobs)
+        pool.close()
+    finally:
+        pool.terminate()        # at once, on an interrupt too: the maps running are lost
+        pool.join()
 
 
 def _dask(jobs, address: str):
@@ -518,8 +513,8 @@ def run_bench(options: BenchOptions, out: str, *, workers: int | None = None,
     plots : bool
         Draw the plots (needs matplotlib).
     progress : callable, optional
-        ``progress(record)`` after each map, and ``progress(None)`` once
-        with nothing to run, after the maps already done are counted.
+        ``progress(record)`` after each map (its record, as :func:`run_map`
+        returns it).
 
     Returns
     -------
@@ -546,8 +541,6 @@ def run_bench(options: BenchOptions, out: str, *, workers: int | None = None,
         source = _serial(jobs)
     else:
         source = _pool(jobs, min(workers or os.cpu_count() or 1, len(jobs)))
-    if progress is not None and not jobs:
-        progress(None)
     for record in source:
         _save(out, record)
         steps += sum(1 for r in record["rows"] if r["found"])

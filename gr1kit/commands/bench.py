@@ -116,8 +116,6 @@ class _Progress:
         self.steps = self.certified = 0
 
     def __call__(self, record):
-        if record is None:
-            return
         self.bar.update(1)
         rows = [r for r in record["rows"] if r["found"]]
         self.steps += len(rows)

@@ -129,6 +129,10 @@ def test_a_batch_interrupted_and_started_again_runs_only_what_is_left(tmp_path, 
     rows = read_table(str(out / "expansions.csv"))
     assert sorted({r["map"] for r in rows}) == [0, 1, 2]
     assert all(r["certified"] for r in rows)
+    # Nothing left to run: the table and the report again, as JSON.
+    assert main(args + ["--json"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["ran"] == 0 and again["steps"] == len(rows) and again["errors"] == []
     # Restarted with other options, the directory is refused.
     assert main(args[:-3] + ["--order", "bfs", "--out", str(out)]) == 2
     assert "other options (order)" in capsys.readouterr().err
