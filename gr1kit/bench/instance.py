@@ -78,7 +78,7 @@ class Instance:
 
 
 def steps_bound(plan: FloorPlan, expansion: Expansion) -> int:
-    """A step bound that leaves the robot time to meet every find.
+    """Return a step bound that leaves the robot time to meet every find.
 
     After each re-synthesis the robot's goals take it round the known map
     in at most about two steps per known region (a tour of a tree), and

@@ -25,8 +25,9 @@ PHASE_GROUPS = {"compile": ("map", "compile"), "solve": ("encode", "fixpoint"),
 
 
 def phase_seconds(row, kind: str, group: str):
-    """Seconds of ``group`` (:data:`PHASE_GROUPS`) in ``row`` for run ``kind``,
-    or None when the row has none (a find never met, a kind not run)."""
+    """Return the seconds of ``group`` (:data:`PHASE_GROUPS`) in ``row`` for
+    run ``kind``, or None when the row has none (a find never met, a kind
+    not run)."""
     values = [row.get(f"{kind}_{p}_s") for p in PHASE_GROUPS[group]]
     if values[0] is None:
         return None

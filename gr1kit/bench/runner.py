@@ -103,8 +103,8 @@ class BenchOptions:
                              f" {', '.join(bad) or 'none'}")
 
     def identity(self) -> dict:
-        """What a ``DIR`` started with must match to go on (``maps`` and
-        ``keep_runs`` may differ: they change no result)."""
+        """Return what a ``DIR`` started with must match to go on (``maps``
+        and ``keep_runs`` may differ: they change no result)."""
         d = asdict(self)
         d.pop("maps")
         d.pop("keep_runs")
@@ -152,8 +152,8 @@ def _map_seed(seed: int, index: int) -> int:
 
 
 def map_jobs(options: BenchOptions, out: str | None = None) -> list:
-    """The jobs of ``options``, map 0 first (``out``: the batch's ``DIR``,
-    for ``keep_runs``)."""
+    """Return the jobs of ``options``, map 0 first (``out``: the batch's
+    ``DIR``, for ``keep_runs``)."""
     lo, hi = options.regions
     names = list(TEMPLATES)
     jobs = []
@@ -198,6 +198,7 @@ class StopAfterFinds:
         self.armed = finds == 0
 
     def step(self, row) -> None:
+        """Hear of a step of the run; raise :class:`RunStopped` once it may end."""
         event = row.get("event") or {}
         if self.armed and not event.get("resumed"):
             raise RunStopped()
@@ -409,7 +410,8 @@ def _map_record_path(out: str, index: int) -> str:
 
 
 def read_records(out: str, maps: int | None = None) -> list:
-    """The records of the finished maps in ``out`` (all, or maps ``0..maps-1``)."""
+    """Return the records of the finished maps in ``out`` (all, or maps
+    ``0..maps-1``)."""
     folder = os.path.join(out, "maps")
     if not os.path.isdir(folder):
         return []
@@ -471,12 +473,19 @@ def _pool(jobs, workers: int):
         pool.join()
 
 
-def _dask(jobs, address: str):
+def _distributed():
+    """Return the ``distributed`` module, or say which extra to install."""
     try:
-        from distributed import Client, as_completed
+        import distributed
     except ImportError:
         raise InputError("--scheduler needs dask distributed: pip install"
                          " 'gr1kit[bench]'") from None
+    return distributed
+
+
+def _dask(jobs, address: str):
+    distributed = _distributed()
+    Client, as_completed = distributed.Client, distributed.as_completed
     try:
         client = Client(address, timeout=30)
     except (OSError, TimeoutError) as exc:
@@ -530,6 +539,8 @@ def run_bench(options: BenchOptions, out: str, *, workers: int | None = None,
         raise InputError(f"--format: parquet or csv, not {table_format!r}")
     if table_format == "parquet":
         require_pyarrow()
+    if scheduler is not None:
+        _distributed()
     _prepare(out, options)
     done = {r["map"] for r in read_records(out, options.maps)}
     jobs = [j for j in map_jobs(options, out) if j.index not in done]

@@ -39,7 +39,7 @@ def require_pyarrow():
 
 
 def table_path(out: str, table_format: str) -> str:
-    """Where the table of the batch in ``out`` goes."""
+    """Return where the table of the batch in ``out`` goes."""
     return os.path.join(out, f"{TABLE_NAME}.{table_format}")
 
 

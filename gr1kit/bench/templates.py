@@ -90,7 +90,7 @@ def _group_line(name, members) -> str:
 
 def resynthesis_sentences(triggers, stay: str = "stay there",
                           fair: bool = True) -> list:
-    """The re-synthesis sentences for ``triggers`` (group, sensor) pairs.
+    """Return the re-synthesis sentences for ``triggers``, (group, sensor) pairs.
 
     Each sensor adds to its group and makes the robot stay; without one
     the robot does not re-synthesize; no two sensors fire together; and,

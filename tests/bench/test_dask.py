@@ -63,9 +63,11 @@ def _results(result):
 
 
 def test_serial_pool_and_dask_give_the_same_results(scheduler, tmp_path):
-    serial = run_bench(OPTIONS, str(tmp_path / "serial"), workers=1, plots=False)
-    pooled = run_bench(OPTIONS, str(tmp_path / "pool"), workers=2, plots=False)
-    dask = run_bench(OPTIONS, str(tmp_path / "dask"), scheduler=scheduler, plots=False)
+    def batch(name, **where):
+        return run_bench(OPTIONS, str(tmp_path / name), table_format="csv", plots=False,
+                         **where)
+    serial, pooled, dask = batch("serial", workers=1), batch("pool", workers=2), \
+        batch("dask", scheduler=scheduler)
     assert serial.ran == pooled.ran == dask.ran == OPTIONS.maps
     assert not serial.errors and not pooled.errors and not dask.errors
     assert len(serial.rows) >= OPTIONS.maps and all(r["certified"] for r in serial.rows)
