@@ -8,7 +8,8 @@ that takes every map through the explorer, serially, on a process pool or
 on Dask, into a table and plots (:mod:`.runner`, :mod:`.table`,
 :mod:`.plots`).  See ``docs/bench.md``.
 """
-from .columns import COLUMNS, PHASES, RESULT_COLUMNS, RUN_KINDS, TIMING_COLUMNS
+from .columns import (COLUMNS, MANAGER_COLUMNS, PHASES, RESULT_COLUMNS, RUN_KINDS,
+                      TIMING_COLUMNS)
 from .expansion import (Expansion, Reveal, expansion_error, expansion_maps, grow_known,
                         is_expansion, random_expansion, reveal_order)
 from .floorplan import HALL, ROOM, FloorPlan, floor_plan
@@ -26,4 +27,4 @@ __all__ = ["FloorPlan", "floor_plan", "HALL", "ROOM",
            "BenchOptions", "BenchResult", "MapJob", "map_jobs", "run_map", "run_bench",
            "read_records", "read_table", "write_table", "StopAfterFinds", "RunStopped",
            "explore_instance",
-           "COLUMNS", "RESULT_COLUMNS", "TIMING_COLUMNS", "RUN_KINDS", "PHASES"]
+           "COLUMNS", "RESULT_COLUMNS", "MANAGER_COLUMNS", "TIMING_COLUMNS", "RUN_KINDS", "PHASES"]

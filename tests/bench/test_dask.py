@@ -1,6 +1,7 @@
 """The batch runner on a real Dask cluster over loopback (a scheduler and two
 workers started here, each its own process), and the same seed's results
-serially, on the process pool and on Dask, all alike but for the timings."""
+serially, on the process pool and on Dask, all alike but for the measurements
+(the timings and the CUDD manager's node counts)."""
 import json
 import os
 import subprocess
@@ -58,6 +59,9 @@ def scheduler(tmp_path_factory):
 
 
 def _results(result):
+    # Not the timings, nor the manager's node counts (MANAGER_COLUMNS): those
+    # count all a process holds, and a Dask worker's profiler, sampling the
+    # task's frames, now and then keeps a few BDDs alive a moment longer.
     keys = [c for c, _ in RESULT_COLUMNS]
     return [{k: r[k] for k in keys} for r in result.rows]
 

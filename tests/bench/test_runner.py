@@ -11,8 +11,8 @@ import time
 
 import pytest
 
-from gr1kit.bench import (COLUMNS, RESULT_COLUMNS, TIMING_COLUMNS, MapJob, map_jobs,
-                          read_table, run_map, write_table)
+from gr1kit.bench import (COLUMNS, MANAGER_COLUMNS, RESULT_COLUMNS, TIMING_COLUMNS, MapJob,
+                          map_jobs, read_table, run_map, write_table)
 from gr1kit.bench.plots import draw_plots
 from gr1kit.cli import main
 from gr1kit.testing import assert_history_certified
@@ -138,6 +138,8 @@ def test_a_batch_interrupted_and_started_again_runs_only_what_is_left(tmp_path, 
     assert "other options (order)" in capsys.readouterr().err
 
 
-def test_the_result_columns_are_the_columns_but_the_timings():
-    assert set(RESULT_COLUMNS) | set(TIMING_COLUMNS) == set(COLUMNS)
+def test_the_result_columns_are_the_columns_but_the_measurements():
+    assert set(RESULT_COLUMNS) | set(MANAGER_COLUMNS) | set(TIMING_COLUMNS) == set(COLUMNS)
+    assert len(RESULT_COLUMNS) + len(MANAGER_COLUMNS) + len(TIMING_COLUMNS) == len(COLUMNS)
     assert not any(c.endswith("_s") for c, _ in RESULT_COLUMNS)
+    assert {"winning_nodes", "strategy_nodes"} <= {c for c, _ in RESULT_COLUMNS}
