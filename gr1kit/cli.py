@@ -33,6 +33,7 @@ COMMANDS = {
     "play": "play",
     "run": "run",
     "simulate": "simulate",
+    "bench": "bench",
 }
 
 
