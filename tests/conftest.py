@@ -2,6 +2,7 @@
 and set hypothesis profiles (``HYPOTHESIS_PROFILE=ci`` is the default;
 ``dev`` runs more examples)."""
 import os
+import signal
 import sys
 
 import pytest
@@ -20,6 +21,13 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 from gr1kit.symbolic import _cudd_direct  # noqa: E402
 
 _cudd_direct.CHECK = True
+
+# A shell's background job (``bash .ci/run &``) starts with SIGINT ignored,
+# and the ignoring is inherited by every process it starts: the tests that
+# send Ctrl-C, to this process or to a command they start, need it as a
+# terminal's foreground command has it.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 #: The repository root, and beside it ``shared/``: the benchmarks and corpora.
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

@@ -121,11 +121,16 @@ class _SlowInt:
 
 
 def _busy_in_ctypes(args):
+    """Call through ctypes until stopped; a stop lost returns 0 (after 60 s)
+    rather than hang the test run."""
     import ctypes
+    import time
     f = ctypes.CDLL(None).abs
     f.argtypes = [_SlowInt]
-    while True:
+    end = time.monotonic() + 60
+    while time.monotonic() < end:
         f(-3)
+    return 0
 
 
 @pytest.mark.parametrize("stop", ["alarm", "ctrl-c"])
