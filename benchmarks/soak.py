@@ -17,7 +17,7 @@ For each in-process pass the resident memory is read after every tenth of
 the runs; it is *flat* when no reading after the warm-up (imports, z3's
 context, caches, the allocator's arenas: the first tenth, or with
 ``--rounds R`` the first of R runs over the same specifications) exceeds
-the reading at its end by more than 10 %.  Left behind is checked after each pass: file descriptors of this
+the warm-up's highest reading by more than 10 %.  Left behind is checked after each pass: file descriptors of this
 process, child processes, and (pass 3) files in the children's temporary
 directory.  Prints a table (or ``--json``); exit 0 when every pass is flat
 and left nothing behind, 1 otherwise.
@@ -100,10 +100,12 @@ def _soak(name, specs, run_one, rounds=1) -> dict:
         got = run_one(spec, k)
         if k < len(specs):
             outcomes[got] = outcomes.get(got, 0) + 1
-        if k + 1 == warm_at:
-            warm = resident_mb()
         if (k + 1) % tenth == 0:
             readings.append(round(resident_mb(), 1))
+        if k + 1 <= warm_at and ((k + 1) % tenth == 0 or k + 1 == warm_at):
+            # The warm-up's highest reading: the allocator hands memory
+            # back and takes it again in chunks, and a leak outgrows them.
+            warm = max(warm or 0.0, resident_mb())
     seconds = time.perf_counter() - t
     measured = (len(runs) - warm_at) // tenth    # the readings after the warm-up
     after = readings[len(readings) - measured:] if measured else []
