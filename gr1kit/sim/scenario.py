@@ -296,6 +296,7 @@ def scenario_from_document(doc, path: str = "<scenario>", sha256: str = "") -> S
     if grid.cell * 2 > loaded.min_width:
         raise InputError(f"$.grid.cell: {grid.cell:g} m is too coarse for s*D ="
                          f" {loaded.min_width:g} m (at most half of it)", path)
+    _check_grid_size(world, grid.cell, path)
     sensors = {var_name(s): s for s in task.vocabulary.sensors}
 
     def sensor(word, where):
@@ -335,6 +336,22 @@ def _names(names) -> tuple:
         return (("large", names), ("small", names))
     return (("large", names["large"]), ("small", names["small"]))
 
+
+
+#: The most cells the occupancy grid may have (float32 log-odds: 200 MB).
+MAX_GRID_CELLS = 50_000_000
+
+
+def _check_grid_size(world, cell, path):
+    """The occupancy grid over ``world`` at ``cell`` metres fits in memory."""
+    minx, miny, maxx, maxy = world.bounds
+    pad = 4 * cell       # the simulator pads the floor by two cells a side
+    cells = ((maxx - minx + pad) / cell + 1) * ((maxy - miny + pad) / cell + 1)
+    if not math.isfinite(cells) or cells > MAX_GRID_CELLS:
+        raise InputError(f"$.grid.cell: a grid of {cell:g} m cells over the world"
+                         f" ({maxx - minx:g} m by {maxy - miny:g} m) has more than"
+                         f" {MAX_GRID_CELLS:,} cells; give a larger cell or a smaller"
+                         " world", path)
 
 def _world(w, path) -> World:
     names = set()

@@ -27,6 +27,8 @@ recomputes every result with dd's calls and raises on a difference.
 from __future__ import annotations
 
 import ctypes
+import os
+import time
 import weakref
 
 __all__ = ["Direct", "probe", "direct_of", "retire", "is_retired", "CHECK"]
@@ -36,6 +38,15 @@ CHECK = False
 
 _P = ctypes.c_void_p
 _LIB = None
+#: ``DD_HFP``: ``int (*)(DdManager *, const char *, void *)``.
+_HOOK = ctypes.CFUNCTYPE(ctypes.c_int, _P, ctypes.c_char_p, _P)
+_PRE_REORDERING, _POST_REORDERING = 2, 3    # Cudd_HookType
+#: The reordering hooks of each manager, by its pointer.  A manager calls
+#: them until it is freed, so they live here rather than with the Python
+#: objects (which may go first); they hold nothing of the manager, whose
+#: pointer CUDD passes them, and give way to the next manager probed at the
+#: same address.
+_HOOKS = {}
 
 
 def _lib(mod):
@@ -56,6 +67,11 @@ def _lib(mod):
             "Cudd_E": ([_P], _P),
             "Cudd_NodeReadIndex": ([_P], ctypes.c_uint),
             "Cudd_IsConstant": ([_P], ctypes.c_int),
+            "Cudd_ReadNextReordering": ([_P], ctypes.c_uint),
+            "Cudd_SetNextReordering": ([_P, ctypes.c_uint], None),
+            "Cudd_AddHook": ([_P, _HOOK, ctypes.c_int], ctypes.c_int),
+            "Cudd_ReadKeys": ([_P], ctypes.c_uint),
+            "Cudd_ReadDead": ([_P], ctypes.c_uint),
         }
         for name, (args, res) in sigs.items():
             f = getattr(lib, name)
@@ -103,6 +119,7 @@ def probe(mod, bdd):
         if lib.Cudd_ReadSize(mgr) != len(bdd.vars):
             return None
         direct = Direct(mod, bdd, lib, mgr)
+        _HOOKS[mgr] = []      # a new manager: an earlier one at this address is gone
     except (OSError, AttributeError, TypeError, ValueError):
         return None
     for key in [k for k, ref in _DIRECTS.items() if ref() is None]:
@@ -133,6 +150,59 @@ class Direct:
         self._forward = None    # the mapping it was registered from
         self._known = {}        # id -> mapping dicts that are one of its sides
         self._map_size = -1     # Cudd_ReadSize when it was registered
+
+    def next_reordering(self) -> int:
+        """The live nodes at which CUDD sifts next (``Cudd_ReadNextReordering``)."""
+        return self._lib.Cudd_ReadNextReordering(self._mgr)
+
+    def live_nodes(self) -> int:
+        return self._lib.Cudd_ReadKeys(self._mgr) - self._lib.Cudd_ReadDead(self._mgr)
+
+    def pace_reordering(self, share: float, allowance: float, backoff: float,
+                        clock=time.process_time) -> None:
+        """Postpone sifting while it costs more than its share.
+
+        After each reordering (a CUDD post-reordering hook): if the
+        reorderings so far have taken more than ``share`` times the CPU time
+        spent on everything else since this call, plus ``allowance``
+        seconds, the next one waits until the live nodes are ``backoff``
+        times what this one left, instead of CUDD's twice.  A forked process
+        counts from its first reordering.  ``clock`` is for tests.
+        """
+        lib = self._lib
+        state = {"pid": os.getpid(), "start": clock(), "spent": 0.0, "pre": None}
+
+        def pre(_mgr, _kind, _data):
+            try:
+                now = clock()
+                if state["pid"] != os.getpid():
+                    state.update(pid=os.getpid(), start=now, spent=0.0)
+                state["pre"] = now
+            except BaseException:   # noqa: BLE001 - a hook must not fail CUDD's sifting
+                pass
+            return 1
+
+        def post(mgr, _kind, _data):
+            try:
+                if state["pre"] is None:
+                    return 1
+                now = clock()
+                state["spent"] += now - state["pre"]
+                state["pre"] = None
+                work = now - state["start"] - state["spent"]
+                if state["spent"] > share * work + allowance:
+                    live = lib.Cudd_ReadKeys(mgr) - lib.Cudd_ReadDead(mgr)
+                    nxt = int(min(live * backoff, 2**31))
+                    if nxt > lib.Cudd_ReadNextReordering(mgr):
+                        lib.Cudd_SetNextReordering(mgr, nxt)
+            except BaseException:   # noqa: BLE001
+                pass
+            return 1
+
+        hooks = (_HOOK(pre), _HOOK(post))
+        _HOOKS.setdefault(self._mgr, []).extend(hooks)
+        lib.Cudd_AddHook(self._mgr, hooks[0], _PRE_REORDERING)
+        lib.Cudd_AddHook(self._mgr, hooks[1], _POST_REORDERING)
 
     def _cube(self, qvars):
         key = qvars if isinstance(qvars, (tuple, frozenset)) else frozenset(qvars)

@@ -79,7 +79,8 @@ class Manager:
             self.bdd = self._mod.BDD(memory_estimate=min(_INITIAL_MEMORY, total),
                                      initial_cache_size=_INITIAL_CACHE)
             self.bdd.configure(reordering=reordering,
-                               loose_up_to=_loose_up_to(total))
+                               loose_up_to=_loose_up_to(total),
+                               max_swaps=REORDERING_MAX_SWAPS)
             if self.max_memory is not None:
                 self.bdd.configure(max_memory=self.max_memory)
         else:
@@ -90,6 +91,9 @@ class Manager:
         # CUDD's relational product and renaming called without dd's
         # per-call conversions, where the layout probe succeeds (else None).
         self._direct = _cudd_direct.probe(self._mod, self.bdd) if self.name == "cudd" else None
+        if self._direct is not None:
+            self._direct.pace_reordering(REORDERING_SHARE, REORDERING_ALLOWANCE_SECONDS,
+                                         REORDERING_BACKOFF)
         self._started = time.perf_counter()
         self._next_budget_check = self._started + _BUDGET_CHECK_SECONDS
         self.reordering_stopped = None   # seconds into the solve, once stopped
@@ -295,6 +299,18 @@ REORDERING_BUDGET_FRACTION = 0.75
 sifting has stopped paying for itself."""
 _BUDGET_CHECK_SECONDS = 0.5
 
+REORDERING_MAX_SWAPS = 50_000
+"""Variable swaps one sifting may make (CUDD's default: 2,000,000).  A game
+of many bits (a one-hot grid's 257) costs sifting its square in swaps, for
+orders no better than the first ones found; the AMBA and GenBuf games,
+whose orders sifting must find, need far fewer."""
+REORDERING_SHARE, REORDERING_ALLOWANCE_SECONDS, REORDERING_BACKOFF = 1.0, 0.02, 4.0
+"""Pacing (:meth:`._cudd_direct.Direct.pace_reordering`): once sifting has
+taken more CPU time than everything else plus 0.02 s, the next sifting
+waits for four times the live nodes the last one left, instead of CUDD's
+twice.  Where sifting pays, each one shrinks the game and the work between
+them grows; where it does not, they come less and less often."""
+
 _INITIAL_MEMORY = 2**30   # dd's own default estimate
 _INITIAL_CACHE = 2**14    # computed-table slots at start (dd's default: 2**18)
 _NODE_BYTES = 32          # sizeof(DdNode) on 64-bit platforms
@@ -316,7 +332,32 @@ def _memory_estimate() -> int:
     return int(min(total // 3, 8 * 2**30))
 
 
+_M_MMAP_THRESHOLD = -3          # glibc's mallopt parameter
+_MMAP_THRESHOLD = 128 * 1024    # glibc's initial threshold
+
+
+@functools.lru_cache(maxsize=None)
+def _fix_mmap_threshold() -> bool:
+    """Keep glibc's mmap threshold where it starts, 128 KiB.
+
+    glibc raises the threshold to the size of each large block freed, up to
+    32 MiB, so the next managers' tables come from the heap, where freed
+    tables of several MB stay resident in the arena's gaps: a process that
+    makes one manager after another (the explorer, a batch run, the tests)
+    grows in steps of 8 to 16 MB with nothing leaked.  Fixed, every large
+    block is its own mapping and goes back to the system when freed.
+    Returns whether it was set (glibc only)."""
+    try:
+        libc = ctypes.CDLL(None)
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):
+        return False
+    mallopt.argtypes, mallopt.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
+    return bool(mallopt(_M_MMAP_THRESHOLD, _MMAP_THRESHOLD))
+
+
 def _load(backend: str):
+    _fix_mmap_threshold()
     if backend not in BACKENDS:
         raise ValueError(f"unknown BDD backend {backend!r}; choose one of {', '.join(BACKENDS)}")
     if backend in ("auto", "cudd"):

@@ -68,6 +68,8 @@ BAD = [
     ("diameter", _set(["robot", "diameter"], 0.5), "$.robot.diameter: 0.5 is not the task's"),
     ("laser too short", _set(["laser", "range"], 0.5), "$.laser.range: 0.5 m does not exceed"),
     ("coarse grid", _set(["grid", "cell"], 0.5), "$.grid.cell: 0.5 m is too coarse"),
+    ("grid past memory", _set(["grid", "cell"], 1e-5),
+     "$.grid.cell: a grid of 1e-05 m cells over the world"),
     ("not a sensor", _set(["new_region_sensor", "large"], "newLab"),
      "$.new_region_sensor.large: 'newLab' is not a sensor of the task"),
     ("not a trigger", _set(["new_region_sensor", "small"], "assignment"),

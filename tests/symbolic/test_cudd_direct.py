@@ -207,3 +207,72 @@ def test_an_uninterrupted_manager_is_freed(unchecked):
     b = m.bdd
     m._direct.and_exists(b.var("a"), b.var("b"), ("a",))
     assert not _cudd_direct.is_retired(b)
+
+
+# ---------------------------------------------------------------- pacing
+
+def _grown(m, n=6):
+    names = [f"p{i}" for i in range(n)]
+    m.bdd.declare(*names)
+    u = m.bdd.false
+    for i in range(n - 1):
+        u |= m.bdd.var(names[i]) & m.bdd.var(names[i + 1])
+    return u
+
+
+class _Clock:
+    """A CPU clock for the pacing hooks: ``step`` seconds per reading."""
+
+    def __init__(self, step):
+        self.t, self.step = 0.0, step
+
+    def __call__(self):
+        self.t += self.step
+        return self.t
+
+
+def test_sifting_that_costs_more_than_its_share_is_postponed():
+    m = make_manager("cudd")
+    keep = _grown(m)
+    # Every reading 1 s later: the sifting took 1 s, everything else as much.
+    m._direct.pace_reordering(share=0.5, allowance=0.0, backoff=8.0, clock=_Clock(1.0))
+    m.reorder()
+    live = m._direct.live_nodes()
+    assert m._direct.next_reordering() >= 8 * live
+    assert keep != m.bdd.false
+
+
+def test_sifting_that_pays_keeps_cudds_threshold():
+    m = make_manager("cudd")
+    keep = _grown(m)
+    # A clock that stands still: the sifting took no time at all.
+    m._direct.pace_reordering(share=1.0, allowance=0.0, backoff=8.0, clock=_Clock(0.0))
+    m.reorder()
+    live = m._direct.live_nodes()
+    assert m._direct.next_reordering() < 4 * live    # CUDD's: twice what sifting left
+    assert keep != m.bdd.false
+
+
+def test_a_failing_pacing_hook_does_not_fail_the_sifting():
+    readings = []
+
+    def broken():
+        readings.append(1)
+        if len(readings) > 1:
+            raise RuntimeError("clock")
+        return 0.0
+    m = make_manager("cudd")
+    u = _grown(m)
+    count = m.bdd.count(u, nvars=6)
+    m._direct.pace_reordering(share=1.0, allowance=0.0, backoff=8.0, clock=broken)
+    m.reorder()
+    assert m.bdd.count(u, nvars=6) == count
+    assert m.cudd_statistics()["n_reorderings"] >= 1
+    assert len(readings) >= 2
+
+
+def test_a_manager_keeps_its_hooks_while_it_lives():
+    m = make_manager("cudd")
+    hooks = _cudd_direct._HOOKS[m._direct._mgr]
+    m._direct.pace_reordering(share=1.0, allowance=0.0, backoff=8.0, clock=_Clock(0.0))
+    assert len(_cudd_direct._HOOKS[m._direct._mgr]) == len(hooks) == 4
