@@ -47,18 +47,79 @@ class Node:
 
 
 def _cached_hash(cls):
-    """Give a frozen dataclass a hash computed once per instance."""
+    """Give a frozen dataclass a hash computed once per instance, and an
+    equality that compares field by field; neither recurses, so a formula
+    of any depth (a slugs file's chain of a thousand ``|``) hashes and
+    compares."""
     fields = cls.__dataclass_fields__
 
     def __hash__(self):
         h = self.__dict__.get("_h")
         if h is None:
+            _hash_below(self)
             h = hash((cls.__name__,) + tuple(getattr(self, f) for f in fields))
             object.__setattr__(self, "_h", h)
         return h
 
+    def __eq__(self, other):
+        if self is other:
+            return True
+        if other.__class__ is not self.__class__:
+            return NotImplemented
+        return _equal(self, other)
+
     cls.__hash__ = __hash__
+    cls.__eq__ = __eq__
     return cls
+
+
+def _node_fields(node):
+    """The nodes directly below ``node``, in its fields and their tuples."""
+    for f in node.__dataclass_fields__:
+        v = getattr(node, f)
+        if isinstance(v, Node):
+            yield v
+        elif isinstance(v, tuple):
+            for w in v:
+                if isinstance(w, Node):
+                    yield w
+
+
+def _hash_below(root) -> None:
+    """Hash, leaves first, every node below ``root`` without a cached hash,
+    so that hashing ``root`` looks one level down only."""
+    stack = [(k, False) for k in _node_fields(root) if "_h" not in k.__dict__]
+    while stack:
+        node, ready = stack.pop()
+        if ready:
+            if "_h" not in node.__dict__:
+                hash(node)
+            continue
+        stack.append((node, True))
+        stack.extend((k, False) for k in _node_fields(node) if "_h" not in k.__dict__)
+
+
+def _equal(a, b) -> bool:
+    """Structural equality of two nodes of the same class, iteratively."""
+    stack = [(a, b)]
+    while stack:
+        x, y = stack.pop()
+        if x is y:
+            continue
+        if isinstance(x, Node) or isinstance(y, Node):
+            if x.__class__ is not y.__class__:
+                return False
+            hx, hy = x.__dict__.get("_h"), y.__dict__.get("_h")
+            if hx is not None and hy is not None and hx != hy:
+                return False
+            stack.extend((getattr(x, f), getattr(y, f)) for f in x.__dataclass_fields__)
+        elif isinstance(x, tuple) and isinstance(y, tuple):
+            if len(x) != len(y):
+                return False
+            stack.extend(zip(x, y))
+        elif x != y:
+            return False
+    return True
 
 
 @_cached_hash
