@@ -874,14 +874,21 @@ def _finish(args, argv, tools, skipped, runs, tag, started):
     if not args.no_docs:
         shown = []
         skip_next = False
+        drop_one = False
         for a in argv:  # the page gives the command that measures, not the re-summary
+            if drop_one:       # the value of --out, --tag or --docs: where, not what
+                drop_one = False
+                continue
+            if a in ("--out", "--tag", "--docs"):
+                drop_one = True
+                continue
             if a == "--from-runs":
                 skip_next = True  # nargs="+": drop the file names after it
                 continue
             if skip_next and a.endswith(".csv"):
                 continue
             skip_next = False
-            if a.startswith("--from-runs="):
+            if a.startswith(("--from-runs=", "--out=", "--tag=", "--docs=")):
                 continue
             shown.append(shlex.quote(a))
         command = ".venv/bin/python benchmarks/compare_peers.py " + " ".join(shown)

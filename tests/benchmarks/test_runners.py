@@ -148,6 +148,13 @@ def test_compare_peers_times_gr1kit_alone(tmp_path):
     picture = tmp_path / "docs" / "performance-peers.png"
     assert picture.stat().st_size > 0
     assert "](performance-peers.png)" in text
+    # The command shown reproduces the measurement; where it wrote (--out,
+    # --tag, --docs: paths of this machine's) is not part of it.
+    shown = [ln for ln in text.splitlines()
+             if ln.startswith(".venv/bin/python benchmarks/compare_peers.py")]
+    assert len(shown) == 1 and "--repeats 2 --timeout 60" in shown[0], shown
+    for where in ("--out", "--tag", "--docs", str(out), str(doc)):
+        assert where not in shown[0], shown[0]
     # A second run rewrites the marked section only: the hand-written text
     # around it stays.
     doc.write_text("# Mine\n\nHAND BEFORE\n\n" + text[text.index("<!-- compare_peers:begin"):]
