@@ -7,8 +7,12 @@ output functions (:func:`~gr1kit.symbolic.strategy.output_functions`).
 The enumeration is breadth-first over batches of states, evaluated with
 numpy (:mod:`gr1kit.symbolic.batch`).  A small strategy is enumerated in
 plain Python first, the BDDs walked one assignment at a time: importing
-numpy alone costs more than that whole enumeration.  Both make the same
-document, state for state.
+numpy alone costs more than that whole enumeration.  There a goal's
+outputs are first chosen state by state from its relation, bit by bit as
+the output functions choose them (``_CHOICE_OPS_PER_NODE``): on a wide
+game with few reachable states (a one-hot grid: 256 output bits, 186
+states) that is many times cheaper than making the functions.  Both
+enumerations make the same document, state for state.
 """
 from __future__ import annotations
 
@@ -109,6 +113,14 @@ _PLAIN_MAX_INPUT_BITS = 10
 _PLAIN_MAX_STEPS = 500_000
 
 
+#: The plain enumeration chooses a goal's outputs state by state from its
+#: relation (two BDD operations a bit) until that has cost this many
+#: operations per bit and node of the relation; then it makes the goal's
+#: output functions (a relational product a bit over the relation), which
+#: are cheaper for many states.  Both choose the same outputs.
+_CHOICE_OPS_PER_NODE = 0.15
+
+
 class _OverBudget(Exception):
     """The plain enumeration has done its share of work."""
 
@@ -130,6 +142,9 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
     if nx > _PLAIN_MAX_INPUT_BITS:
         return None
     cur = list(game.x) + list(game.y)
+    pre = cur + list(game.xp)       # what the output functions read
+    yp = list(game.yp)
+    false = game.mgr.false
     width = len(cur)
     column = {b: k for k, b in enumerate(cur + list(game.xp) + list(game.yp))}
     n_goals = len(game.sys_live)
@@ -169,10 +184,35 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
 
     def goal(j):
         if goals[j] is None:
-            funcs = output_functions(strategy, j, small=False)
-            nodes, refs = compile_({**{b: f for b, f in funcs}, "J": game.sys_live[j]})
-            goals[j] = (nodes, [refs[b] for b, _ in funcs], refs["J"])
+            nodes, refs = compile_({"J": game.sys_live[j]})
+            rel = strategy.relations[j]
+            budget = _CHOICE_OPS_PER_NODE * len(yp) * len(rel)
+            goals[j] = [nodes, refs["J"], rel, budget, None]
         return goals[j]
+
+    def outputs(j, a):
+        """The outputs goal ``j``'s functions give at ``a`` (x, y, x')."""
+        g = goal(j)
+        if g[4] is None and g[3] > 0:
+            # Chosen here, bit by bit as the functions would: each 0 where
+            # some completion allows it.  Cheaper than the functions while
+            # few states are asked; past a share of their cost, make them.
+            g[3] -= 2 * len(yp) + 1
+            choice = bdd.let({b: a[k] for k, b in enumerate(pre)}, g[2])
+            ys = []
+            for b in yp:
+                low = choice & ~bdd.var(b)
+                ys.append(low == false)
+                choice = choice & bdd.var(b) if ys[-1] else low
+            if choice == false:
+                raise AssertionError("a reachable state and input with no move")
+            return ys
+        if g[4] is None:
+            funcs = output_functions(strategy, j, small=False)
+            f_nodes, f_refs = compile_({b: f for b, f in funcs})
+            g[4] = (f_nodes, [f_refs[b] for b, _ in funcs])
+        f_nodes, outs = g[4]
+        return [value(f_nodes, ref, a) for ref in outs]
 
     ids, rows, goal_of, successors = {}, [], [], []
     try:
@@ -201,11 +241,11 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
             moves = []      # per batch state: its successors' keys
             for sid in batch:
                 row, j = rows[sid], goal_of[sid]
-                nodes, outs, reached = goal(j)
+                nodes, reached = goal(j)[:2]
                 keys = []
                 for i in inputs_of(row):
                     a = row + inputs[i]
-                    ys = [value(nodes, ref, a) for ref in outs]
+                    ys = outputs(j, a)
                     nxt_goal = (j + 1) % n_goals if value(nodes, reached, a + ys) else j
                     nxt = inputs[i] + ys
                     key = _batched_key(nxt, nxt_goal)

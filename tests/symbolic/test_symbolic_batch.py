@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
+from gr1kit.check import verify_strategy
 from gr1kit.testing import gr1_specs
 
 from gr1kit.symbolic import make_manager
@@ -184,20 +185,29 @@ def test_explicit_extraction_of_a_wide_game():
                                                       for c in (False, True)}
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=60, deadline=None)
 @given(gr1_specs(max_bits=6), st.sampled_from(["standard", "robotics"]),
-       st.sampled_from([3, 10, 100_000]))
-def test_both_enumerations_make_the_same_automaton(spec, semantics, max_states):
+       st.sampled_from([3, 10, 100_000]), st.sampled_from([0.0, 0.15, 1e9]))
+def test_both_enumerations_make_the_same_automaton(spec, semantics, max_states, per_node):
     # The plain enumeration of a small strategy and numpy's, state for
-    # state; past max_states both give the batched report.
-    from gr1kit.symbolic import extract_explicit, solve_gr1, synthesize_strategy
+    # state; past max_states both give the batched report.  The plain one
+    # chooses outputs from the relations (per_node 1e9), from the output
+    # functions (0), or from the one and then the other (0.15).
+    from gr1kit.symbolic import explicit, extract_explicit, solve_gr1, synthesize_strategy
     sol = solve_gr1(spec, semantics)
     if not sol.realizable:
         return
     strat = synthesize_strategy(sol)
-    a = extract_explicit(strat, max_states)
+    was = explicit._CHOICE_OPS_PER_NODE
+    explicit._CHOICE_OPS_PER_NODE = per_node
+    try:
+        a = extract_explicit(strat, max_states)
+    finally:
+        explicit._CHOICE_OPS_PER_NODE = was
     b = extract_explicit(strat, max_states, plain=False)
     assert (a.doc, a.complete, a.states, a.reason) == (b.doc, b.complete, b.states, b.reason)
+    if a.complete:
+        assert verify_strategy(spec, a.doc, semantics).ok
 
 
 def test_the_plain_enumeration_tells_wide_states_apart():
