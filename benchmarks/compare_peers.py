@@ -607,6 +607,7 @@ def machine_info(tools, with_load=True):
                            capture_output=True, text=True)
         if r.returncode == 0:
             info["gr1kit tree"] = r.stdout.strip() + " (git describe at the end of the run)"
+        info["gr1kit bytecode"] = "written before the runs (`compileall`), as a wheel's install does"
     for t in tools:
         if t.peer and t.available():
             v = t.version()
@@ -821,6 +822,22 @@ def make_tools(args):
     return tools, skipped
 
 
+def compile_gr1kit(package=None):
+    """Write the bytecode of gr1kit's modules (or of the folder ``package``),
+    as installing a wheel does.
+
+    An editable install leaves it to the first import, and none is written
+    where ``PYTHONDONTWRITEBYTECODE`` is set: each process would then
+    compile every module it imports (about 35 ms of a small game's 0.11 s).
+    Returns whether every module compiled.
+    """
+    import compileall
+    if package is None:
+        import gr1kit
+        package = Path(gr1kit.__file__).parent
+    return bool(compileall.compile_dir(str(package), quiet=1))
+
+
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     args = parse_args(argv)
@@ -847,6 +864,7 @@ def main(argv=None):
     if not todo:
         print("no benchmark files selected", file=sys.stderr)
         return 2
+    compile_gr1kit()
     import signal
 
     def on_term(signum, frame):

@@ -215,6 +215,24 @@ def test_compare_peers_targets():
     assert cp.target(None, 0.01, 0.01)[0] is None       # not measured: no verdict
 
 
+def test_compare_peers_writes_bytecode_first(tmp_path, monkeypatch):
+    """The runs time gr1kit as installed from a wheel: its modules'
+    bytecode written, even where PYTHONDONTWRITEBYTECODE is set."""
+    import importlib.util
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    try:
+        import compare_peers as cp
+    finally:
+        sys.path.pop(0)
+    monkeypatch.setenv("PYTHONDONTWRITEBYTECODE", "1")
+    (tmp_path / "pkg" / "sub").mkdir(parents=True)
+    mods = [tmp_path / "pkg" / "__init__.py", tmp_path / "pkg" / "sub" / "m.py"]
+    for m in mods:
+        m.write_text("X = 1\n", encoding="utf-8")
+    assert cp.compile_gr1kit(tmp_path / "pkg")
+    assert all(Path(importlib.util.cache_from_source(str(m))).is_file() for m in mods)
+
+
 def test_omega_driver_reads_slugsin():
     """The omega driver's own slugsin reading, without omega installed."""
     sys.path.insert(0, str(REPO / "benchmarks"))
