@@ -239,8 +239,7 @@ def synthesize(spec: GR1Spec, options: SynthesisOptions = SynthesisOptions(),
     >>> r.realizable, r.verified, r.verification.kind
     (True, True, 'explicit')
     """
-    from .symbolic import (SolveOptions, certificate, extract_explicit, function_kind,
-                           solve_gr1, synthesize_strategy)
+    from .symbolic import SolveOptions, solve_gr1   # the rest when a phase needs it
     if options.until not in UNTIL:
         raise ValueError(f"unknown until {options.until!r}; choose one of {', '.join(UNTIL)}")
     obs = observer or Observer()
@@ -261,12 +260,14 @@ def synthesize(spec: GR1Spec, options: SynthesisOptions = SynthesisOptions(),
     if sol.realizable and stop > 0:
         obs.phase("strategy", dict(seconds))
         t = time.perf_counter()
+        from .symbolic import synthesize_strategy
         strat = synthesize_strategy(sol, jobs=options.jobs, progress=say)
         seconds["strategy"] = time.perf_counter() - t
         obs.produced("symbolic_strategy", strat)
     if strat is not None and stop > 1:
         obs.phase("explicit", dict(seconds))
         t = time.perf_counter()
+        from .symbolic import extract_explicit
         explicit = extract_explicit(strat, options.max_states, progress=say)
         seconds["explicit"] = time.perf_counter() - t
         obs.produced("explicit", explicit)
@@ -274,6 +275,7 @@ def synthesize(spec: GR1Spec, options: SynthesisOptions = SynthesisOptions(),
         if options.certificate or (checking and not explicit.complete):
             obs.phase("certificate", dict(seconds))
             t = time.perf_counter()
+            from .symbolic import certificate, function_kind
             cert = certificate(strat, jobs=options.jobs, progress=say,
                                functions=options.functions)
             seconds["certificate"] = time.perf_counter() - t
