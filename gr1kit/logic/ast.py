@@ -51,14 +51,14 @@ def _cached_hash(cls):
     equality that compares field by field; neither recurses, so a formula
     of any depth (a slugs file's chain of a thousand ``|``) hashes and
     compares."""
-    fields = cls.__dataclass_fields__
+    cls._hash_name = cls.__name__
+    cls._hash_fields = tuple(cls.__dataclass_fields__)
 
     def __hash__(self):
         h = self.__dict__.get("_h")
         if h is None:
             _hash_below(self)
-            h = hash((cls.__name__,) + tuple(getattr(self, f) for f in fields))
-            object.__setattr__(self, "_h", h)
+            h = _hash_one(self)
         return h
 
     def __eq__(self, other):
@@ -73,9 +73,16 @@ def _cached_hash(cls):
     return cls
 
 
+def _hash_one(node) -> int:
+    """Hash ``node`` and cache it, its children's hashes being cached."""
+    h = hash((node._hash_name,) + tuple(getattr(node, f) for f in node._hash_fields))
+    object.__setattr__(node, "_h", h)
+    return h
+
+
 def _node_fields(node):
     """The nodes directly below ``node``, in its fields and their tuples."""
-    for f in node.__dataclass_fields__:
+    for f in node._hash_fields:
         v = getattr(node, f)
         if isinstance(v, Node):
             yield v
@@ -93,7 +100,7 @@ def _hash_below(root) -> None:
         node, ready = stack.pop()
         if ready:
             if "_h" not in node.__dict__:
-                hash(node)
+                _hash_one(node)
             continue
         stack.append((node, True))
         stack.extend((k, False) for k in _node_fields(node) if "_h" not in k.__dict__)

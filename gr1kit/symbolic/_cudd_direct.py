@@ -72,6 +72,8 @@ def _lib(mod):
             "Cudd_AddHook": ([_P, _HOOK, ctypes.c_int], ctypes.c_int),
             "Cudd_ReadKeys": ([_P], ctypes.c_uint),
             "Cudd_ReadDead": ([_P], ctypes.c_uint),
+            "Cudd_ReadMemoryInUse": ([_P], ctypes.c_size_t),
+            "Cudd_ReadMaxMemory": ([_P], ctypes.c_size_t),
         }
         for name, (args, res) in sigs.items():
             f = getattr(lib, name)
@@ -109,8 +111,15 @@ def _manager_pointer(bdd):
     return mgr
 
 
-def probe(mod, bdd):
-    """A :class:`Direct` for ``bdd`` (a ``dd.cudd.BDD``), or None."""
+#: How far into the DdManager structure :meth:`Direct.set_soft_memory`
+#: looks (CUDD 3.0's structure is about 1.2 KB; ``maxmem`` is near 0.8 KB).
+_SCAN_WORDS = 256
+
+
+def probe(mod, bdd, estimate=None):
+    """A :class:`Direct` for ``bdd`` (a ``dd.cudd.BDD``), or None.
+    ``estimate`` is the memory estimate ``bdd`` was made with (for
+    :meth:`Direct.set_soft_memory`)."""
     try:
         mgr = _manager_pointer(bdd)
         if mgr is None:
@@ -119,6 +128,7 @@ def probe(mod, bdd):
         if lib.Cudd_ReadSize(mgr) != len(bdd.vars):
             return None
         direct = Direct(mod, bdd, lib, mgr)
+        direct._soft_target = None if estimate is None else estimate // 10 * 9
         _HOOKS[mgr] = []      # a new manager: an earlier one at this address is gone
     except (OSError, AttributeError, TypeError, ValueError):
         return None
@@ -150,6 +160,31 @@ class Direct:
         self._forward = None    # the mapping it was registered from
         self._known = {}        # id -> mapping dicts that are one of its sides
         self._map_size = -1     # Cudd_ReadSize when it was registered
+        self._soft_target = None  # maxmem as Cudd_Init set it, if known
+
+    def set_soft_memory(self, estimate: int) -> bool:
+        """Give the manager the soft memory target (``maxmem``) that
+        ``Cudd_Init`` derives from a memory estimate of ``estimate`` bytes,
+        nine tenths of it.  Past that target CUDD collects garbage at a
+        fifth of the unique table's slots instead of growing the table, and
+        no call sets it after ``Cudd_Init``, so it is written in place: the
+        word between the two fields around it, ``memused`` and
+        ``maxmemhard``, both read through CUDD's API.  Returns False (and
+        writes nothing) unless exactly one place in the manager's first
+        :data:`_SCAN_WORDS` words holds the three values in a row."""
+        lib, mgr = self._lib, self._mgr
+        hard = lib.Cudd_ReadMaxMemory(mgr)
+        used = lib.Cudd_ReadMemoryInUse(mgr)
+        words = (ctypes.c_size_t * _SCAN_WORDS).from_address(mgr)
+        soft = self._soft_target
+        if soft is None:
+            return False
+        hits = [k for k in range(1, _SCAN_WORDS - 1)
+                if words[k - 1] == used and words[k] == soft and words[k + 1] == hard]
+        if len(hits) != 1:
+            return False
+        words[hits[0]] = self._soft_target = estimate // 10 * 9
+        return True
 
     def next_reordering(self) -> int:
         """The live nodes at which CUDD sifts next (``Cudd_ReadNextReordering``)."""

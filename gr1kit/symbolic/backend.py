@@ -73,24 +73,29 @@ class Manager:
             # high): allocating dd's default would dominate a tiny game.
             # The memory budget (gr1kit.limits) is CUDD's hard limit: an
             # operation that would pass it fails instead of growing on.
+            #
+            # Cudd_Init's own cost grows with the estimate too (it clears a
+            # "death row" of estimate / 1280 pointers: 4 ms of a tiny game
+            # at 1 GiB), so the manager starts from ``_SMALL_ESTIMATE`` and
+            # is then given the soft memory target the full estimate sets
+            # (:meth:`._cudd_direct.Direct.set_soft_memory`); where that
+            # cannot be done it is made again with the full estimate.
             total = _memory_estimate()
             if self.max_memory is not None:
                 total = min(total, self.max_memory)
-            self.bdd = self._mod.BDD(memory_estimate=min(_INITIAL_MEMORY, total),
-                                     initial_cache_size=_INITIAL_CACHE)
-            self.bdd.configure(reordering=reordering,
-                               loose_up_to=_loose_up_to(total),
-                               max_swaps=REORDERING_MAX_SWAPS)
-            if self.max_memory is not None:
-                self.bdd.configure(max_memory=self.max_memory)
+            full = min(_INITIAL_MEMORY, total)
+            self._direct = None
+            for estimate in dict.fromkeys((min(_SMALL_ESTIMATE, full), full)):
+                self._new_cudd(estimate, total, reordering)
+                if self._direct is not None and (
+                        estimate == full or self._direct.set_soft_memory(full)):
+                    break
         else:
             self.bdd = self._mod.BDD()
             self.bdd.configure(reordering=reordering)
+            self._direct = None
         self.true = self.bdd.true
         self.false = self.bdd.false
-        # CUDD's relational product and renaming called without dd's
-        # per-call conversions, where the layout probe succeeds (else None).
-        self._direct = _cudd_direct.probe(self._mod, self.bdd) if self.name == "cudd" else None
         if self._direct is not None:
             self._direct.pace_reordering(REORDERING_SHARE, REORDERING_ALLOWANCE_SECONDS,
                                          REORDERING_BACKOFF)
@@ -104,6 +109,16 @@ class Manager:
         self.formulas = {}
         if self.max_memory is not None and self.name == "cudd":
             _LIMITED.add(self)
+
+    def _new_cudd(self, estimate: int, total: int, reordering: bool) -> None:
+        self.bdd = self._mod.BDD(memory_estimate=estimate, initial_cache_size=_INITIAL_CACHE)
+        self.bdd.configure(reordering=reordering, loose_up_to=_loose_up_to(total),
+                           max_swaps=REORDERING_MAX_SWAPS)
+        if self.max_memory is not None:
+            self.bdd.configure(max_memory=self.max_memory)
+        # CUDD's relational product and renaming called without dd's
+        # per-call conversions, where the layout probe succeeds (else None).
+        self._direct = _cudd_direct.probe(self._mod, self.bdd, estimate)
 
     def ran_out_of_memory(self) -> bool:
         """Whether CUDD refused an allocation (its memory limit, or malloc
@@ -312,6 +327,7 @@ twice.  Where sifting pays, each one shrinks the game and the work between
 them grows; where it does not, they come less and less often."""
 
 _INITIAL_MEMORY = 2**30   # dd's own default estimate
+_SMALL_ESTIMATE = 2**26   # what the manager is made with (see Manager.__init__)
 _INITIAL_CACHE = 2**14    # computed-table slots at start (dd's default: 2**18)
 _NODE_BYTES = 32          # sizeof(DdNode) on 64-bit platforms
 _LOOSE_FRACTION = 5       # CUDD's DD_MAX_LOOSE_FRACTION

@@ -121,6 +121,8 @@ class Game:
 def _bits_of(formula, layout: IntLayout) -> tuple:
     """What a formula's BDD depends on besides the formula: the bits of the
     integer variables it reads (their widths and offsets)."""
+    if not layout.ints:     # booleans only: nothing to look for
+        return (layout.raw,)
     ints = sorted({n.name for n in postorder(formula) if isinstance(n, Var)
                    and n.name in layout.ints})
     return (layout.raw,) + tuple((name, layout.ints[name].lo, layout.ints[name].hi)

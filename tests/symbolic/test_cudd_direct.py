@@ -276,3 +276,68 @@ def test_a_manager_keeps_its_hooks_while_it_lives():
     hooks = _cudd_direct._HOOKS[m._direct._mgr]
     m._direct.pace_reordering(share=1.0, allowance=0.0, backoff=8.0, clock=_Clock(0.0))
     assert len(_cudd_direct._HOOKS[m._direct._mgr]) == len(hooks) == 4
+
+
+def _soft_word(direct):
+    """The index of the word after ``memused`` and before ``maxmemhard``
+    in ``direct``'s manager, and the words."""
+    import ctypes
+    lib, mgr = direct._lib, direct._mgr
+    words = (ctypes.c_size_t * _cudd_direct._SCAN_WORDS).from_address(mgr)
+    used, hard = lib.Cudd_ReadMemoryInUse(mgr), lib.Cudd_ReadMaxMemory(mgr)
+    hits = [k for k in range(1, len(words) - 1) if words[k - 1] == used and words[k + 1] == hard]
+    return hits, words
+
+
+def test_a_manager_gets_the_soft_memory_target_of_the_full_estimate():
+    # Made from a small estimate (a quick Cudd_Init), then given the target
+    # a manager made from the full estimate has: nine tenths of it.
+    from gr1kit.symbolic import backend
+    from gr1kit.symbolic._dd_import import import_dd
+    cudd = import_dd("dd.cudd")
+    raw = _cudd_direct.probe(cudd, cudd.BDD(memory_estimate=backend._INITIAL_MEMORY),
+                             backend._INITIAL_MEMORY)
+    hits, words = _soft_word(raw)
+    full = [k for k in hits if words[k] == backend._INITIAL_MEMORY // 10 * 9]
+    assert len(full) == 1
+    m = make_manager("cudd")
+    expected = min(backend._INITIAL_MEMORY, backend._memory_estimate()) // 10 * 9
+    _, words = _soft_word(m._direct)
+    assert words[full[0]] == expected
+    # the small start's own target is gone
+    small = _cudd_direct.probe(cudd, cudd.BDD(memory_estimate=backend._SMALL_ESTIMATE),
+                               backend._SMALL_ESTIMATE)
+    _, words = _soft_word(small)
+    assert words[full[0]] == backend._SMALL_ESTIMATE // 10 * 9 != expected
+
+
+def test_the_soft_target_is_written_only_where_the_probe_is_sure():
+    from gr1kit.symbolic._dd_import import import_dd
+    cudd = import_dd("dd.cudd")
+    d = _cudd_direct.probe(cudd, cudd.BDD(memory_estimate=2**26), 2**26 + 4096)  # wrong
+    import ctypes
+    before = bytes((ctypes.c_char * (8 * _cudd_direct._SCAN_WORDS)).from_address(d._mgr))
+    assert d.set_soft_memory(2**30) is False
+    assert bytes((ctypes.c_char * (8 * _cudd_direct._SCAN_WORDS)).from_address(d._mgr)) == before
+    unknown = _cudd_direct.probe(cudd, cudd.BDD(memory_estimate=2**26))
+    assert unknown.set_soft_memory(2**30) is False
+
+
+def test_a_manager_is_made_again_with_the_full_estimate_where_the_target_cannot_be_set(
+        monkeypatch):
+    from gr1kit.symbolic import backend
+    made = []
+    real = backend.Manager._new_cudd
+
+    def spy(self, estimate, total, reordering):
+        made.append(estimate)
+        return real(self, estimate, total, reordering)
+    monkeypatch.setattr(backend.Manager, "_new_cudd", spy)
+    monkeypatch.setattr(_cudd_direct.Direct, "set_soft_memory", lambda self, e: False)
+    m = make_manager("cudd")
+    full = min(backend._INITIAL_MEMORY, backend._memory_estimate())
+    assert made == [backend._SMALL_ESTIMATE, full]
+    hits, words = _soft_word(m._direct)
+    assert any(words[k] == full // 10 * 9 for k in hits)
+    m.bdd.declare("x")
+    assert m.bdd.var("x") != m.false      # the second manager works
