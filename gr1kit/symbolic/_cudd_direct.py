@@ -112,8 +112,9 @@ def _manager_pointer(bdd):
 
 
 #: How far into the DdManager structure :meth:`Direct.set_soft_memory`
-#: looks (CUDD 3.0's structure is about 1.2 KB; ``maxmem`` is near 0.8 KB).
-_SCAN_WORDS = 256
+#: looks, in words: not past the structure's end (CUDD 3.0's is 1056
+#: bytes on 64-bit Linux, ``maxmem`` at byte 696, its 88th word).
+_SCAN_WORDS = 128
 
 
 def probe(mod, bdd, estimate=None):

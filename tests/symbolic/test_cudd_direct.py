@@ -315,10 +315,10 @@ def test_the_soft_target_is_written_only_where_the_probe_is_sure():
     from gr1kit.symbolic._dd_import import import_dd
     cudd = import_dd("dd.cudd")
     d = _cudd_direct.probe(cudd, cudd.BDD(memory_estimate=2**26), 2**26 + 4096)  # wrong
-    import ctypes
-    before = bytes((ctypes.c_char * (8 * _cudd_direct._SCAN_WORDS)).from_address(d._mgr))
     assert d.set_soft_memory(2**30) is False
-    assert bytes((ctypes.c_char * (8 * _cudd_direct._SCAN_WORDS)).from_address(d._mgr)) == before
+    hits, words = _soft_word(d)
+    assert 2**30 // 10 * 9 not in list(words)                 # not written anywhere
+    assert [words[k] for k in hits].count(2**26 // 10 * 9) == 1   # Cudd_Init's target stays
     unknown = _cudd_direct.probe(cudd, cudd.BDD(memory_estimate=2**26))
     assert unknown.set_soft_memory(2**30) is False
 
