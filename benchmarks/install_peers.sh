@@ -81,6 +81,12 @@ if [ -n "$GR1C_TREE" ]; then
     fresh_copy "$GR1C_TREE" gr1c
     mkdir -p "$PEERS_DIR/build/gr1c/extern/src"
     cp -a "$CUDD_TREE/." "$PEERS_DIR/build/gr1c/extern/src/cudd-3.0.0/"
+    # A git checkout stamps each file with the time it was written, so CUDD's
+    # configure.ac can look newer than the aclocal.m4 and configure made from
+    # it, and make would run automake 1.14 (not on most machines) to remake
+    # them: one timestamp for every file of the copy leaves them as shipped.
+    stamp="$(date +%s)"
+    find "$PEERS_DIR/build/gr1c/extern/src/cudd-3.0.0" -exec touch -h -d "@$stamp" {} +
     (cd "$PEERS_DIR/build/gr1c" && sh ./build-deps.sh \
         && make -j "$JOBS" RELEASE=1 gr1c) >"$PEERS_DIR/build/gr1c.log" 2>&1 \
         || refuse "gr1c did not build; see $PEERS_DIR/build/gr1c.log"

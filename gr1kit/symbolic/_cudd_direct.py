@@ -195,25 +195,37 @@ class Direct:
         return self._lib.Cudd_ReadKeys(self._mgr) - self._lib.Cudd_ReadDead(self._mgr)
 
     def pace_reordering(self, share: float, allowance: float, backoff: float,
-                        clock=time.process_time) -> None:
+                        first_share: float = float("inf"), clock=time.process_time) -> None:
         """Postpone sifting while it costs more than its share.
 
         After each reordering (a CUDD post-reordering hook): if the
         reorderings so far have taken more than ``share`` times the CPU time
         spent on everything else since this call, plus ``allowance``
-        seconds, the next one waits until the live nodes are ``backoff``
-        times what this one left, instead of CUDD's twice.  A forked process
-        counts from its first reordering.  ``clock`` is for tests.
+        seconds, or this is the first and it took more than
+        ``first_share`` times everything before it, the next one waits
+        until the live nodes are ``backoff`` times what this one left,
+        instead of CUDD's twice; and where that would still be fewer than
+        this one found (a sifting that shrank the game ``backoff``-fold or
+        more), ``backoff`` times what it found.  A game that reaches CUDD's
+        first threshold in milliseconds and costs more to sift than to solve
+        is then sifted once, not again and again at a fraction of that size.
+        A forked process counts from its first reordering (which the
+        first-sifting rule leaves alone: nothing before it is counted).
+        ``clock`` is for tests.
         """
         lib = self._lib
-        state = {"pid": os.getpid(), "start": clock(), "spent": 0.0, "pre": None}
+        state = {"pid": os.getpid(), "start": clock(), "spent": 0.0, "pre": None,
+                 "found": 0, "siftings": 0}
 
-        def pre(_mgr, _kind, _data):
+        def pre(mgr, _kind, _data):
             try:
                 now = clock()
                 if state["pid"] != os.getpid():
-                    state.update(pid=os.getpid(), start=now, spent=0.0)
+                    # no work before a forked process's first sifting
+                    # to weigh it against: no first-sifting rule there
+                    state.update(pid=os.getpid(), start=now, spent=0.0, siftings=1)
                 state["pre"] = now
+                state["found"] = lib.Cudd_ReadKeys(mgr) - lib.Cudd_ReadDead(mgr)
             except BaseException:   # noqa: BLE001 - a hook must not fail CUDD's sifting
                 pass
             return 1
@@ -226,9 +238,15 @@ class Direct:
                 state["spent"] += now - state["pre"]
                 state["pre"] = None
                 work = now - state["start"] - state["spent"]
-                if state["spent"] > share * work + allowance:
+                first = not state["siftings"]
+                state["siftings"] += 1
+                if (state["spent"] > share * work + allowance
+                        or first and state["spent"] > first_share * work):
                     live = lib.Cudd_ReadKeys(mgr) - lib.Cudd_ReadDead(mgr)
-                    nxt = int(min(live * backoff, 2**31))
+                    # Never sooner than this one came: from what it found
+                    # where backing off from what it left would not be.
+                    base = live if live * backoff >= state["found"] else state["found"]
+                    nxt = int(min(base * backoff, 2**31))
                     if nxt > lib.Cudd_ReadNextReordering(mgr):
                         lib.Cudd_SetNextReordering(mgr, nxt)
             except BaseException:   # noqa: BLE001

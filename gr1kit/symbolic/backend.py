@@ -98,7 +98,7 @@ class Manager:
         self.false = self.bdd.false
         if self._direct is not None:
             self._direct.pace_reordering(REORDERING_SHARE, REORDERING_ALLOWANCE_SECONDS,
-                                         REORDERING_BACKOFF)
+                                         REORDERING_BACKOFF, REORDERING_FIRST_SHARE)
         self._started = time.perf_counter()
         self._next_budget_check = self._started + _BUDGET_CHECK_SECONDS
         self.reordering_stopped = None   # seconds into the solve, once stopped
@@ -320,10 +320,12 @@ of many bits (a one-hot grid's 257) costs sifting its square in swaps, for
 orders no better than the first ones found; the AMBA and GenBuf games,
 whose orders sifting must find, need far fewer."""
 REORDERING_SHARE, REORDERING_ALLOWANCE_SECONDS, REORDERING_BACKOFF = 1.0, 0.02, 4.0
+REORDERING_FIRST_SHARE = 1.75
 """Pacing (:meth:`._cudd_direct.Direct.pace_reordering`): once sifting has
-taken more CPU time than everything else plus 0.02 s, the next sifting
-waits for four times the live nodes the last one left, instead of CUDD's
-twice.  Where sifting pays, each one shrinks the game and the work between
+taken more CPU time than everything else plus 0.02 s, or the first one
+more than 1.75 times everything before it, the next sifting waits for
+four times the live nodes the last one left, instead of CUDD's twice, or
+four times what it found where it shrank the game fourfold or more.  Where sifting pays, each one shrinks the game and the work between
 them grows; where it does not, they come less and less often."""
 
 _INITIAL_MEMORY = 2**30   # dd's own default estimate

@@ -231,7 +231,16 @@ class _Clock:
         return self.t
 
 
-def test_sifting_that_costs_more_than_its_share_is_postponed():
+@pytest.fixture
+def unpaced(monkeypatch):
+    """Managers whose own pacing (process CPU time) never postpones a
+    sifting, so that only the hooks a test adds, on its clock, do."""
+    from gr1kit.symbolic import backend
+    monkeypatch.setattr(backend, "REORDERING_SHARE", float("inf"))
+    monkeypatch.setattr(backend, "REORDERING_FIRST_SHARE", float("inf"))
+
+
+def test_sifting_that_costs_more_than_its_share_is_postponed(unpaced):
     m = make_manager("cudd")
     keep = _grown(m)
     # Every reading 1 s later: the sifting took 1 s, everything else as much.
@@ -242,7 +251,7 @@ def test_sifting_that_costs_more_than_its_share_is_postponed():
     assert keep != m.bdd.false
 
 
-def test_sifting_that_pays_keeps_cudds_threshold():
+def test_sifting_that_pays_keeps_cudds_threshold(unpaced):
     m = make_manager("cudd")
     keep = _grown(m)
     # A clock that stands still: the sifting took no time at all.
@@ -251,6 +260,68 @@ def test_sifting_that_pays_keeps_cudds_threshold():
     live = m._direct.live_nodes()
     assert m._direct.next_reordering() < 4 * live    # CUDD's: twice what sifting left
     assert keep != m.bdd.false
+
+
+def test_a_first_sifting_dearer_than_the_work_before_it_is_postponed(unpaced):
+    m = make_manager("cudd")
+    keep = _grown(m)
+    # Each reading 1 s later: the first sifting took 1 s after 1 s of other
+    # work, less than half of it plus the allowance, more than 0.75 of it.
+    m._direct.pace_reordering(share=0.5, allowance=5.0, backoff=8.0, first_share=0.75,
+                              clock=_Clock(1.0))
+    m.reorder()
+    assert m._direct.next_reordering() >= 8 * m._direct.live_nodes()
+    # The second (2 s of sifting against 2 s of work) is within the allowance.
+    m.reorder()
+    assert m._direct.next_reordering() < 4 * m._direct.live_nodes()
+    assert keep != m.bdd.false
+
+
+def test_a_first_sifting_within_its_share_keeps_cudds_threshold(unpaced):
+    m = make_manager("cudd")
+    keep = _grown(m)
+    m._direct.pace_reordering(share=0.5, allowance=5.0, backoff=8.0, first_share=1.5,
+                              clock=_Clock(1.0))
+    m.reorder()
+    assert m._direct.next_reordering() < 4 * m._direct.live_nodes()
+    assert keep != m.bdd.false
+
+
+def _interleaving_badly(m, n=8):
+    # (x0 & y0) | ... | (x{n-1} & y{n-1}) in the order x0..x{n-1} y0..y{n-1}:
+    # about 2**(n+1) nodes, 3n + 2 after sifting pairs each x with its y.
+    xs, ys = [f"x{i}" for i in range(n)], [f"y{i}" for i in range(n)]
+    m.bdd.declare(*xs, *ys)
+    u = m.bdd.false
+    for x, y in zip(xs, ys):
+        u |= m.bdd.var(x) & m.bdd.var(y)
+    return u
+
+
+def test_a_sifting_that_shrank_the_game_waits_for_backoff_times_what_it_found(unpaced):
+    m = make_manager("cudd")
+    keep = _interleaving_badly(m)
+    m.bdd.configure(reordering=False)
+    import gc
+    gc.collect()
+    found = m._direct.live_nodes()
+    m._direct.pace_reordering(share=0.5, allowance=0.0, backoff=4.0, clock=_Clock(1.0))
+    m.reorder()
+    left = m._direct.live_nodes()
+    assert 4 * left < found                       # sifting shrank it more than 4-fold
+    assert m._direct.next_reordering() >= 4 * found
+    assert keep != m.bdd.false
+
+
+def test_a_sifting_that_shrank_the_game_less_backs_off_from_what_it_left(unpaced):
+    m = make_manager("cudd")
+    keep = _grown(m)
+    m._direct.pace_reordering(share=0.5, allowance=0.0, backoff=4.0, clock=_Clock(1.0))
+    found = m._direct.live_nodes()
+    m.reorder()
+    left = m._direct.live_nodes()
+    assert 4 * left >= found
+    assert 4 * left <= m._direct.next_reordering() < 4 * found + 4
 
 
 def test_a_failing_pacing_hook_does_not_fail_the_sifting():
