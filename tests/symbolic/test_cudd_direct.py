@@ -262,26 +262,20 @@ def test_sifting_that_pays_keeps_cudds_threshold(unpaced):
     assert keep != m.bdd.false
 
 
-def test_a_first_sifting_dearer_than_the_work_before_it_is_postponed(unpaced):
+@pytest.mark.parametrize("first_share, postponed", [(0.75, True), (1.5, False)])
+def test_a_first_sifting_is_weighed_against_the_work_before_it(unpaced, first_share,
+                                                                postponed):
     m = make_manager("cudd")
     keep = _grown(m)
     # Each reading 1 s later: the first sifting took 1 s after 1 s of other
-    # work, less than half of it plus the allowance, more than 0.75 of it.
-    m._direct.pace_reordering(share=0.5, allowance=5.0, backoff=8.0, first_share=0.75,
+    # work, less than half of it plus the allowance; more than 0.75 of it,
+    # less than 1.5 of it.
+    m._direct.pace_reordering(share=0.5, allowance=5.0, backoff=8.0, first_share=first_share,
                               clock=_Clock(1.0))
     m.reorder()
-    assert m._direct.next_reordering() >= 8 * m._direct.live_nodes()
+    nxt, live = m._direct.next_reordering(), m._direct.live_nodes()
+    assert nxt >= 8 * live if postponed else nxt < 4 * live
     # The second (2 s of sifting against 2 s of work) is within the allowance.
-    m.reorder()
-    assert m._direct.next_reordering() < 4 * m._direct.live_nodes()
-    assert keep != m.bdd.false
-
-
-def test_a_first_sifting_within_its_share_keeps_cudds_threshold(unpaced):
-    m = make_manager("cudd")
-    keep = _grown(m)
-    m._direct.pace_reordering(share=0.5, allowance=5.0, backoff=8.0, first_share=1.5,
-                              clock=_Clock(1.0))
     m.reorder()
     assert m._direct.next_reordering() < 4 * m._direct.live_nodes()
     assert keep != m.bdd.false
