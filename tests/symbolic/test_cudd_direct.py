@@ -240,14 +240,21 @@ def unpaced(monkeypatch):
     monkeypatch.setattr(backend, "REORDERING_FIRST_SHARE", float("inf"))
 
 
+def _sifted(m, clock=None, **pace):
+    """Sift ``m`` once under pacing hooks (on a clock 1 s a reading unless
+    given): the live nodes before and after, and the next threshold."""
+    m._direct.pace_reordering(clock=clock or _Clock(1.0), **pace)
+    found = m._direct.live_nodes()
+    m.reorder()
+    return found, m._direct.live_nodes(), m._direct.next_reordering()
+
+
 def test_sifting_that_costs_more_than_its_share_is_postponed(unpaced):
     m = make_manager("cudd")
     keep = _grown(m)
     # Every reading 1 s later: the sifting took 1 s, everything else as much.
-    m._direct.pace_reordering(share=0.5, allowance=0.0, backoff=8.0, clock=_Clock(1.0))
-    m.reorder()
-    live = m._direct.live_nodes()
-    assert m._direct.next_reordering() >= 8 * live
+    _, left, nxt = _sifted(m, share=0.5, allowance=0.0, backoff=8.0)
+    assert nxt >= 8 * left
     assert keep != m.bdd.false
 
 
@@ -255,10 +262,8 @@ def test_sifting_that_pays_keeps_cudds_threshold(unpaced):
     m = make_manager("cudd")
     keep = _grown(m)
     # A clock that stands still: the sifting took no time at all.
-    m._direct.pace_reordering(share=1.0, allowance=0.0, backoff=8.0, clock=_Clock(0.0))
-    m.reorder()
-    live = m._direct.live_nodes()
-    assert m._direct.next_reordering() < 4 * live    # CUDD's: twice what sifting left
+    _, left, nxt = _sifted(m, share=1.0, allowance=0.0, backoff=8.0, clock=_Clock(0.0))
+    assert nxt < 4 * left    # CUDD's: twice what sifting left
     assert keep != m.bdd.false
 
 
@@ -270,11 +275,8 @@ def test_a_first_sifting_is_weighed_against_the_work_before_it(unpaced, first_sh
     # Each reading 1 s later: the first sifting took 1 s after 1 s of other
     # work, less than half of it plus the allowance; more than 0.75 of it,
     # less than 1.5 of it.
-    m._direct.pace_reordering(share=0.5, allowance=5.0, backoff=8.0, first_share=first_share,
-                              clock=_Clock(1.0))
-    m.reorder()
-    nxt, live = m._direct.next_reordering(), m._direct.live_nodes()
-    assert nxt >= 8 * live if postponed else nxt < 4 * live
+    _, left, nxt = _sifted(m, share=0.5, allowance=5.0, backoff=8.0, first_share=first_share)
+    assert nxt >= 8 * left if postponed else nxt < 4 * left
     # The second (2 s of sifting against 2 s of work) is within the allowance.
     m.reorder()
     assert m._direct.next_reordering() < 4 * m._direct.live_nodes()
@@ -298,24 +300,19 @@ def test_a_sifting_that_shrank_the_game_waits_for_backoff_times_what_it_found(un
     m.bdd.configure(reordering=False)
     import gc
     gc.collect()
-    found = m._direct.live_nodes()
-    m._direct.pace_reordering(share=0.5, allowance=0.0, backoff=4.0, clock=_Clock(1.0))
-    m.reorder()
-    left = m._direct.live_nodes()
+    found, left, nxt = _sifted(m, share=0.5, allowance=0.0, backoff=4.0)
     assert 4 * left < found                       # sifting shrank it more than 4-fold
-    assert m._direct.next_reordering() >= 4 * found
+    assert nxt >= 4 * found
     assert keep != m.bdd.false
 
 
 def test_a_sifting_that_shrank_the_game_less_backs_off_from_what_it_left(unpaced):
     m = make_manager("cudd")
     keep = _grown(m)
-    m._direct.pace_reordering(share=0.5, allowance=0.0, backoff=4.0, clock=_Clock(1.0))
-    found = m._direct.live_nodes()
-    m.reorder()
-    left = m._direct.live_nodes()
+    found, left, nxt = _sifted(m, share=0.5, allowance=0.0, backoff=4.0)
     assert 4 * left >= found
-    assert 4 * left <= m._direct.next_reordering() < 4 * found + 4
+    assert 4 * left <= nxt < 4 * found + 4
+    assert keep != m.bdd.false
 
 
 def test_a_failing_pacing_hook_does_not_fail_the_sifting():
