@@ -106,9 +106,9 @@ def _extract_explicit(strategy, max_states, progress, plain=True):
     return _extract_batched(strategy, initial, max_states, progress, t0)
 
 
-#: The plain enumeration's bounds: input bits (every input of a state is
-#: tried) and BDD nodes visited; past either, the numpy one starts over.
-#: About the time of importing numpy.
+#: The plain enumeration's bounds: input bits (a list of every input is
+#: made) and BDD nodes visited (and admissible inputs listed); past either,
+#: the numpy one starts over.  About the time of importing numpy.
 _PLAIN_MAX_INPUT_BITS = 10
 _PLAIN_MAX_STEPS = 500_000
 
@@ -178,9 +178,41 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
         key = tuple(row[k] for k in env_cols)
         got = admissible.get(key)
         if got is None:
-            got = admissible[key] = [i for i in range(len(inputs))
-                                     if value(env_nodes, env_ref, row + inputs[i])]
+            got = admissible[key] = allowed(row)
         return got
+
+    def allowed(row):
+        """The inputs env safety allows at ``row``, in increasing order:
+        its DAG walked once with the state's bits fixed, both ways at an
+        input bit, every completion of the input bits a path to true
+        leaves open taken."""
+        found = []
+        stack = [(env_ref, 0, 0)]      # (ref, input bits decided, their values)
+        n = 0
+        while stack:
+            ref, decided, val = stack.pop()
+            while ref > 1:
+                c, lo, hi = env_nodes[ref - 2]
+                n += 1
+                if c < width:
+                    ref = hi if row[c] else lo
+                    continue
+                bit = 1 << (c - width)
+                decided |= bit
+                stack.append((lo, decided, val))
+                ref, val = hi, val | bit
+            n += 1
+            if ref == 1:
+                subsets = [val]
+                for k in range(nx):
+                    if not decided >> k & 1:
+                        subsets += [s | 1 << k for s in subsets]
+                found += subsets
+        steps[0] += n + len(found)
+        if steps[0] > _PLAIN_MAX_STEPS:
+            raise _OverBudget
+        found.sort()
+        return found
 
     def goal(j):
         if goals[j] is None:
