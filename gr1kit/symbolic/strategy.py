@@ -142,8 +142,9 @@ def _goal_relation(game, j, layers, z_next, allowed, narrow=False):
     (``sys_trans & Z``; ``z_next`` is ``Z'``): no projection of candidate
     moves, which a preference order among them within a (state, input)
     pair would need.  With ``narrow`` (:func:`_narrow_first`) each layer is
-    conjoined with ``allowed`` before it meets a primed set; the relation
-    is the same.
+    conjoined with ``allowed`` before it meets a primed set, so that only
+    the moves reaching the goal need that conjunction and the disjunction
+    is not conjoined with ``allowed`` again; the relation is the same.
     """
     mgr = game.mgr
     # The moves reaching the goal, going down a layer, and staying; with
@@ -152,6 +153,8 @@ def _goal_relation(game, j, layers, z_next, allowed, narrow=False):
     # BDD; with few, one disjunction costs less.
     apart = len(layers) > _MANY_LAYERS
     reach = game.sys_live[j] & z_next
+    if narrow:
+        reach = allowed & reach
     acc = {1: _Disjunction(mgr.false), 2: _Disjunction(mgr.false)} if apart else None
 
     def add(kind, piece):
@@ -181,7 +184,7 @@ def _goal_relation(game, j, layers, z_next, allowed, narrow=False):
         prev_y = y_r
     if apart:
         reach = reach | acc[1].result() | acc[2].result()
-    return allowed & reach
+    return reach if narrow else allowed & reach
 
 
 def _narrow_first(game, layers, allowed) -> bool:
