@@ -51,8 +51,9 @@ def _cached_hash(cls):
     equality that compares field by field; neither recurses, so a formula
     of any depth (a slugs file's chain of a thousand ``|``) hashes and
     compares."""
-    cls._hash_name = cls.__name__
-    cls._hash_fields = tuple(cls.__dataclass_fields__)
+    fields = tuple(cls.__dataclass_fields__)
+    cls._hash_key = staticmethod(
+        lambda node: (cls.__name__,) + tuple(getattr(node, f) for f in fields))
 
     def __hash__(self):
         h = self.__dict__.get("_h")
@@ -75,27 +76,15 @@ def _cached_hash(cls):
 
 def _hash_one(node) -> int:
     """Hash ``node`` and cache it, its children's hashes being cached."""
-    h = hash((node._hash_name,) + tuple(getattr(node, f) for f in node._hash_fields))
+    h = hash(node._hash_key(node))
     object.__setattr__(node, "_h", h)
     return h
-
-
-def _node_fields(node):
-    """The nodes directly below ``node``, in its fields and their tuples."""
-    for f in node._hash_fields:
-        v = getattr(node, f)
-        if isinstance(v, Node):
-            yield v
-        elif isinstance(v, tuple):
-            for w in v:
-                if isinstance(w, Node):
-                    yield w
 
 
 def _hash_below(root) -> None:
     """Hash, leaves first, every node below ``root`` without a cached hash,
     so that hashing ``root`` looks one level down only."""
-    stack = [(k, False) for k in _node_fields(root) if "_h" not in k.__dict__]
+    stack = [(k, False) for k in children(root) if "_h" not in k.__dict__]
     while stack:
         node, ready = stack.pop()
         if ready:
@@ -103,7 +92,7 @@ def _hash_below(root) -> None:
                 _hash_one(node)
             continue
         stack.append((node, True))
-        stack.extend((k, False) for k in _node_fields(node) if "_h" not in k.__dict__)
+        stack.extend([(k, False) for k in children(node) if "_h" not in k.__dict__])
 
 
 def _equal(a, b) -> bool:
@@ -234,6 +223,27 @@ class Temporal(Node):
 
 
 Formula = Union[Const, Var, Not, And, Or, Xor, Implies, Iff, Compare, Temporal]
+
+# What a node's hash is made of, its children's cached hashes read directly
+# (``_hash_below`` has made them): a tuple of nodes hashes as the tuple of
+# their hashes, so these are the hashes ``_cached_hash``'s generic key
+# gives, without a call of each child's ``__hash__`` (a third sooner).
+Const._hash_key = staticmethod(lambda n: ("Const", n.value))
+Num._hash_key = staticmethod(lambda n: ("Num", n.value))
+Var._hash_key = staticmethod(lambda n: ("Var", n.name, n.primed))
+Not._hash_key = staticmethod(lambda n: ("Not", n.arg._h))
+for _cls in (And, Or):
+    _cls._hash_key = staticmethod(lambda n, _name=_cls.__name__:
+                                  (_name, tuple([a._h for a in n.args])))
+for _cls in (Xor, Implies, Iff):
+    _cls._hash_key = staticmethod(lambda n, _name=_cls.__name__:
+                                  (_name, n.left._h, n.right._h))
+for _cls in (Compare, Arith):
+    _cls._hash_key = staticmethod(lambda n, _name=_cls.__name__:
+                                  (_name, n.op, n.left._h, n.right._h))
+Temporal._hash_key = staticmethod(lambda n: ("Temporal", n.op, tuple([a._h for a in n.args])))
+del _cls
+
 Term = Union[Num, Var, Arith]
 
 TRUE = Const(True)
@@ -351,11 +361,20 @@ def fold(root: Node, combine: Callable[[Node, list], object],
     """
     if memo is None:
         memo = {}
-    for node in postorder(root):
+    # postorder's walk, inlined: each node's children listed once, a node
+    # in ``memo`` (combined, here or in an earlier call) not walked again.
+    # A node is never met again while its own children are being walked
+    # (it would be below itself), so ``memo`` is the only mark needed.
+    stack = [(root, None)]
+    while stack:
+        node, kids = stack.pop()
         key = id(node)
-        if key in memo:
-            continue
-        memo[key] = combine(node, [memo[id(k)] for k in children(node)])
+        if kids is not None:
+            memo[key] = combine(node, [memo[id(k)] for k in kids])
+        elif key not in memo:
+            kids = children(node)
+            stack.append((node, kids))
+            stack.extend([(k, None) for k in reversed(kids)])
     return memo[id(root)]
 
 
