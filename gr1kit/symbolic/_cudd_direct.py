@@ -173,13 +173,13 @@ class Direct:
         ``maxmemhard``, both read through CUDD's API.  Returns False (and
         writes nothing) unless exactly one place in the manager's first
         :data:`_SCAN_WORDS` words holds the three values in a row."""
+        soft = self._soft_target
+        if soft is None:
+            return False
         lib, mgr = self._lib, self._mgr
         hard = lib.Cudd_ReadMaxMemory(mgr)
         used = lib.Cudd_ReadMemoryInUse(mgr)
         words = (ctypes.c_size_t * _SCAN_WORDS).from_address(mgr)
-        soft = self._soft_target
-        if soft is None:
-            return False
         hits = [k for k in range(1, _SCAN_WORDS - 1)
                 if words[k - 1] == used and words[k] == soft and words[k + 1] == hard]
         if len(hits) != 1:

@@ -325,8 +325,9 @@ REORDERING_FIRST_SHARE = 1.75
 taken more CPU time than everything else plus 0.02 s, or the first one
 more than 1.75 times everything before it, the next sifting waits for
 four times the live nodes the last one left, instead of CUDD's twice, or
-four times what it found where it shrank the game fourfold or more.  Where sifting pays, each one shrinks the game and the work between
-them grows; where it does not, they come less and less often."""
+four times what it found where it shrank the game fourfold or more.
+Where sifting pays, each one shrinks the game and the work between them
+grows; where it does not, they come less and less often."""
 
 _INITIAL_MEMORY = 2**30   # dd's own default estimate
 _SMALL_ESTIMATE = 2**26   # what the manager is made with (see Manager.__init__)

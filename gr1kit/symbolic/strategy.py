@@ -58,8 +58,9 @@ def synthesize_strategy(solution: Solution, jobs: int | None = None,
     least ``PARALLEL_STRATEGY_NODES`` nodes and there is more than one
     goal, else 1; with more than two goals, 1 as well when the first goal's
     relation says the rest would take under ``PARALLEL_STRATEGY_SECONDS``;
-    1 without the ``fork`` start method or on a backend other than CUDD.  ``progress`` is called as ``progress(message)`` after each
-    goal.  Dynamic reordering is paused throughout.
+    1 without the ``fork`` start method or on a backend other than CUDD.
+    ``progress`` is called as ``progress(message)`` after each goal.
+    Dynamic reordering is paused throughout.
 
     Raises
     ------
