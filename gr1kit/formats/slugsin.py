@@ -29,11 +29,11 @@ __all__ = ["parse_slugsin", "parse_prefix", "dump_slugsin"]
 _TOKEN = re.compile(r"\S+")   # \s is str.isspace for str patterns
 
 
-def _count(token, err) -> int:
+def _count(tokens, k, err) -> int:
     try:
-        return whole_number(token[0])
+        return whole_number(tokens[k])
     except ValueError as exc:
-        raise err(str(exc), token[1]) from None
+        raise err(str(exc), k) from None
 
 
 def parse_prefix(line: str, path: str | None = None, line_no: int = 1, col0: int = 1):
@@ -44,57 +44,65 @@ def parse_prefix(line: str, path: str | None = None, line_no: int = 1, col0: int
     SpecSyntaxError
         With the column of the offending token.
     """
-    tokens = [(m.group(), col0 + m.start()) for m in _TOKEN.finditer(line)]
+    # Tokens as str.split() makes them (its whitespace is the regex's \s);
+    # their columns are found only for an error message.
+    tokens = line.split()
 
-    def err(msg, col):
-        return SpecSyntaxError(msg, path, line_no, col)
+    def err(msg, k):
+        """The error at token ``k`` (its index; ``len(tokens)``: the end)."""
+        cols = [col0 + m.start() for m in _TOKEN.finditer(line)]
+        return SpecSyntaxError(msg, path, line_no, cols[k] if k < len(cols) else col0)
 
-    # Frames: [kind, needed, items, col]; kind in '!', '&', '|', '^', '$'.
+    # Frames: [kind, needed, items, token index]; kind in '!', '&', '|', '^', '$'.
     stack = []
     buffers = []   # stack of lists (entries of the open '$' buffers)
+    variables = {}  # token -> its Var: one node per variable and line
     result = None
     i = 0
     while i < len(tokens):
-        tok, col = tokens[i]
+        tok = tokens[i]
+        at = i
         i += 1
         value = None
         if tok in ("!", "&", "|", "^"):
-            stack.append([tok, 1 if tok == "!" else 2, [], col])
+            stack.append([tok, 1 if tok == "!" else 2, [], at])
             continue
         if tok == "$":
-            if i >= len(tokens) or not tokens[i][0].isdigit() or _count(tokens[i], err) < 1:
-                raise err("'$' must be followed by a positive buffer size", col)
-            size = _count(tokens[i], err)
+            if i >= len(tokens) or not tokens[i].isdigit() or _count(tokens, i, err) < 1:
+                raise err("'$' must be followed by a positive buffer size", at)
+            size = _count(tokens, i, err)
             i += 1
-            stack.append(["$", size, [], col])
+            stack.append(["$", size, [], at])
             buffers.append(stack[-1][2])
             continue
         if tok == "?":
-            if i >= len(tokens) or not tokens[i][0].isdigit():
-                raise err("'?' must be followed by a buffer index", col)
-            idx = _count(tokens[i], err)
+            if i >= len(tokens) or not tokens[i].isdigit():
+                raise err("'?' must be followed by a buffer index", at)
+            idx = _count(tokens, i, err)
             i += 1
             if not buffers:
-                raise err(f"'? {idx}' outside any '$' buffer", col)
+                raise err(f"'? {idx}' outside any '$' buffer", at)
             if idx >= len(buffers[-1]):
                 raise err(f"'? {idx}' refers to buffer entry {idx}, but only"
-                          f" {len(buffers[-1])} entries are complete here", col)
+                          f" {len(buffers[-1])} entries are complete here", at)
             value = buffers[-1][idx]
         elif tok == "0":
             value = FALSE
         elif tok == "1":
             value = TRUE
         else:
-            name = tok[:-1] if tok.endswith("'") else tok
-            if not name or "'" in name or not (name[0].isalpha() or name[0] == "_"):
-                raise err(f"unexpected token {tok!r}; expected an operator (! & | ^ $ ?),"
-                          " 0, 1 or a variable name", col)
-            value = Var(name, tok.endswith("'"))
+            value = variables.get(tok)
+            if value is None:
+                name = tok[:-1] if tok.endswith("'") else tok
+                if not name or "'" in name or not (name[0].isalpha() or name[0] == "_"):
+                    raise err(f"unexpected token {tok!r}; expected an operator"
+                              " (! & | ^ $ ?), 0, 1 or a variable name", at)
+                value = variables[tok] = Var(name, tok.endswith("'"))
         # Reduce: hand the value to the open frames.
         while True:
             if not stack:
                 if result is not None:
-                    raise err(f"extra token {tok!r} after a complete formula", col)
+                    raise err(f"extra token {tok!r} after a complete formula", at)
                 result = value
                 break
             frame = stack[-1]
@@ -115,12 +123,12 @@ def parse_prefix(line: str, path: str | None = None, line_no: int = 1, col0: int
                 buffers.pop()
                 value = items[-1]
     if stack:
-        kind, need, items, col = stack[-1]
+        kind, need, items, at = stack[-1]
         what = f"buffer '$ {need}'" if kind == "$" else f"operator {kind!r}"
         raise err(f"incomplete formula: {what} has {len(items)} of {need} operands",
-                  col)
+                  at)
     if result is None:
-        raise err("empty formula", col0)
+        raise err("empty formula", len(tokens))
     return result
 
 
