@@ -210,7 +210,20 @@ class _Checker:
         self._proj = {}      # positions -> (per-state projection ids, number of ids)
         self._pair = {}      # conjunct key -> {pair code: truth}
         n = len(strat)
-        self.val = np.array(strat.valuations, dtype=np.int64).reshape(n, len(self.names))
+        try:
+            self.val = np.array(strat.valuations, dtype=np.int64).reshape(n, len(self.names))
+            self.huge = None
+        except OverflowError:
+            # A value past 64 bits is outside every range: it is kept as
+            # the nearest 64-bit one, and marked so, for the masks below;
+            # the messages read the document's own values.
+            lim = 2**63 - 1
+            self.huge = np.array([[not -lim <= x <= lim for x in row]
+                                  for row in strat.valuations], dtype=bool).reshape(
+                                      n, len(self.names))
+            self.val = np.array([[min(max(x, -lim), lim) for x in row]
+                                 for row in strat.valuations],
+                                dtype=np.int64).reshape(n, len(self.names))
         lens = np.fromiter((len(x) for x in strat.successors), dtype=np.int64, count=n)
         self.off = np.concatenate(([0], np.cumsum(lens))).astype(np.int64)
         self.src_all = np.repeat(np.arange(n, dtype=np.int64), lens)
@@ -326,6 +339,8 @@ class _Checker:
             if not v.is_bool:
                 col = self.val[:, i]
                 bad |= (col < v.lo) | (col > v.hi)
+                if self.huge is not None:
+                    bad |= self.huge[:, i]
         return bad
 
     def edges_from(self, states) -> np.ndarray:
@@ -730,6 +745,12 @@ def _row_ids(rows: np.ndarray):
     for col in rows.T:
         low = int(col.min())
         size = int(col.max()) - low + 1
+        if size > n:
+            # Fewer values than the span: the column's values numbered
+            # densely first, so that no digit or product passes 64 bits.
+            _, col = np.unique(col, return_inverse=True)
+            col = col.reshape(-1).astype(np.int64)
+            low, size = 0, int(col.max()) + 1
         if count * size >= 1 << 62:
             _, ids = np.unique(ids, return_inverse=True)
             ids = ids.reshape(-1).astype(np.int64)

@@ -174,6 +174,18 @@ def test_integer_out_of_range_is_reported():
     assert "n=3 is outside 0..2" in msgs
 
 
+@pytest.mark.parametrize("value", [10**30, -10**30, 2**63, -2**63 - 1])
+def test_a_value_past_64_bits_is_out_of_range_not_an_error(value):
+    # Found by the readers' fuzzing: such a value overflowed the checker's
+    # 64-bit arrays (an internal error) where it is a failed obligation.
+    spec = spec_of([A, N], sys_safety=["n' <= 2"])
+    doc = good(spec)
+    doc["states"][-1]["valuation"]["n"] = value
+    res = verify_strategy(spec, doc)
+    assert not res.ok
+    assert f"n={value} is outside 0..2" in " ".join(f.message for f in res.failures)
+
+
 def test_goal_counter_is_checked():
     spec = spec_of([A, B, C], sys_liveness=["b", "c"])
     doc = good(spec)
