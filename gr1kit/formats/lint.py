@@ -42,6 +42,8 @@ def spec_warnings(spec) -> list:
     if not spec.variables and not any(True for _ in spec.conjuncts()):
         out.append(f"{spec.name}: no variables and no conjuncts: the specification is empty"
                    " and realizable trivially; are the section headers right?")
+    if not ints:
+        return out   # a comparison needs an integer variable to be constant
     for _, conj in spec.conjuncts():
         found = []
         for node in postorder(conj.formula):

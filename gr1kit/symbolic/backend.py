@@ -152,8 +152,8 @@ class Manager:
         if self.name != "cudd" or self.reordering_stopped is not None:
             return
         base = self._cpu_base
-        if base is None or base[0] != os.getpid():
-            base = self._cpu_base = (os.getpid(), time.process_time(),
+        if base is None or base[0] != _pid:
+            base = self._cpu_base = (_pid, time.process_time(),
                                      self.cudd_statistics()["reordering_time"])
         now = time.perf_counter()
         if now < self._next_budget_check:
@@ -313,6 +313,18 @@ REORDERING_BUDGET_FRACTION = 0.75
 """See :meth:`Manager.check_reordering_budget`: past this share of the time,
 sifting has stopped paying for itself."""
 _BUDGET_CHECK_SECONDS = 0.5
+
+# This process's id, kept current across forks: the budget is checked after
+# every conjunction and fixpoint step, and os.getpid() is a system call.
+_pid = os.getpid()
+
+
+def _forked() -> None:
+    global _pid
+    _pid = os.getpid()
+
+
+os.register_at_fork(after_in_child=_forked)
 
 REORDERING_MAX_SWAPS = 50_000
 """Variable swaps one sifting may make (CUDD's default: 2,000,000).  A game

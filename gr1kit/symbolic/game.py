@@ -178,7 +178,8 @@ def _checker(mgr, tick):
 
 
 def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto",
-                reordering: bool = True, group_pairs: bool = True, tick=None) -> Game:
+                reordering: bool = True, group_pairs: bool = True, tick=None,
+                remember: bool | None = None) -> Game:
     """Build the :class:`Game` of ``spec`` (which must be validated).
 
     With ``group_pairs`` (CUDD only) each bit and its primed copy form a
@@ -191,8 +192,15 @@ def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto"
     run), bits already declared are reused, and so is the BDD of every
     conjunct whose formula and integer bit layout are the earlier game's:
     a BDD is a function of the two, so the game is the one a fresh
-    encoding gives (``proofs/resynthesis.md``).
+    encoding gives (``proofs/resynthesis.md``).  ``remember`` (default:
+    whether ``mgr`` was given) says whether this game's conjuncts are
+    recorded for a later game and looked up there: that hashes every
+    formula, which on a manager that ends with this game (a one-off
+    check, a rival) is pure cost, a fifth of a mid-size slugsin game's
+    encoding.
     """
+    if remember is None:
+        remember = mgr is not None
     if mgr is None:
         mgr = make_manager(backend, reordering)
     bdd = mgr.bdd
@@ -227,12 +235,14 @@ def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto"
             sys_type, sys_type_p = sys_type & c, sys_type_p & cp
     conj_bdds = {}
     parts = {}
-    known = mgr.formulas   # the BDDs of an earlier game on this manager
+    known = mgr.formulas if remember else {}  # the BDDs of an earlier game here
     made = {}
     for part in PARTS:
         us = []
         for c in spec.part(part):
-            key = (c.formula, _bits_of(c.formula, layout))
+            # Remembered by formula and bits (equal formulas are one BDD),
+            # else by the formula object.
+            key = (c.formula, _bits_of(c.formula, layout)) if remember else id(c.formula)
             u = made.get(key)
             if u is None:
                 u = known.get(key)
@@ -242,7 +252,8 @@ def encode_spec(spec: GR1Spec, mgr: Manager | None = None, backend: str = "auto"
             conj_bdds[c.id] = u
             us.append(u)
         parts[part] = us
-    mgr.formulas = made
+    if remember:
+        mgr.formulas = made
 
     check = _checker(mgr, tick)
 

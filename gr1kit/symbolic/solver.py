@@ -411,6 +411,7 @@ def solve_gr1(spec: GR1Spec, semantics: str = "standard", options: SolveOptions 
     """
     check_semantics(semantics)
     t0 = time.perf_counter()
+    remember = mgr is not None   # a manager of the caller's, kept for later games
     if mgr is None:
         mgr = make_manager(options.backend, options.reordering)
         mode = options.parallel or ("orders" if options.keep_layers else None)
@@ -443,7 +444,7 @@ def solve_gr1(spec: GR1Spec, semantics: str = "standard", options: SolveOptions 
     else:
         tick = None
     try:
-        game = encode_spec(spec, mgr=mgr, tick=tick)
+        game = encode_spec(spec, mgr=mgr, tick=tick, remember=remember)
         t1 = time.perf_counter()
         if encoded is not None:
             encoded()
@@ -508,7 +509,7 @@ def _start_rival(spec: GR1Spec, semantics: str, options: SolveOptions,
     def solve():
         mgr = make_manager("cudd", reordering)
         declare_in_order(mgr, spec, reversed(spec.variables))
-        return solve_game(encode_spec(spec, mgr=mgr), semantics, alone)
+        return solve_game(encode_spec(spec, mgr=mgr, remember=False), semantics, alone)
     return OrderRace(solve)
 
 

@@ -100,14 +100,26 @@ def test_the_pipeline_with_a_kept_manager_and_memo_gives_verified_controllers():
     assert memo.truths
 
 
-def test_formulas_of_an_earlier_game_are_reused_only_with_the_same_bits():
+def test_formulas_of_an_earlier_game_are_reused_only_with_the_same_bits(monkeypatch):
     """A conjunct's BDD is reused when its formula and its integers' bit
     layout are the earlier game's; a location range that needs another bit
     (the integer encoding, one more region) makes a new one."""
+    import gr1kit.symbolic.game as game_module
+    encoded = []
+    real = game_module.formula_to_bdd
+
+    def counting(mgr, formula, layout, tick=None):
+        encoded.append(formula)
+        return real(mgr, formula, layout, tick)
+    monkeypatch.setattr(game_module, "formula_to_bdd", counting)
     mgr = make_manager("cudd")
     onehot = list(growth_sequence(3, "onehot"))
     first = solve_gr1(onehot[0].spec, "robotics", ONE, mgr=mgr).game
+    encoded.clear()
     second = solve_gr1(onehot[1].spec, "robotics", ONE, mgr=mgr).game
+    again = {c.formula for _, c in onehot[0].spec.conjuncts()}
+    assert again & {c.formula for _, c in onehot[1].spec.conjuncts()}
+    assert not again & set(encoded)     # none of the first game's encoded again
     # "If you are activating guide then visit <first region>": the same formula
     guide = onehot[0].spec.sys_liveness[-1].id
     assert onehot[1].spec.conjunct(guide).formula == onehot[0].spec.conjunct(guide).formula
@@ -121,6 +133,19 @@ def test_formulas_of_an_earlier_game_are_reused_only_with_the_same_bits():
     assert a.conjunct_bdds[guide] != b.conjunct_bdds[guide]
     assert winning_valuations(solve_gr1(ints[1].spec, "robotics", ONE)) == \
         winning_valuations(solve_gr1(ints[1].spec, "robotics", ONE, mgr=mgr))
+
+
+def test_a_solve_in_its_own_manager_remembers_no_formulas():
+    """Remembering a game's conjuncts hashes every formula; a manager made
+    for one solve (and its rival's) ends with it, so nothing is recorded,
+    and the game is the same."""
+    task = next(growth_sequence(5, "onehot"))
+    own = solve_gr1(task.spec, "robotics", ONE)
+    assert own.game.mgr.formulas == {}
+    mgr = make_manager("cudd")
+    kept = solve_gr1(task.spec, "robotics", ONE, mgr=mgr)
+    assert len(mgr.formulas) == len({c.formula for _, c in task.spec.conjuncts()}) > 0
+    assert winning_valuations(own) == winning_valuations(kept)
 
 
 @pytest.mark.parametrize("incremental", [True, False])

@@ -114,6 +114,26 @@ def test_reordering_budget_counts_cpu_time_from_this_process(monkeypatch):
     assert mgr.bdd.configure()["reordering"] is False
 
 
+def test_a_forked_child_knows_its_own_process_id():
+    """The budget's process id is kept, not asked for at every check: a
+    forked child must see its own, or it would count from its parent's
+    base (the rival and the goal partner are forked)."""
+    import os
+    from gr1kit.symbolic import backend
+    assert backend._pid == os.getpid()
+    r, w = os.pipe()
+    child = os.fork()
+    if child == 0:
+        ok = backend._pid == os.getpid() and backend._pid != os.getppid()
+        os.write(w, b"1" if ok else b"0")
+        os._exit(0)
+    os.close(w)
+    got = os.read(r, 1)
+    os.close(r)
+    os.waitpid(child, 0)
+    assert got == b"1"
+
+
 def test_reordering_budget_turns_reordering_off_for_good(monkeypatch):
     from gr1kit.symbolic import backend
     if "cudd" not in available_backends():
