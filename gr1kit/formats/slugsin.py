@@ -30,10 +30,16 @@ _TOKEN = re.compile(r"\S+")   # \s is str.isspace for str patterns
 
 
 def _count(tokens, k, err) -> int:
+    digits = tokens[k]
+    if len(digits) < 10 and digits.isascii() and digits.isdigit():
+        return int(digits)   # what whole_number gives, without its checks
     try:
-        return whole_number(tokens[k])
+        return whole_number(digits)
     except ValueError as exc:
         raise err(str(exc), k) from None
+
+
+_ARITY = {"!": 1, "&": 2, "|": 2, "^": 2}
 
 
 def parse_prefix(line: str, path: str | None = None, line_no: int = 1, col0: int = 1):
@@ -53,80 +59,81 @@ def parse_prefix(line: str, path: str | None = None, line_no: int = 1, col0: int
         cols = [col0 + m.start() for m in _TOKEN.finditer(line)]
         return SpecSyntaxError(msg, path, line_no, cols[k] if k < len(cols) else col0)
 
-    # Frames: [kind, needed, items, token index]; kind in '!', '&', '|', '^', '$'.
+    # Frames: (kind, operands needed, operands, token index); kind in
+    # '!', '&', '|', '^', '$'.
     stack = []
-    buffers = []   # stack of lists (entries of the open '$' buffers)
+    buffers = []    # stack of lists (entries of the open '$' buffers)
     variables = {}  # token -> its Var: one node per variable and line
     result = None
+    n = len(tokens)
     i = 0
-    while i < len(tokens):
+    arity = _ARITY
+    while i < n:
         tok = tokens[i]
         at = i
         i += 1
-        value = None
-        if tok in ("!", "&", "|", "^"):
-            stack.append([tok, 1 if tok == "!" else 2, [], at])
+        need = arity.get(tok)
+        if need is not None:
+            stack.append((tok, need, [], at))
             continue
         if tok == "$":
-            if i >= len(tokens) or not tokens[i].isdigit() or _count(tokens, i, err) < 1:
+            if i >= n or not tokens[i].isdigit() or _count(tokens, i, err) < 1:
                 raise err("'$' must be followed by a positive buffer size", at)
             size = _count(tokens, i, err)
             i += 1
-            stack.append(["$", size, [], at])
-            buffers.append(stack[-1][2])
+            frame = ("$", size, [], at)
+            stack.append(frame)
+            buffers.append(frame[2])
             continue
-        if tok == "?":
-            if i >= len(tokens) or not tokens[i].isdigit():
-                raise err("'?' must be followed by a buffer index", at)
-            idx = _count(tokens, i, err)
-            i += 1
-            if not buffers:
-                raise err(f"'? {idx}' outside any '$' buffer", at)
-            if idx >= len(buffers[-1]):
-                raise err(f"'? {idx}' refers to buffer entry {idx}, but only"
-                          f" {len(buffers[-1])} entries are complete here", at)
-            value = buffers[-1][idx]
-        elif tok == "0":
-            value = FALSE
-        elif tok == "1":
-            value = TRUE
-        else:
-            value = variables.get(tok)
-            if value is None:
+        value = variables.get(tok)
+        if value is None:
+            if tok == "?":
+                if i >= n or not tokens[i].isdigit():
+                    raise err("'?' must be followed by a buffer index", at)
+                idx = _count(tokens, i, err)
+                i += 1
+                if not buffers:
+                    raise err(f"'? {idx}' outside any '$' buffer", at)
+                if idx >= len(buffers[-1]):
+                    raise err(f"'? {idx}' refers to buffer entry {idx}, but only"
+                              f" {len(buffers[-1])} entries are complete here", at)
+                value = buffers[-1][idx]
+            elif tok == "0":
+                value = FALSE
+            elif tok == "1":
+                value = TRUE
+            else:
                 name = tok[:-1] if tok.endswith("'") else tok
                 if not name or "'" in name or not (name[0].isalpha() or name[0] == "_"):
                     raise err(f"unexpected token {tok!r}; expected an operator"
                               " (! & | ^ $ ?), 0, 1 or a variable name", at)
                 value = variables[tok] = Var(name, tok.endswith("'"))
         # Reduce: hand the value to the open frames.
-        while True:
-            if not stack:
-                if result is not None:
-                    raise err(f"extra token {tok!r} after a complete formula", at)
-                result = value
-                break
-            frame = stack[-1]
-            frame[2].append(value)
-            if len(frame[2]) < frame[1]:
+        while stack:
+            kind, need, items, _ = stack[-1]
+            items.append(value)
+            if len(items) < need:
                 break
             stack.pop()
-            kind, _, items, _ = frame
-            if kind == "!":
-                value = Not(items[0])
-            elif kind == "&":
+            if kind == "&":
                 value = And((items[0], items[1]))
             elif kind == "|":
                 value = Or((items[0], items[1]))
+            elif kind == "!":
+                value = Not(items[0])
             elif kind == "^":
                 value = Xor(items[0], items[1])
             else:
                 buffers.pop()
                 value = items[-1]
+        else:
+            if result is not None:
+                raise err(f"extra token {tok!r} after a complete formula", at)
+            result = value
     if stack:
         kind, need, items, at = stack[-1]
         what = f"buffer '$ {need}'" if kind == "$" else f"operator {kind!r}"
-        raise err(f"incomplete formula: {what} has {len(items)} of {need} operands",
-                  at)
+        raise err(f"incomplete formula: {what} has {len(items)} of {need} operands", at)
     if result is None:
         raise err("empty formula", len(tokens))
     return result

@@ -45,6 +45,19 @@ class Node:
     def __hash__(self) -> int:  # pragma: no cover - overridden per class
         raise NotImplementedError
 
+    def __repr__(self) -> str:
+        fields = ", ".join(f"{f}={getattr(self, f)!r}" for f in self.__dataclass_fields__)
+        return f"{self.__class__.__qualname__}({fields})"
+
+
+def _node(cls):
+    """A syntax node class: a frozen dataclass whose ``__eq__``, ``__hash__``
+    (:func:`_cached_hash`) and ``__repr__`` (:class:`Node`'s, the same text
+    as a dataclass's) are shared, not generated per class: each generated
+    method is compiled when the module is imported, a cost every gr1kit
+    process pays at start-up."""
+    return dataclass(frozen=True, eq=False, repr=False)(cls)
+
 
 def _cached_hash(cls):
     """Give a frozen dataclass a hash computed once per instance, and an
@@ -119,7 +132,7 @@ def _equal(a, b) -> bool:
 
 
 @_cached_hash
-@dataclass(frozen=True, eq=True)
+@_node
 class Const(Node):
     """The constant ``true`` or ``false``."""
 
@@ -127,7 +140,7 @@ class Const(Node):
 
 
 @_cached_hash
-@dataclass(frozen=True, eq=True)
+@_node
 class Var(Node):
     """A variable, Boolean (as a formula) or integer (as a term).
 
@@ -139,13 +152,13 @@ class Var(Node):
 
 
 @_cached_hash
-@dataclass(frozen=True, eq=True)
+@_node
 class Not(Node):
     arg: "Formula"
 
 
 @_cached_hash
-@dataclass(frozen=True, eq=True)
+@_node
 class And(Node):
     """Conjunction of two or more formulas (flattened by :func:`conj`)."""
 
@@ -153,7 +166,7 @@ class And(Node):
 
 
 @_cached_hash
-@dataclass(frozen=True, eq=True)
+@_node
 class Or(Node):
     """Disjunction of two or more formulas (flattened by :func:`disj`)."""
 
@@ -161,28 +174,28 @@ class Or(Node):
 
 
 @_cached_hash
-@dataclass(frozen=True, eq=True)
+@_node
 class Xor(Node):
     left: "Formula"
     right: "Formula"
 
 
 @_cached_hash
-@dataclass(frozen=True, eq=True)
+@_node
 class Implies(Node):
     left: "Formula"
     right: "Formula"
 
 
 @_cached_hash
-@dataclass(frozen=True, eq=True)
+@_node
 class Iff(Node):
     left: "Formula"
     right: "Formula"
 
 
 @_cached_hash
-@dataclass(frozen=True, eq=True)
+@_node
 class Compare(Node):
     """Integer comparison ``left op right``; ``op`` in :data:`COMPARE_OPS`."""
 
@@ -192,7 +205,7 @@ class Compare(Node):
 
 
 @_cached_hash
-@dataclass(frozen=True, eq=True)
+@_node
 class Num(Node):
     """An integer constant (a term)."""
 
@@ -200,7 +213,7 @@ class Num(Node):
 
 
 @_cached_hash
-@dataclass(frozen=True, eq=True)
+@_node
 class Arith(Node):
     """``left + right`` or ``left - right`` (a term)."""
 
@@ -210,7 +223,7 @@ class Arith(Node):
 
 
 @_cached_hash
-@dataclass(frozen=True, eq=True)
+@_node
 class Temporal(Node):
     """``G f``, ``F f``, ``f U g``, ``f W g``: outside the state fragment.
 
@@ -361,20 +374,31 @@ def fold(root: Node, combine: Callable[[Node, list], object],
     """
     if memo is None:
         memo = {}
-    # postorder's walk, inlined: each node's children listed once, a node
-    # in ``memo`` (combined, here or in an earlier call) not walked again.
+    # postorder's walk, inlined: each node's children listed once (those of
+    # the commonest nodes read directly, without children()), a node in
+    # ``memo`` (combined, here or in an earlier call) not walked again.
     # A node is never met again while its own children are being walked
     # (it would be below itself), so ``memo`` is the only mark needed.
     stack = [(root, None)]
+    pop, push = stack.pop, stack.append
     while stack:
-        node, kids = stack.pop()
-        key = id(node)
+        node, kids = pop()
         if kids is not None:
-            memo[key] = combine(node, [memo[id(k)] for k in kids])
-        elif key not in memo:
+            memo[id(node)] = combine(node, [memo[id(k)] for k in kids])
+            continue
+        if id(node) in memo:
+            continue
+        cls = node.__class__
+        if cls is And or cls is Or:
+            kids = node.args
+        elif cls is Not:
+            kids = (node.arg,)
+        else:
             kids = children(node)
-            stack.append((node, kids))
-            stack.extend([(k, None) for k in reversed(kids)])
+        push((node, kids))
+        for k in reversed(kids):
+            if id(k) not in memo:
+                push((k, None))
     return memo[id(root)]
 
 

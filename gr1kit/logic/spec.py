@@ -17,7 +17,8 @@ from dataclasses import dataclass, field, replace
 from typing import Iterator
 
 from ..errors import FragmentError, SpecSemanticError
-from .ast import Arith, Compare, Temporal, Var, children, is_term
+from .ast import (And, Arith, Compare, Const, Iff, Implies, Not, Num, Or, Temporal, Var,
+                  Xor, children, is_term)
 from .semantics import SEMANTICS
 
 __all__ = [
@@ -275,6 +276,69 @@ _TEMPORAL_NAMES = {"G": "always ([])", "F": "eventually (<>)", "U": "until (U)",
 
 
 def _check_formula(conj: Conjunct, part: str, by_name: dict, spec_name: str) -> None:
+    if not _well_formed(conj.formula, part, by_name):
+        _raise_first_error(conj, part, by_name, spec_name)
+
+
+def _no_error(kind, message):
+    return kind
+
+
+def _well_formed(f, part: str, by_name: dict) -> bool:
+    """True when :func:`_raise_first_error` would find nothing: every node
+    of a class this module knows, in a place of its kind, every variable
+    declared and fine there, no temporal node.  In no order, so about three
+    times quicker; False sends ``f`` to the ordered walk, which names the
+    first error (a node of a class not listed here, a subclass, also goes
+    there)."""
+    seen = set()
+    as_formula, as_term = set(), set()   # ids of variables fine in that place
+    formulas, terms = [f], []            # nodes still to see, by their place
+    while formulas or terms:
+        if formulas:
+            node = formulas.pop()
+            cls = node.__class__
+            if cls is Var:
+                if id(node) not in as_formula:
+                    if _var_error(node, False, part, by_name, _no_error) is not None:
+                        return False
+                    as_formula.add(id(node))
+                continue
+            if cls is Arith or cls is Num:
+                return False   # a term (seen, perhaps, in a term's place)
+            if id(node) in seen:
+                continue
+            seen.add(id(node))
+            if cls is And or cls is Or:
+                formulas.extend(node.args)
+            elif cls is Not:
+                formulas.append(node.arg)
+            elif cls is Xor or cls is Implies or cls is Iff:
+                formulas.extend((node.left, node.right))
+            elif cls is Compare:
+                terms.extend((node.left, node.right))
+            elif cls is not Const:
+                return False   # a temporal node, a class not listed
+        else:
+            node = terms.pop()
+            cls = node.__class__
+            if cls is Var:
+                if id(node) not in as_term:
+                    if _var_error(node, True, part, by_name, _no_error) is not None:
+                        return False
+                    as_term.add(id(node))
+                continue
+            if cls is Num:
+                continue
+            if cls is not Arith:
+                return False
+            if id(node) not in seen:
+                seen.add(id(node))
+                terms.extend((node.left, node.right))
+    return True
+
+
+def _raise_first_error(conj: Conjunct, part: str, by_name: dict, spec_name: str) -> None:
     f = conj.formula
 
     def fail(kind, message):

@@ -138,6 +138,19 @@ def formula_to_bdd(mgr: Manager, formula, layout: IntLayout, tick=None):
     f = blast_formula(formula, layout)
 
     def combine(node, kids):
+        # The commonest nodes first, by their exact class; any other node
+        # (or a subclass) goes through the isinstance tests below.
+        cls = node.__class__
+        if cls is And and len(kids) == 2:
+            u = kids[0] & kids[1]
+            check()
+            return u
+        if cls is Not:
+            return ~kids[0]
+        if cls is Or and len(kids) == 2:
+            u = kids[0] | kids[1]
+            check()
+            return u
         if isinstance(node, Const):
             return bdd.true if node.value else bdd.false
         if isinstance(node, Var):

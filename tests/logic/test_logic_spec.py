@@ -1,6 +1,6 @@
 """validate_spec: declarations, types and the GR(1) fragment."""
 import pytest
-from hypothesis import given, settings
+from hypothesis import given, settings, strategies as st
 
 from gr1kit.errors import FragmentError, SpecSemanticError
 from gr1kit.logic import (And, Compare, Conjunct, GR1Spec, Num, Or, Source, Var,
@@ -154,3 +154,61 @@ def test_generated_specs_are_valid_and_small(s):
     env = {v.name for v in s.env_vars}
     for c in s.env_init:
         assert {v.name for v in variables_of(c.formula)} <= env
+
+
+def _shared(f, draw_index):
+    """``f`` with some subterms replaced by earlier equal-class nodes: the
+    same object in several places (and kinds of place), as slugs' buffers
+    and the readers' one Var per name make."""
+    from gr1kit.logic.ast import fold, _rebuild, Arith, Compare, Xor, Implies, Iff, Temporal
+    pool = []
+
+    def combine(node, kids):
+        if kids:
+            if isinstance(node, Compare):
+                node = Compare(node.op, kids[0], kids[1])
+            elif isinstance(node, Arith):
+                node = Arith(node.op, kids[0], kids[1])
+            elif isinstance(node, (Xor, Implies, Iff)):
+                node = type(node)(kids[0], kids[1])
+            elif isinstance(node, Temporal):
+                node = Temporal(node.op, tuple(kids))
+            else:
+                node = _rebuild(node, kids)
+        pool.append(node)
+        k = draw_index(len(pool))
+        return pool[k] if k < len(pool) else node
+    return fold(f, combine)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.data())
+def test_the_quick_check_agrees_with_the_ordered_walk(data):
+    """_well_formed is the shortcut for valid conjuncts: it must say True
+    exactly where the walk that names the first error finds none, on
+    formulas well typed or not, with variables declared or not, Boolean or
+    integer, env or sys, primed, shared between places of both kinds, in
+    every part."""
+    from gr1kit.logic.ast import postorder
+    from gr1kit.logic.spec import PARTS, _raise_first_error, _well_formed
+    from gr1kit.testing import formulas
+    f = data.draw(formulas(allow_primes=True, max_leaves=8, temporal=data.draw(st.booleans())))
+    if data.draw(st.booleans()):
+        f = _shared(f, lambda n: data.draw(st.integers(0, 2 * n)))
+    names = sorted({n.name for n in postorder(f) if isinstance(n, Var)})
+    by_name = {}
+    for name in names:
+        kind = data.draw(st.sampled_from(["undeclared", "bool", "int"]))
+        owner = data.draw(st.sampled_from(["env", "sys"]))
+        if kind == "bool":
+            by_name[name] = Variable(name, owner)
+        elif kind == "int":
+            by_name[name] = Variable(name, owner, 0, 3)
+    part = data.draw(st.sampled_from(PARTS))
+    conj = Conjunct("C:1", f, Source("t", 1, 1, "t"))
+    try:
+        _raise_first_error(conj, part, by_name, "t")
+        walk_ok = True
+    except (SpecSemanticError, FragmentError):
+        walk_ok = False
+    assert _well_formed(f, part, by_name) == walk_ok
