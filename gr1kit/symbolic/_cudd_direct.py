@@ -297,7 +297,8 @@ class Direct:
 
     def and_exists(self, u, v, qvars):
         """``exists qvars. u & v``."""
-        self._mine(u, v)
+        if u.bdd is not self.bdd or v.bdd is not self.bdd:
+            self._mine(u, v)
         cube, qvars = self._cube(qvars)
         r = self._call(self._lib.Cudd_bddAndAbstract, int(u) - 2, int(v) - 2, int(cube) - 2)
         if CHECK:
@@ -306,7 +307,8 @@ class Direct:
 
     def or_forall(self, u, v, qvars):
         """``forall qvars. u | v`` = ``~ exists qvars. ~u & ~v``."""
-        self._mine(u, v)
+        if u.bdd is not self.bdd or v.bdd is not self.bdd:
+            self._mine(u, v)
         cube, qvars = self._cube(qvars)
         r = self._call(self._lib.Cudd_bddAndAbstract, (int(u) - 2) ^ 1, (int(v) - 2) ^ 1,
                        int(cube) - 2, complement=True)

@@ -52,15 +52,21 @@ def cpre(game: Game, target):
     ``target`` is over ``x, y, x', y'``; the result over ``x, y``.
     """
     mgr = game.mgr
-    if game.yp_free:
+    # What every Cpre of the game reads, found once: a small game's
+    # fixpoint makes thousands of them (grid_int_border_16: 4728).
+    parts = game.__dict__.get("_cpre")
+    if parts is None:
+        parts = (game.yp_free, game.yp_bound if game.yp_free else game.yp, ~game.env_trans,
+                 game.xp)
+        object.__setattr__(game, "_cpre", parts)
+    free, bound, not_env, xp = parts
+    if free:
         # exists y'. rho_s & T = exists y'_bound. rho_s & (exists y'_free. T):
         # the bits rho_s does not read leave T before the relational product,
         # which then meets a smaller BDD.
-        target = mgr.exist(game.yp_free, target)
-        moves = mgr.and_exists(game.sys_trans, target, game.yp_bound)
-    else:
-        moves = mgr.and_exists(game.sys_trans, target, game.yp)
-    return mgr.or_forall(~game.env_trans, moves, game.xp)
+        target = mgr.exist(free, target)
+    moves = mgr.and_exists(game.sys_trans, target, bound)
+    return mgr.or_forall(not_env, moves, xp)
 
 
 def mu_y(game: Game, z, goal, iters: dict | None = None, layers: list | None = None,

@@ -103,6 +103,9 @@ class Game:
 
     def prime(self, u):
         """``u`` over current bits (only), moved to the primed bits."""
+        d = self.__dict__   # the maps read directly: the fixpoint primes every iterate
+        if "_tc" in d and "_tp" in d:
+            return self.mgr.swap(u, d["_tp"], d["_tc"])
         return self.mgr.swap(u, self._to_primed, self._to_current)
 
     def unprime(self, u):
