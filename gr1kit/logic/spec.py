@@ -12,7 +12,6 @@ types, the GR(1) fragment) and every reader calls it.
 """
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass, field, replace
 from typing import Iterator
 
@@ -412,6 +411,7 @@ def _var_error(node: Var, as_term: bool, part: str, by_name: dict, fail):
 
 
 def _did_you_mean(name: str, by_name: dict) -> str:
+    import difflib   # only for an error message: not at every start-up
     close = difflib.get_close_matches(name, list(by_name), n=3)
     if not close:
         return ""
