@@ -283,6 +283,17 @@ def _no_error(kind, message):
     return kind
 
 
+def _var_fine(node: Var, as_term: bool, fine: set, part: str, by_name: dict) -> bool:
+    """Whether variable ``node`` is fine as a term (``as_term``) or a
+    formula; ``fine`` holds the ids already found so in that place."""
+    if id(node) in fine:
+        return True
+    if _var_error(node, as_term, part, by_name, _no_error) is not None:
+        return False
+    fine.add(id(node))
+    return True
+
+
 def _well_formed(f, part: str, by_name: dict) -> bool:
     """True when :func:`_raise_first_error` would find nothing: every node
     of a class this module knows, in a place of its kind, every variable
@@ -298,13 +309,11 @@ def _well_formed(f, part: str, by_name: dict) -> bool:
             node = formulas.pop()
             cls = node.__class__
             if cls is Var:
-                if id(node) not in as_formula:
-                    if _var_error(node, False, part, by_name, _no_error) is not None:
-                        return False
-                    as_formula.add(id(node))
+                if not _var_fine(node, False, as_formula, part, by_name):
+                    return False
                 continue
             if cls is Arith or cls is Num:
-                return False   # a term (seen, perhaps, in a term's place)
+                return False   # a term in a formula's place
             if id(node) in seen:
                 continue
             seen.add(id(node))
@@ -322,10 +331,8 @@ def _well_formed(f, part: str, by_name: dict) -> bool:
             node = terms.pop()
             cls = node.__class__
             if cls is Var:
-                if id(node) not in as_term:
-                    if _var_error(node, True, part, by_name, _no_error) is not None:
-                        return False
-                    as_term.add(id(node))
+                if not _var_fine(node, True, as_term, part, by_name):
+                    return False
                 continue
             if cls is Num:
                 continue

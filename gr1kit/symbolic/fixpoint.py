@@ -52,14 +52,7 @@ def cpre(game: Game, target):
     ``target`` is over ``x, y, x', y'``; the result over ``x, y``.
     """
     mgr = game.mgr
-    # What every Cpre of the game reads, found once: a small game's
-    # fixpoint makes thousands of them (grid_int_border_16: 4728).
-    parts = game.__dict__.get("_cpre")
-    if parts is None:
-        parts = (game.yp_free, game.yp_bound if game.yp_free else game.yp, ~game.env_trans,
-                 game.xp)
-        object.__setattr__(game, "_cpre", parts)
-    free, bound, not_env, xp = parts
+    free, bound, not_env, xp = game.cpre_parts
     if free:
         # exists y'. rho_s & T = exists y'_bound. rho_s & (exists y'_free. T):
         # the bits rho_s does not read leave T before the relational product,

@@ -87,6 +87,18 @@ class Game:
         return self._yp_split[1]
 
     @property
+    def cpre_parts(self) -> tuple:
+        """``(yp_free, the primed sys bits quantified with sys_trans,
+        ~env_trans, xp)``: what every ``Cpre`` reads, found once (a small
+        game's fixpoint makes thousands: grid_int_border_16, 4728)."""
+        parts = self.__dict__.get("_cpre")
+        if parts is None:
+            parts = (self.yp_free, self.yp_bound if self.yp_free else self.yp,
+                     ~self.env_trans, self.xp)
+            object.__setattr__(self, "_cpre", parts)
+        return parts
+
+    @property
     def _yp_split(self) -> tuple:
         def make():
             read = self.sys_trans.support
