@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 
 from .errors import InputError, SpecSyntaxError
 
@@ -126,6 +125,7 @@ def write_text_atomic(path: str, text: str, mode: int | None = None) -> None:
     InputError
         The directory cannot be written.
     """
+    import tempfile     # here: a command that writes no file starts without it
     directory = os.path.dirname(os.path.abspath(path))
     try:
         fd, tmp = tempfile.mkstemp(prefix=".gr1kit-", suffix=".tmp", dir=directory)

@@ -16,6 +16,7 @@ REPO = os.path.dirname(ROOT)
 # Each module's layer: a package, or a top-level module of the pipeline.
 TOP_LEVEL = {"errors.py": "errors", "files.py": "errors", "limits.py": "errors", "synthesis.py": "pipeline", "explanation.py": "pipeline",
              "testing.py": "testing", "cli.py": "face", "__init__.py": "errors",
+             "_on_use.py": "errors",
              "__main__.py": "face"}
 PACKAGE_LAYER = {"commands": "face"}
 

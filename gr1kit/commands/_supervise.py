@@ -26,13 +26,10 @@ Linux only (it reads ``/proc``); elsewhere the command runs unsupervised.
 from __future__ import annotations
 
 import json
-import mmap
 import os
-import shutil
 import signal
 import struct
 import sys
-import tempfile
 import time
 
 __all__ = ["supervised", "publish", "current_phase", "grace", "memory_grace",
@@ -69,6 +66,7 @@ class _Board:
     stopped while writing leaves the previous message readable."""
 
     def __init__(self):
+        import mmap
         self.mem = mmap.mmap(-1, 1 + 2 * (4 + _SLOT))
 
     def write(self, obj) -> None:
@@ -124,6 +122,10 @@ def supervised(seconds: float | None, body, memory_mb: int | None = None) -> int
     global _board
     if not can_supervise():
         return body()
+    # Imported here, not with the module: a command run without a budget
+    # (most of them) does not start slower for them.
+    import shutil
+    import tempfile
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
@@ -160,6 +162,7 @@ def supervised(seconds: float | None, body, memory_mb: int | None = None) -> int
 
 
 def _wait(pid, hard_at, seconds, board, base, memory_mb=None) -> int:
+    import shutil
     waited = {signal.SIGCHLD, signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
     old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, waited)
     limit = None if memory_mb is None else memory_mb + memory_grace(memory_mb)

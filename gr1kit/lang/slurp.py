@@ -164,6 +164,8 @@ def _mutex(items):
 
 @dataclass
 class _Command:
+    """One command of a sentence: its verb, places, theme and condition."""
+
     verb: str
     negated: bool
     places: list = field(default_factory=list)      # [(name or None, quant, tag, token)]

@@ -154,6 +154,8 @@ class Var(Node):
 @_cached_hash
 @_node
 class Not(Node):
+    """Negation of a formula."""
+
     arg: "Formula"
 
 
@@ -176,6 +178,8 @@ class Or(Node):
 @_cached_hash
 @_node
 class Xor(Node):
+    """Exclusive or of two formulas."""
+
     left: "Formula"
     right: "Formula"
 
@@ -183,6 +187,8 @@ class Xor(Node):
 @_cached_hash
 @_node
 class Implies(Node):
+    """``left -> right``."""
+
     left: "Formula"
     right: "Formula"
 
@@ -190,6 +196,8 @@ class Implies(Node):
 @_cached_hash
 @_node
 class Iff(Node):
+    """``left <-> right``."""
+
     left: "Formula"
     right: "Formula"
 

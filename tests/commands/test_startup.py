@@ -10,14 +10,18 @@ GAME = "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\n! ^ b' a'\n[SYS_LIVENESS]\nb\n[ENV
 WATCHED = ("networkx", "numpy", "z3", "lark", "shapely", "jsonschema", "multiprocessing",
            "gr1kit.symbolic.counter", "gr1kit.symbolic.unrealizable", "gr1kit.check",
            "gr1kit.lang", "gr1kit.maps", "gr1kit.run", "gr1kit.sim",
-           "gr1kit.commands.run", "gr1kit.commands.simulate", "gr1kit.commands.explain")
+           "gr1kit.commands.run", "gr1kit.commands.simulate", "gr1kit.commands.explain",
+           # what dataclasses and dd.cudd import for what a check does not do
+           # (gr1kit/_on_use.py): a docstring for a class without one, dd's
+           # expression parser, pure-Python BDDs and file copies
+           "inspect", "ply", "dd._parser", "dd.autoref", "dd._copy", "shelve")
 
 
-def _loaded(*argv) -> set:
+def _loaded(*argv, watch=()) -> set:
     code = ("import json, sys\n"
             "from gr1kit.cli import main\n"
             f"code = main({list(argv)!r})\n"
-            f"print(json.dumps([code, [m for m in {WATCHED!r} if m in sys.modules]]))\n")
+            f"print(json.dumps([code, [m for m in {WATCHED + watch!r} if m in sys.modules]]))\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                        timeout=120)
     assert r.returncode == 0, r.stderr
@@ -29,7 +33,8 @@ def _loaded(*argv) -> set:
 def test_a_realizability_check_imports_the_solver_only(tmp_path):
     spec = tmp_path / "g.slugsin"
     spec.write_text(GAME)
-    assert _loaded("check", str(spec), "--realizability-only", "--no-verify", "-q") == set()
+    assert _loaded("check", str(spec), "--realizability-only", "--no-verify", "-q",
+                   watch=("dd.bdd",)) == set()
 
 
 def test_a_small_controller_is_written_without_numpy(tmp_path):

@@ -1,0 +1,67 @@
+"""Modules imported where they are first used, not where they are named.
+
+Start-up is most of a small game's whole process (docs/performance.md).
+Some modules a gr1kit command imports name modules they use only now and
+then: ``dataclasses`` imports ``inspect`` to write a docstring for a class
+that has none (every gr1kit dataclass has one); ``dd.cudd`` imports dd's
+expression parser (with ply), its pure-Python BDDs (``dd.bdd``,
+``dd.autoref``) and its file copying (``dd._copy``), for methods a solve
+does not call.  :func:`importing` runs such an import with a stand-in
+(:class:`OnUse`) for each of those modules: the importer keeps the
+stand-in, which imports the real module at the first attribute asked of
+it and reads every attribute from that module, so the importer works as
+before, a moment later where it needs the module and never where it does
+not.  The stand-ins leave ``sys.modules`` when the import is done, so
+``import NAME`` anywhere gives the real module as always.
+"""
+from __future__ import annotations
+
+import importlib
+import sys
+import threading
+import types
+
+__all__ = ["OnUse", "importing"]
+
+_LOCK = threading.RLock()
+
+
+class OnUse(types.ModuleType):
+    """Stands for the module of its name; imports it at the first attribute.
+
+    ``later`` maps a module's name to the modules its own import may leave
+    for later in the same way (:func:`importing`)."""
+
+    def __init__(self, name: str, later: dict | None = None):
+        super().__init__(name)
+        self._later = later or {}
+
+    def __getattr__(self, attr):
+        name = self.__name__
+        module = sys.modules.get(name)
+        if module is None or module is self:
+            with _LOCK:
+                if sys.modules.get(name) is self:
+                    del sys.modules[name]   # asked for while its importer runs
+                module = importing(lambda: importlib.import_module(name),
+                                   self._later.get(name, ()), self._later)
+        return getattr(module, attr)
+
+
+def importing(load, names, later: dict | None = None):
+    """Return ``load()``, run with :class:`OnUse` stand-ins for the modules
+    of ``names`` that are not imported yet (each imported, when it is, with
+    stand-ins for ``later``'s modules of its name).
+
+    Guaranteed: ``sys.modules`` afterwards holds no stand-in; a module of
+    ``names`` is imported if and when something reads an attribute of it.
+    """
+    with _LOCK:
+        stand = {name: OnUse(name, later) for name in names if name not in sys.modules}
+        sys.modules.update(stand)
+        try:
+            return load()
+        finally:
+            for name, module in stand.items():
+                if sys.modules.get(name) is module:
+                    del sys.modules[name]

@@ -1,0 +1,122 @@
+"""Modules imported where first used (gr1kit/_on_use.py): the importer works
+as before, the module comes when asked for, and ``import NAME`` anywhere
+still gives the real module."""
+import subprocess
+import sys
+
+
+def _python(code: str) -> list:
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stderr
+    return r.stdout.split()
+
+
+def _modules(tmp_path, **sources):
+    for name, text in sources.items():
+        (tmp_path / f"{name}.py").write_text(text)
+    return str(tmp_path)
+
+
+def test_a_stand_in_imports_its_module_at_the_first_attribute(tmp_path):
+    path = _modules(tmp_path, user="import used\n\ndef call():\n    return used.VALUE\n",
+                    used="VALUE = 42\n")
+    out = _python(
+        f"import sys; sys.path.insert(0, {path!r})\n"
+        "from gr1kit._on_use import OnUse, importing\n"
+        "import importlib\n"
+        "user = importing(lambda: importlib.import_module('user'), ['used'])\n"
+        "print('used' in sys.modules, isinstance(user.used, OnUse))\n"
+        "print(user.call(), 'used' in sys.modules)\n"
+        "import used\n"
+        "print(type(used).__name__, user.used.VALUE is used.VALUE)\n")
+    assert out == ["False", "True", "42", "True", "module", "True"]
+
+
+def test_a_module_asked_for_while_its_importer_runs_is_the_real_one(tmp_path):
+    # The importer reads an attribute at import time: the stand-in leaves
+    # sys.modules then, and the real module is what stays there.
+    path = _modules(tmp_path, user="import used\nX = used.VALUE\n", used="VALUE = 7\n")
+    out = _python(
+        f"import sys; sys.path.insert(0, {path!r})\n"
+        "from gr1kit._on_use import importing\n"
+        "import importlib\n"
+        "user = importing(lambda: importlib.import_module('user'), ['used'])\n"
+        "print(user.X, type(sys.modules['used']).__name__)\n")
+    assert out == ["7", "module"]
+
+
+def test_a_module_imported_already_is_used_as_it_is(tmp_path):
+    path = _modules(tmp_path, user="import used\n", used="VALUE = 1\n")
+    out = _python(
+        f"import sys; sys.path.insert(0, {path!r})\n"
+        "import used\n"
+        "from gr1kit._on_use import importing\n"
+        "import importlib\n"
+        "user = importing(lambda: importlib.import_module('user'), ['used'])\n"
+        "print(user.used is used)\n")
+    assert out == ["True"]
+
+
+def test_a_module_loaded_later_leaves_its_own_imports_for_later(tmp_path):
+    path = _modules(tmp_path, user="import mid\n", mid="import deep\nVALUE = 3\n",
+                    deep="VALUE = 4\n")
+    out = _python(
+        f"import sys; sys.path.insert(0, {path!r})\n"
+        "from gr1kit._on_use import importing\n"
+        "import importlib\n"
+        "later = {'mid': ('deep',)}\n"
+        "user = importing(lambda: importlib.import_module('user'), ['mid'], later)\n"
+        "print(user.mid.VALUE, 'deep' in sys.modules, sys.modules['mid'].deep.VALUE,"
+        " 'deep' in sys.modules)\n")
+    assert out == ["3", "False", "4", "True"]
+
+
+def test_an_import_that_fails_raises_as_the_import_would(tmp_path):
+    path = _modules(tmp_path, user="import missing_module_x\n")
+    r = subprocess.run(
+        [sys.executable, "-c",
+         f"import sys; sys.path.insert(0, {path!r})\n"
+         "from gr1kit._on_use import importing\n"
+         "import importlib\n"
+         "user = importing(lambda: importlib.import_module('user'), ['missing_module_x'])\n"
+         "print('stand-in kept', 'missing_module_x' in sys.modules)\n"
+         "user.missing_module_x.anything\n"],
+        capture_output=True, text=True, timeout=120)
+    assert r.stdout.split() == ["stand-in", "kept", "False"]
+    assert r.returncode == 1 and "ModuleNotFoundError" in r.stderr
+
+
+def test_dataclasses_still_write_a_docstring_where_a_class_has_none():
+    # gr1kit has dataclasses import inspect on use: a class without a
+    # docstring gets its generated one, and inspect is then imported.
+    out = _python("import sys, gr1kit, dataclasses\n"
+                  "print('inspect' in sys.modules)\n"
+                  "@dataclasses.dataclass\n"
+                  "class A:\n"
+                  "    x: int\n"
+                  "print(repr(A.__doc__), 'inspect' in sys.modules)\n")
+    assert out == ["False", "'A(x:", "int)'", "True"]
+
+
+def test_every_gr1kit_dataclass_has_a_docstring():
+    # Else making it imports inspect (and its ast, dis, tokenize) at start-up.
+    import dataclasses
+    import importlib
+    import pkgutil
+
+    import gr1kit
+    missing = []
+    for m in pkgutil.walk_packages(gr1kit.__path__, "gr1kit."):
+        if m.name.endswith("__main__"):
+            continue
+        try:
+            mod = importlib.import_module(m.name)
+        except ImportError:      # an optional extra (matplotlib, dask) not installed
+            continue
+        for name, obj in vars(mod).items():
+            if isinstance(obj, type) and dataclasses.is_dataclass(obj) \
+                    and obj.__module__ == m.name \
+                    and (obj.__doc__ or "").startswith(obj.__name__ + "("):
+                missing.append(f"{m.name}.{name}")
+    assert missing == []
