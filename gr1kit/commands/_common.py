@@ -1,6 +1,7 @@
 """What several commands share: writing outputs, the time and memory budgets."""
 from __future__ import annotations
 
+import _thread
 import gc
 import json
 import os
@@ -178,7 +179,13 @@ def asynchronous_stops():
         if ending or not _is_stop(unraisable.exc_value, stop):
             return
         if isinstance(stop, KeyboardInterrupt):
-            signal.raise_signal(signal.SIGINT)
+            # Sent from here, the handler would raise it in this hook, where
+            # Python cannot raise it either (and says "Exception ignored in
+            # sys.unraisablehook"): a timer thread interrupts the main
+            # thread once the hook has returned, as the alarm's timer does.
+            timer = threading.Timer(0.01, _thread.interrupt_main, (signal.SIGINT,))
+            timer.daemon = True
+            timer.start()
         elif _armed:
             signal.setitimer(signal.ITIMER_REAL, 0.001)
 

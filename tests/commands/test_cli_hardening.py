@@ -199,6 +199,29 @@ def test_an_alarm_during_a_finalizer_still_stops_the_command(capsys, finalized):
     assert capsys.readouterr().err == "gr1kit: over the time budget of 0.05 s\n"
 
 
+@pytest.mark.parametrize("finalized", [_SlowToDie, _SlowToDieInCtypes])
+def test_ctrl_c_during_a_finalizer_still_stops_the_command(capsys, finalized):
+    # The KeyboardInterrupt raised in __del__ is dropped by Python and sent
+    # again; sent from the hook that hears of it, it would be raised in that
+    # hook and dropped once more, and the command would run to its end.
+    import argparse
+    import signal
+    import threading
+
+    from gr1kit.cli import _dispatch
+
+    def body(a):
+        finalized()          # Ctrl-C comes while this one is finalized
+        for _ in range(200):
+            _spin(0.01)
+        return 0
+
+    args = argparse.Namespace(json=False, run=body)
+    threading.Timer(0.05, signal.raise_signal, (signal.SIGINT,)).start()
+    assert _dispatch(args) == 3
+    assert capsys.readouterr().err == "gr1kit: interrupted\n"
+
+
 class _CutShort:
     """An object whose __init__ the alarm interrupts before ``ready`` is
     set, kept alive by a cycle until a garbage collection (as z3's AstRef

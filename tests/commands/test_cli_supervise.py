@@ -161,10 +161,13 @@ def test_ctrl_c_reaches_the_command_once(tmp_path):
         assert time.monotonic() < end and proc.poll() is None
         time.sleep(0.02)
     time.sleep(0.5)
+    sent = time.monotonic()
     os.killpg(proc.pid, signal.SIGINT)  # what the terminal does: the whole group
     out, err = proc.communicate(timeout=60)
-    if proc.returncode == 0:
-        pytest.skip("finished before the interrupt")
+    if proc.returncode == 0 and time.monotonic() - sent < 0.3:
+        # (genbuf_30's check takes seconds more: a run that ends well after
+        # the interrupt did not hear it)
+        pytest.skip("finished as the interrupt came")
     assert proc.returncode == 3 and err.strip().splitlines() == ["gr1kit: interrupted"], err
     assert os.listdir(tmp_path) == []
 
