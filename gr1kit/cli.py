@@ -12,6 +12,7 @@ raised instead, traceback and all).
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib
 import json
 import os
@@ -48,7 +49,40 @@ EPILOG = ("Exit codes: 0 success (check: realizable), 1 unrealizable (check), 2 
           " COMMAND --help' lists a command's options.")
 
 
+@functools.lru_cache(maxsize=None)
+def _columns() -> int:
+    # shutil.get_terminal_size's width: $COLUMNS, else standard output's
+    # terminal, else 80.
+    try:
+        columns = int(os.environ.get("COLUMNS", ""))
+    except ValueError:
+        columns = 0
+    if columns <= 0:
+        try:
+            columns = os.get_terminal_size(sys.__stdout__.fileno()).columns
+        except (AttributeError, ValueError, OSError):
+            columns = 0
+    return columns or 80
+
+
+class _Formatter(argparse.HelpFormatter):
+    """argparse's help formatter, with the terminal's width found once.
+
+    argparse makes a formatter for every argument it is given (to check the
+    argument's metavar), and each asks ``shutil`` for the width: shutil,
+    with the compression modules it imports, would be imported by every
+    command for that."""
+
+    def __init__(self, prog, indent_increment=2, max_help_position=24, width=None):
+        super().__init__(prog, indent_increment, max_help_position,
+                         _columns() - 2 if width is None else width)
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _Formatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message):  # one line, exit 2, like every input error
         sys.stderr.write(f"gr1kit: {message}\n")
         raise SystemExit(2)

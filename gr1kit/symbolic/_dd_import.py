@@ -30,8 +30,8 @@ _LOCK = threading.Lock()
 # What dd.cudd imports for methods a solve does not call, and what dd.bdd
 # (whose minterm enumeration dd.cudd's pick_iter uses) imports for its
 # parser and for warnings about leaked references.
-_LATER = {"dd.cudd": ("dd._parser", "dd.bdd", "dd.autoref", "dd._copy"),
-          "dd.bdd": ("dd._parser", "inspect")}
+_LATER = {"dd.cudd": ("dd._parser", "dd.bdd", "dd.autoref", "dd._copy", "pickle", "pprint"),
+          "dd.bdd": ("dd._parser", "inspect", "pickle", "pprint")}
 
 
 def import_dd(name: str):

@@ -19,9 +19,7 @@ from __future__ import annotations
 
 import os
 import queue
-import shutil
 import sys
-import tempfile
 
 __all__ = ["GoalSharer", "OrderRace", "bdds_in_processes", "map_in_processes",
            "goal_jobs", "no_children", "prefer_for_oom_kill", "MAX_BDD_JOBS"]
@@ -91,7 +89,7 @@ def _fork(target, args, tmp, duplex=True):
     except BaseException:
         child.close()
         conn.close()
-        shutil.rmtree(tmp, ignore_errors=True)
+        _remove(tmp)
         raise
     child.close()
     return conn, proc
@@ -117,7 +115,17 @@ def _stop(proc, conn, tmp, ask) -> None:
             proc.terminate()
         proc.join()
         conn.close()
+    _remove(tmp)
+
+
+def _remove(tmp) -> None:
+    import shutil       # here: a solve that forks no helper does without it
     shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _private_directory(prefix: str) -> str:
+    import tempfile     # here: a solve that forks no helper does without it
+    return tempfile.mkdtemp(prefix=prefix)
 
 
 def _send_error(conn, e) -> None:
@@ -213,7 +221,7 @@ class GoalSharer:
         self.left = list(goals.mine[k:])
         self.goals = []
         self.mgr = goals.game.mgr
-        self.tmp = tempfile.mkdtemp(prefix="gr1kit-fixpoint-")
+        self.tmp = _private_directory("gr1kit-fixpoint-")
         self.alive = True
         self._rounds = 0
         ctx = _fork_context()
@@ -355,7 +363,7 @@ class OrderRace:
     """
 
     def __init__(self, solve):
-        self.tmp = tempfile.mkdtemp(prefix="gr1kit-rival-")
+        self.tmp = _private_directory("gr1kit-rival-")
         self.alive = True
         self.got = None
         self.conn, self.proc = _fork(_rival_main, (solve,), self.tmp, duplex=False)
@@ -445,6 +453,7 @@ def bdds_in_processes(bdd, n: int, compute, jobs: int, done=None) -> list:
             counter.value = j + 1
         return j
 
+    import tempfile
     with tempfile.TemporaryDirectory(prefix="gr1kit-strategy-") as tmp:
         def work():
             prefer_for_oom_kill()

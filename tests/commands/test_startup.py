@@ -14,7 +14,8 @@ WATCHED = ("networkx", "numpy", "z3", "lark", "shapely", "jsonschema", "multipro
            # what dataclasses and dd.cudd import for what a check does not do
            # (gr1kit/_on_use.py): a docstring for a class without one, dd's
            # expression parser, pure-Python BDDs and file copies
-           "inspect", "ply", "dd._parser", "dd.autoref", "dd._copy", "shelve")
+           "inspect", "ply", "dd._parser", "dd.autoref", "dd._copy", "shelve",
+           "pickle", "pprint")
 
 
 def _loaded(*argv, watch=()) -> set:
@@ -34,7 +35,7 @@ def test_a_realizability_check_imports_the_solver_only(tmp_path):
     spec = tmp_path / "g.slugsin"
     spec.write_text(GAME)
     assert _loaded("check", str(spec), "--realizability-only", "--no-verify", "-q",
-                   watch=("dd.bdd",)) == set()
+                   watch=("dd.bdd", "tempfile", "shutil")) == set()
 
 
 def test_a_small_controller_is_written_without_numpy(tmp_path):
@@ -73,3 +74,22 @@ def test_the_program_ends_at_once_after_running_the_exit_handlers(tmp_path):
     report, _, rest = r.stdout.rpartition("}")
     assert json.loads(report + "}")["realizable"] is False
     assert rest.strip() == "handler ran"
+
+
+@pytest.mark.parametrize("columns", [50, 200])
+def test_help_is_formatted_for_the_width_of_the_terminal(columns, monkeypatch):
+    # The parser's formatters find the width as shutil.get_terminal_size
+    # does: the help is argparse's own for that width.
+    import argparse
+
+    from gr1kit import cli
+    monkeypatch.setenv("COLUMNS", str(columns))
+    cli._columns.cache_clear()
+    try:
+        check = cli.build_parser("check")._subparsers._group_actions[0].choices["check"]
+        ours = check.format_help()
+        check.formatter_class = argparse.HelpFormatter
+        assert ours == check.format_help()
+    finally:
+        cli._columns.cache_clear()
+    assert (max(len(line) for line in ours.splitlines()) > 100) == (columns > 100)
