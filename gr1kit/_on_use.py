@@ -5,8 +5,8 @@ Some modules a gr1kit command imports name modules they use only now and
 then: ``dataclasses`` imports ``inspect`` to write a docstring for a class
 that has none (every gr1kit dataclass has one); ``dd.cudd`` imports dd's
 expression parser (with ply), its pure-Python BDDs (``dd.bdd``,
-``dd.autoref``) and its file copying (``dd._copy``), for methods a solve
-does not call.  :func:`importing` runs such an import with a stand-in
+``dd.autoref``), its file copying (``dd._copy``) and pickle, for methods a
+solve does not call (gr1kit/symbolic/_dd_import.py).  :func:`importing` runs such an import with a stand-in
 (:class:`OnUse`) for each of those modules: the importer keeps the
 stand-in, which imports the real module at the first attribute asked of
 it and reads every attribute from that module, so the importer works as
@@ -39,13 +39,18 @@ class OnUse(types.ModuleType):
     def __getattr__(self, attr):
         name = self.__name__
         module = sys.modules.get(name)
-        if module is None or module is self:
+        if module is None or module is self or _initializing(module):
+            # (import_module waits for another thread importing it)
             with _LOCK:
                 if sys.modules.get(name) is self:
                     del sys.modules[name]   # asked for while its importer runs
                 module = importing(lambda: importlib.import_module(name),
                                    self._later.get(name, ()), self._later)
         return getattr(module, attr)
+
+
+def _initializing(module) -> bool:
+    return getattr(getattr(module, "__spec__", None), "_initializing", False)
 
 
 def importing(load, names, later: dict | None = None):
