@@ -167,6 +167,7 @@ def asynchronous_stops():
         return
     hook = sys.unraisablehook
     ending = []
+    timers = []    # redeliveries of Ctrl-C not yet made
 
     def redeliver(unraisable):
         stop = noted_stop()
@@ -185,6 +186,7 @@ def asynchronous_stops():
             # thread once the hook has returned, as the alarm's timer does.
             timer = threading.Timer(0.01, _thread.interrupt_main, (signal.SIGINT,))
             timer.daemon = True
+            timers.append(timer)
             timer.start()
         elif _armed:
             signal.setitimer(signal.ITIMER_REAL, 0.001)
@@ -199,6 +201,8 @@ def asynchronous_stops():
     try:
         yield
     finally:
+        for timer in timers:     # the command ends here: no Ctrl-C after it
+            timer.cancel()
         if _noted:
             ending.append(True)
             _noted.clear()   # its traceback holds what it cut short

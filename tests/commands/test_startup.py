@@ -13,7 +13,7 @@ WATCHED = ("networkx", "numpy", "z3", "lark", "shapely", "jsonschema", "multipro
            "gr1kit.commands.run", "gr1kit.commands.simulate", "gr1kit.commands.explain",
            # what dataclasses and dd.cudd import for what a check does not do
            # (gr1kit/_on_use.py): a docstring for a class without one, dd's
-           # expression parser, pure-Python BDDs and file copies
+           # expression parser, pure-Python BDDs, file copies and pickling
            "inspect", "ply", "dd._parser", "dd.autoref", "dd._copy", "shelve",
            "pickle", "pprint")
 
