@@ -18,14 +18,23 @@ def _modules(tmp_path, **sources):
     return str(tmp_path)
 
 
-def test_a_stand_in_imports_its_module_at_the_first_attribute(tmp_path):
-    path = _modules(tmp_path, user="import used\n\ndef call():\n    return used.VALUE\n",
-                    used="VALUE = 42\n")
-    out = _python(
-        f"import sys; sys.path.insert(0, {path!r})\n"
-        "from gr1kit._on_use import OnUse, importing\n"
+def _importing_user(tmp_path, modules: dict, names, then: str, before: str = "",
+                    later=None) -> list:
+    """Write ``modules``, import ``user`` with stand-ins for ``names``, run
+    ``then``; what it printed."""
+    path = _modules(tmp_path, **modules)
+    return _python(
+        f"import sys; sys.path.insert(0, {path!r})\n{before}"
         "import importlib\n"
-        "user = importing(lambda: importlib.import_module('user'), ['used'])\n"
+        "from gr1kit._on_use import OnUse, importing\n"
+        f"user = importing(lambda: importlib.import_module('user'), {list(names)!r},"
+        f" {later!r})\n" + then)
+
+
+def test_a_stand_in_imports_its_module_at_the_first_attribute(tmp_path):
+    out = _importing_user(
+        tmp_path, {"user": "import used\n\ndef call():\n    return used.VALUE\n",
+                   "used": "VALUE = 42\n"}, ["used"],
         "print('used' in sys.modules, isinstance(user.used, OnUse))\n"
         "print(user.call(), 'used' in sys.modules)\n"
         "import used\n"
@@ -36,39 +45,25 @@ def test_a_stand_in_imports_its_module_at_the_first_attribute(tmp_path):
 def test_a_module_asked_for_while_its_importer_runs_is_the_real_one(tmp_path):
     # The importer reads an attribute at import time: the stand-in leaves
     # sys.modules then, and the real module is what stays there.
-    path = _modules(tmp_path, user="import used\nX = used.VALUE\n", used="VALUE = 7\n")
-    out = _python(
-        f"import sys; sys.path.insert(0, {path!r})\n"
-        "from gr1kit._on_use import importing\n"
-        "import importlib\n"
-        "user = importing(lambda: importlib.import_module('user'), ['used'])\n"
-        "print(user.X, type(sys.modules['used']).__name__)\n")
+    out = _importing_user(
+        tmp_path, {"user": "import used\nX = used.VALUE\n", "used": "VALUE = 7\n"},
+        ["used"], "print(user.X, type(sys.modules['used']).__name__)\n")
     assert out == ["7", "module"]
 
 
 def test_a_module_imported_already_is_used_as_it_is(tmp_path):
-    path = _modules(tmp_path, user="import used\n", used="VALUE = 1\n")
-    out = _python(
-        f"import sys; sys.path.insert(0, {path!r})\n"
-        "import used\n"
-        "from gr1kit._on_use import importing\n"
-        "import importlib\n"
-        "user = importing(lambda: importlib.import_module('user'), ['used'])\n"
-        "print(user.used is used)\n")
+    out = _importing_user(
+        tmp_path, {"user": "import used\n", "used": "VALUE = 1\n"}, ["used"],
+        "print(user.used is used)\n", before="import used\n")
     assert out == ["True"]
 
 
 def test_a_module_loaded_later_leaves_its_own_imports_for_later(tmp_path):
-    path = _modules(tmp_path, user="import mid\n", mid="import deep\nVALUE = 3\n",
-                    deep="VALUE = 4\n")
-    out = _python(
-        f"import sys; sys.path.insert(0, {path!r})\n"
-        "from gr1kit._on_use import importing\n"
-        "import importlib\n"
-        "later = {'mid': ('deep',)}\n"
-        "user = importing(lambda: importlib.import_module('user'), ['mid'], later)\n"
+    out = _importing_user(
+        tmp_path, {"user": "import mid\n", "mid": "import deep\nVALUE = 3\n",
+                   "deep": "VALUE = 4\n"}, ["mid"],
         "print(user.mid.VALUE, 'deep' in sys.modules, sys.modules['mid'].deep.VALUE,"
-        " 'deep' in sys.modules)\n")
+        " 'deep' in sys.modules)\n", later={"mid": ("deep",)})
     assert out == ["3", "False", "4", "True"]
 
 
@@ -80,10 +75,10 @@ def test_an_import_that_fails_raises_as_the_import_would(tmp_path):
          "from gr1kit._on_use import importing\n"
          "import importlib\n"
          "user = importing(lambda: importlib.import_module('user'), ['missing_module_x'])\n"
-         "print('stand-in kept', 'missing_module_x' in sys.modules)\n"
+         "print('missing_module_x' in sys.modules)\n"
          "user.missing_module_x.anything\n"],
         capture_output=True, text=True, timeout=120)
-    assert r.stdout.split() == ["stand-in", "kept", "False"]
+    assert r.stdout.split() == ["False"]     # the import did not fail yet
     assert r.returncode == 1 and "ModuleNotFoundError" in r.stderr
 
 
