@@ -172,7 +172,10 @@ def _run_command(args) -> int:
             stop = noted_stop()
             if stop is None or exc is stop or isinstance(exc, Gr1kitError):
                 raise
-            raise stop from None
+            try:
+                raise stop from None
+            finally:
+                stop = None   # no cycle through its traceback (within_budget)
     except BrokenPipeError:
         if _stdout_closed():
             return _reader_gone()

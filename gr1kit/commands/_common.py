@@ -267,13 +267,22 @@ def within_budget(args, body, phase: str, document):
             try:
                 return body()
             except Exception as exc:  # noqa: BLE001 - only the budgets' own are taken
+                # Raised from names this frame lets go of: the error's
+                # traceback holds the frame, which would hold the error, a
+                # cycle keeping every frame below (their BDDs, z3's terms)
+                # for the garbage collector, which may free a BDD manager
+                # before its functions (dd: "nodes still referenced").
                 stop = noted_stop()
-                if isinstance(stop, BudgetExceeded) and exc is not stop:
-                    raise stop from None
-                over = memory_exceeded(exc)
-                if over is None:
+                over = None if isinstance(stop, BudgetExceeded) and exc is not stop \
+                    else memory_exceeded(exc)
+                try:
+                    if over is not None:
+                        raise over from None
+                    if isinstance(stop, BudgetExceeded) and exc is not stop:
+                        raise stop from None
                     raise
-                raise over from None
+                finally:
+                    stop = over = None
     except BudgetExceeded as exc:
         if args.json:
             print(json.dumps(document(), indent=1))

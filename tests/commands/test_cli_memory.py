@@ -91,3 +91,39 @@ def test_ctrl_c_while_z3_checks_is_an_interrupt_not_a_proof(tmp_path):
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 3, (out, err)
     assert err.strip().splitlines() == ["gr1kit: interrupted"] and "passed" not in out
+
+
+def test_a_budget_error_leaves_nothing_for_the_garbage_collector():
+    # Raised from a name its frame kept, the error would be held by the
+    # frame its traceback holds: a cycle keeping every frame below, with
+    # their BDDs, for a later collection (which may free a BDD manager
+    # before its functions).  Freed with the error, they go at once.
+    import argparse
+    import gc
+    import weakref
+
+    from gr1kit.commands._common import within_budget
+    from gr1kit.errors import BudgetExceeded
+
+    class Held:
+        pass
+
+    refs = []
+
+    def body():
+        held = Held()
+        refs.append(weakref.ref(held))
+        raise MemoryError
+
+    args = argparse.Namespace(timeout=None, json=False)
+    gc.disable()
+    try:
+        try:
+            within_budget(args, body, "solve", dict)
+        except BudgetExceeded:
+            pass
+        else:
+            raise AssertionError("no BudgetExceeded")
+        assert refs[0]() is None
+    finally:
+        gc.enable()
