@@ -27,10 +27,13 @@ __all__ = ["import_dd"]
 _LOCK = threading.Lock()
 
 
-# What dd.cudd imports for methods a solve does not call, and what dd.bdd
-# (whose minterm enumeration dd.cudd's pick_iter uses) imports for its
-# parser and for warnings about leaked references.
-_LATER = {"dd.cudd": ("dd._parser", "dd.bdd", "dd.autoref", "dd._copy", "pickle", "pprint"),
+# What dd.cudd imports for methods a solve does not call (with dd._utils's
+# subprocess, shlex and textwrap, for drawing a BDD with graphviz and for
+# the text of some errors), and what dd.bdd (whose minterm enumeration
+# dd.cudd's pick_iter uses) imports for its parser and for warnings about
+# leaked references.
+_LATER = {"dd.cudd": ("dd._parser", "dd.bdd", "dd.autoref", "dd._copy", "pickle", "pprint",
+                      "subprocess", "shlex", "textwrap"),
           "dd.bdd": ("dd._parser", "inspect", "pickle", "pprint")}
 
 

@@ -13,9 +13,10 @@ WATCHED = ("networkx", "numpy", "z3", "lark", "shapely", "jsonschema", "multipro
            "gr1kit.commands.run", "gr1kit.commands.simulate", "gr1kit.commands.explain",
            # what dataclasses and dd.cudd import for what a check does not do
            # (gr1kit/_on_use.py): a docstring for a class without one, dd's
-           # expression parser, pure-Python BDDs, file copies and pickling
+           # expression parser, pure-Python BDDs, file copies and pickling,
+           # and dd._utils's graphviz call and error texts
            "inspect", "ply", "dd._parser", "dd.autoref", "dd._copy", "shelve",
-           "pickle", "pprint")
+           "pickle", "pprint", "subprocess", "shlex", "textwrap")
 
 
 def _loaded(*argv, watch=()) -> set:
