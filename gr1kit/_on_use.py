@@ -13,6 +13,15 @@ it and reads every attribute from that module, so the importer works as
 before, a moment later where it needs the module and never where it does
 not.  The stand-ins leave ``sys.modules`` when the import is done, so
 ``import NAME`` anywhere gives the real module as always.
+
+``logging`` is the one module named at import and used at once: dd.cudd
+makes its logger when it is imported and logs an info message for every
+manager.  Its stand-in (:class:`QuietLogging`) hands out loggers
+(:class:`QuietLogger`) that drop debug and info messages for as long as
+nothing has imported ``logging``: until then nothing can have configured
+a handler or a level, so Python's default holds (the level WARNING), under
+which those messages are dropped anyway.  Every other call, and every call
+once ``logging`` is imported, goes to the real logger of the same name.
 """
 from __future__ import annotations
 
@@ -21,7 +30,7 @@ import sys
 import threading
 import types
 
-__all__ = ["OnUse", "importing"]
+__all__ = ["OnUse", "QuietLogging", "QuietLogger", "importing"]
 
 _LOCK = threading.RLock()
 
@@ -49,6 +58,44 @@ class OnUse(types.ModuleType):
         return getattr(module, attr)
 
 
+class QuietLogging(OnUse):
+    """Stands for ``logging``; its ``getLogger`` imports nothing."""
+
+    def getLogger(self, name=None):
+        return QuietLogger(name)
+
+
+def _dropped(*args, **kwargs) -> None:
+    return None
+
+
+class QuietLogger:
+    """The logger ``name`` of ``logging``, made when a message needs it.
+
+    Guaranteed: every message is handled as the real logger would handle
+    it: debug and info are dropped while ``logging`` is not imported (no
+    configuration can exist, and the default level is WARNING); anything
+    else is the real logger's.
+    """
+
+    __slots__ = ("_name", "_real")
+
+    def __init__(self, name=None):
+        self._name = name
+        self._real = None
+
+    def __getattr__(self, attr):
+        real = self._real
+        if real is None:
+            if attr in ("debug", "info") and "logging" not in sys.modules:
+                return _dropped
+            real = self._real = importlib.import_module("logging").getLogger(self._name)
+        return getattr(real, attr)
+
+
+_STAND_INS = {"logging": QuietLogging}
+
+
 def _initializing(module) -> bool:
     return getattr(getattr(module, "__spec__", None), "_initializing", False)
 
@@ -62,7 +109,8 @@ def importing(load, names, later: dict | None = None):
     ``names`` is imported if and when something reads an attribute of it.
     """
     with _LOCK:
-        stand = {name: OnUse(name, later) for name in names if name not in sys.modules}
+        stand = {name: _STAND_INS.get(name, OnUse)(name, later)
+                 for name in names if name not in sys.modules}
         sys.modules.update(stand)
         try:
             return load()

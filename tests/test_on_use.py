@@ -115,3 +115,50 @@ def test_every_gr1kit_dataclass_has_a_docstring():
                     and (obj.__doc__ or "").startswith(obj.__name__ + "("):
                 missing.append(f"{m.name}.{name}")
     assert missing == []
+
+
+def _logging_run(code: str):
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stderr
+    return r.stdout.split(), r.stderr
+
+
+def test_a_quiet_logger_drops_debug_and_info_without_importing_logging():
+    out, err = _logging_run(
+        "import sys\n"
+        "from gr1kit._on_use import QuietLogger\n"
+        "log = QuietLogger('dd.cudd')\n"
+        "log.debug('d'); log.info('i %s', 1)\n"
+        "print('logging' in sys.modules)\n"
+        "log.warning('w %s', 2)\n"     # as the real logger: the last-resort handler
+        "print('logging' in sys.modules)\n")
+    assert (out, err) == (["False", "True"], "w 2\n")
+
+
+def test_a_quiet_logger_logs_as_configured_once_logging_is_imported():
+    # The user configures logging after dd.cudd made its logger: the info
+    # message of a new manager is then written, as dd's own logger would.
+    out, err = _logging_run(
+        "import sys\n"
+        "from gr1kit.symbolic._dd_import import import_dd\n"
+        "cudd = import_dd('dd.cudd')\n"
+        "print(type(cudd.logger).__name__, 'logging' in sys.modules)\n"
+        "cudd.BDD()\n"
+        "print('logging' in sys.modules)\n"
+        "import logging\n"
+        "logging.basicConfig(level=logging.INFO, format='%(name)s:%(message)s')\n"
+        "cudd.BDD()\n")
+    assert out == ["QuietLogger", "False", "False"]
+    assert err.startswith("dd.cudd:Using CUDD v") and err.count("\n") == 1
+
+
+def test_a_quiet_logger_leaves_a_logger_configured_before_it_alone():
+    out, err = _logging_run(
+        "import logging\n"
+        "logging.basicConfig(level=logging.DEBUG, format='%(levelname)s:%(message)s')\n"
+        "from gr1kit._on_use import QuietLogger\n"
+        "log = QuietLogger('x')\n"
+        "log.debug('d'); log.info('i')\n"
+        "print(log.getEffectiveLevel() == logging.DEBUG)\n")
+    assert (out, err) == (["True"], "DEBUG:d\nINFO:i\n")

@@ -31,10 +31,11 @@ _LOCK = threading.Lock()
 # subprocess, shlex and textwrap, for drawing a BDD with graphviz and for
 # the text of some errors), and what dd.bdd (whose minterm enumeration
 # dd.cudd's pick_iter uses) imports for its parser and for warnings about
-# leaked references.
+# leaked references.  dd.cudd's logger drops its info message (one per
+# manager) without importing logging while nothing has (QuietLogging).
 _LATER = {"dd.cudd": ("dd._parser", "dd.bdd", "dd.autoref", "dd._copy", "pickle", "pprint",
-                      "subprocess", "shlex", "textwrap"),
-          "dd.bdd": ("dd._parser", "inspect", "pickle", "pprint")}
+                      "subprocess", "shlex", "textwrap", "logging"),
+          "dd.bdd": ("dd._parser", "inspect", "pickle", "pprint", "logging")}
 
 
 def import_dd(name: str):

@@ -14,9 +14,10 @@ WATCHED = ("networkx", "numpy", "z3", "lark", "shapely", "jsonschema", "multipro
            # what dataclasses and dd.cudd import for what a check does not do
            # (gr1kit/_on_use.py): a docstring for a class without one, dd's
            # expression parser, pure-Python BDDs, file copies and pickling,
-           # and dd._utils's graphviz call and error texts
+           # dd._utils's graphviz call and error texts, and logging for
+           # dd.cudd's logger (its info messages dropped, as by default)
            "inspect", "ply", "dd._parser", "dd.autoref", "dd._copy", "shelve",
-           "pickle", "pprint", "subprocess", "shlex", "textwrap")
+           "pickle", "pprint", "subprocess", "shlex", "textwrap", "logging")
 
 
 def _loaded(*argv, watch=()) -> set:
