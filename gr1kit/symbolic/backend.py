@@ -10,6 +10,7 @@ import contextlib
 import ctypes
 import functools
 import os
+import sys
 import time
 import warnings
 import weakref
@@ -109,6 +110,8 @@ class Manager:
         self.formulas = {}
         if self.max_memory is not None and self.name == "cudd":
             _LIMITED.add(self)
+        if self.name == "cudd":
+            _keep_at_exit()
 
     def _new_cudd(self, estimate: int, total: int, reordering: bool) -> None:
         self.bdd = self._mod.BDD(memory_estimate=estimate, initial_cache_size=_INITIAL_CACHE)
@@ -282,6 +285,34 @@ class Manager:
 
 
 _LIMITED = weakref.WeakSet()   # the CUDD managers made under a memory budget
+
+
+@functools.cache
+def _keep_at_exit() -> None:
+    """Once a CUDD manager exists: when the interpreter exits, keep every
+    one still alive from being freed (:func:`_cudd_direct.retire`).
+
+    At exit Python clears the modules' namespaces and collects what they
+    held in no set order, and the collector may drop a function's hold on
+    its manager (dd's ``Function``) before the function itself is freed:
+    dd then frees the manager with nodes still referenced and prints an
+    error from ``__dealloc__`` ("Error in sys.excepthook", or "nodes still
+    referenced") after a script that did nothing wrong.  A manager kept to
+    the end is freed by the operating system with the process instead.
+    (The command line ends with ``os._exit`` and never gets here.)
+    """
+    import atexit
+    atexit.register(_keep_managers)
+
+
+def _keep_managers() -> None:
+    import gc
+    mod = sys.modules.get("dd.cudd")
+    if mod is None:
+        return
+    for obj in gc.get_objects():
+        if type(obj) is mod.BDD:
+            _cudd_direct.retire(obj)
 _CUDD_MEMORY_ERRORS = (1, 3)   # CUDD_MEMORY_OUT, CUDD_MAX_MEM_EXCEEDED
 
 

@@ -182,3 +182,40 @@ def test_computed_table_starts_small_and_grows():
         u = u & clause
     assert u != b.false
     assert cache_size() > backend._INITIAL_CACHE
+
+
+_KEEPS_TO_THE_END = '''
+import sys
+from gr1kit.formats.slugsin import parse_slugsin
+from gr1kit.symbolic.game import encode_spec
+from gr1kit.symbolic import fixpoint
+path = sys.argv[1]
+spec = parse_slugsin(open(path).read(), path)
+game = encode_spec(spec)
+layers = []
+for goal in game.sys_live:
+    fixpoint.mu_y(game, game.mgr.true, goal, None, layers)
+def kept():
+    return layers
+print("ok", len(layers))
+'''
+
+
+def test_a_script_that_keeps_its_bdds_to_the_end_exits_quietly(tmp_path):
+    # At exit Python collects the namespaces in no set order, and dd could
+    # free the manager before the functions of this script (the collector
+    # drops a function's hold on its manager first) and print an error from
+    # its __dealloc__: "Error in sys.excepthook" here before the managers
+    # were kept to the end (backend._keep_at_exit).
+    import subprocess
+    import sys
+
+    from conftest import shared_path
+    if "cudd" not in available_backends():
+        pytest.skip("dd.cudd not installed")
+    path = shared_path("benchmarks", "amba_jcss12", "jcss12_2.slugsin")
+    script = tmp_path / "keeps.py"
+    script.write_text(_KEEPS_TO_THE_END)
+    r = subprocess.run([sys.executable, str(script), path], capture_output=True, text=True,
+                       timeout=120)
+    assert (r.returncode, r.stdout.split()[:1], r.stderr) == (0, ["ok"], "")
