@@ -313,6 +313,8 @@ def _keep_managers() -> None:
     for obj in gc.get_objects():
         if type(obj) is mod.BDD:
             _cudd_direct.retire(obj)
+
+
 _CUDD_MEMORY_ERRORS = (1, 3)   # CUDD_MEMORY_OUT, CUDD_MAX_MEM_EXCEEDED
 
 
