@@ -140,7 +140,7 @@ def run(args) -> int:
                            known=args.known, order=args.order, template=args.template,
                            runs=_RUNS[args.runs], keep_runs=args.keep_runs)
     progress = None
-    if not (args.quiet or args.json) and sys.stderr.isatty():
+    if not args.quiet and sys.stderr.isatty():
         done = len(read_records(args.out, args.maps)) if os.path.isdir(args.out) else 0
         progress = _Progress(args.maps, done)
     try:

@@ -74,7 +74,7 @@ def add_parser(sub):
 
 
 def _progress(args):
-    return progress_printer(args.quiet or args.json)
+    return progress_printer(args.quiet)
 
 
 def run(args) -> int:

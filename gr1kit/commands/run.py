@@ -43,7 +43,7 @@ def _run(args) -> int:
     options = RunOptions(order=args.order, steps=args.steps, seed=args.seed,
                          max_states=args.max_states)
     progress = None
-    if not (args.quiet or args.json) and sys.stderr.isatty():
+    if not args.quiet and sys.stderr.isatty():
         progress = RunProgress(args.steps or 100)
     try:
         result = explore(args.task, args.events, args.out, options, resume=args.resume,

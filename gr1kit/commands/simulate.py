@@ -40,7 +40,7 @@ def run(args) -> int:
 def _simulate(args) -> int:
     from ..sim import simulate
     progress = None
-    if not (args.quiet or args.json) and sys.stderr.isatty():
+    if not args.quiet and sys.stderr.isatty():
         progress = RunProgress(args.steps or 100)
     try:
         result = simulate(args.scenario, args.out, steps=args.steps, seed=args.seed,

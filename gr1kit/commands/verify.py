@@ -92,7 +92,7 @@ def _run(args) -> int:
     from ..tasks import load_spec
     spec = load_spec(args.spec, warn=warn)
     options = {"max_failures": args.max_failures}
-    say = progress_printer(args.quiet or args.json)
+    say = progress_printer(args.quiet)
     if say is not None:
         options["progress"] = say
     if args.journal is not None:

@@ -382,3 +382,45 @@ def test_a_journal_that_cannot_be_written_fails_before_the_solve(capsys, tmp_pat
                          "--journal", missing)
     assert code == 2 and "--journal: cannot write: no such directory" in err
     assert not (tmp_path / "c.json").exists()
+
+
+def _on_a_terminal(*argv):
+    """Run ``gr1kit check`` with stderr on a pseudo-terminal and stdout on a
+    pipe (``gr1kit check F --json > out.json`` typed at a terminal): what
+    each received."""
+    import pty
+    try:
+        master, slave = pty.openpty()
+    except OSError as e:
+        pytest.skip(f"no pseudo-terminal here: {e}")
+    try:
+        r = subprocess.run([sys.executable, "-m", "gr1kit", "check", *argv], stdout=subprocess.PIPE,
+                           stderr=slave, text=True, timeout=120)
+        os.close(slave)
+        slave = None
+        err = b""
+        while True:
+            try:
+                chunk = os.read(master, 65536)
+            except OSError:      # the terminal's other end is closed: all read
+                break
+            if not chunk:
+                break
+            err += chunk
+    finally:
+        if slave is not None:
+            os.close(slave)
+        os.close(master)
+    return r.returncode, r.stdout, err.decode()
+
+
+def test_json_on_stdout_keeps_the_progress_on_a_terminals_stderr():
+    # A long check with --json shows where it is on the terminal; the status
+    # line is cleared before the report, which goes whole to stdout.
+    bench = shared_path("benchmarks", "genbuf", "genbuf_5.slugsin")
+    code, out, err = _on_a_terminal(bench, "--realizability-only", "--no-verify", "--json")
+    assert code == 0 and json.loads(out)["realizable"] is True
+    assert "Z iteration 1, goal 1/" in err and err.endswith("\r\x1b[K")
+    code, out, err = _on_a_terminal(bench, "--realizability-only", "--no-verify", "--json",
+                                    "--quiet")
+    assert (code, json.loads(out)["realizable"], err) == (0, True, "")
