@@ -5,9 +5,10 @@ Some modules a gr1kit command imports name modules they use only now and
 then: ``dataclasses`` imports ``inspect`` to write a docstring for a class
 that has none (every gr1kit dataclass has one); ``dd.cudd`` imports dd's
 expression parser (with ply), its pure-Python BDDs (``dd.bdd``,
-``dd.autoref``), its file copying (``dd._copy``) and pickle, for methods a
-solve does not call (gr1kit/symbolic/_dd_import.py).  :func:`importing` runs such an import with a stand-in
-(:class:`OnUse`) for each of those modules: the importer keeps the
+``dd.autoref``), its file copying (``dd._copy``), pickle and others, for
+methods a solve does not call (gr1kit/symbolic/_dd_import.py).
+:func:`importing` runs such an import with a stand-in (:class:`OnUse`)
+for each of those modules: the importer keeps the
 stand-in, which imports the real module at the first attribute asked of
 it and reads every attribute from that module, so the importer works as
 before, a moment later where it needs the module and never where it does

@@ -5,11 +5,16 @@ import subprocess
 import sys
 
 
-def _python(code: str) -> list:
+def _python_run(code: str):
+    """Run ``code`` in a new interpreter: the words it printed, and its stderr."""
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                        timeout=120)
     assert r.returncode == 0, r.stderr
-    return r.stdout.split()
+    return r.stdout.split(), r.stderr
+
+
+def _python(code: str) -> list:
+    return _python_run(code)[0]
 
 
 def _modules(tmp_path, **sources):
@@ -117,15 +122,8 @@ def test_every_gr1kit_dataclass_has_a_docstring():
     assert missing == []
 
 
-def _logging_run(code: str):
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       timeout=120)
-    assert r.returncode == 0, r.stderr
-    return r.stdout.split(), r.stderr
-
-
 def test_a_quiet_logger_drops_debug_and_info_without_importing_logging():
-    out, err = _logging_run(
+    out, err = _python_run(
         "import sys\n"
         "from gr1kit._on_use import QuietLogger\n"
         "log = QuietLogger('dd.cudd')\n"
@@ -139,7 +137,7 @@ def test_a_quiet_logger_drops_debug_and_info_without_importing_logging():
 def test_a_quiet_logger_logs_as_configured_once_logging_is_imported():
     # The user configures logging after dd.cudd made its logger: the info
     # message of a new manager is then written, as dd's own logger would.
-    out, err = _logging_run(
+    out, err = _python_run(
         "import sys\n"
         "from gr1kit.symbolic._dd_import import import_dd\n"
         "cudd = import_dd('dd.cudd')\n"
@@ -154,7 +152,7 @@ def test_a_quiet_logger_logs_as_configured_once_logging_is_imported():
 
 
 def test_a_quiet_logger_leaves_a_logger_configured_before_it_alone():
-    out, err = _logging_run(
+    out, err = _python_run(
         "import logging\n"
         "logging.basicConfig(level=logging.DEBUG, format='%(levelname)s:%(message)s')\n"
         "from gr1kit._on_use import QuietLogger\n"
