@@ -333,6 +333,51 @@ def test_a_failing_pacing_hook_does_not_fail_the_sifting():
     assert len(readings) >= 2
 
 
+def _badly_ordered(m, prefix, n=12):
+    # (a0 & b0) | ... in the order a0..a{n-1} b0..b{n-1}: about 2**(n+1)
+    # nodes while built, past CUDD's first threshold (4004 live nodes).
+    xs, ys = [f"{prefix}a{i}" for i in range(n)], [f"{prefix}b{i}" for i in range(n)]
+    m.bdd.declare(*xs, *ys)
+    u = m.bdd.false
+    for x, y in zip(xs, ys):
+        u |= m.bdd.var(x) & m.bdd.var(y)
+    return u
+
+
+def test_reordering_once_lets_a_manager_never_sifted_sift_once(unpaced):
+    free, once = make_manager("cudd"), make_manager("cudd")
+    keep = [_badly_ordered(free, p) for p in ("u", "v", "w")]
+    assert free._direct.reorderings() >= 2     # what reordering alone does
+    allowed = once._direct.max_reorderings()
+    with once.reordering_once():
+        assert once.reordering_enabled()
+        keep += [_badly_ordered(once, p) for p in ("u", "v", "w")]
+        assert once._direct.reorderings() == 1
+    assert once.reordering_enabled()
+    assert once._direct.max_reorderings() == allowed - 1
+    assert once.bdd.count(keep[-1], nvars=24) == free.bdd.count(keep[2], nvars=24)
+
+
+def test_reordering_once_leaves_a_sifted_manager_paused(unpaced):
+    m = make_manager("cudd")
+    m.reorder()
+    with m.reordering_once():
+        assert not m.reordering_enabled()
+        keep = _badly_ordered(m, "u")
+    assert m._direct.reorderings() == 1
+    assert m.reordering_enabled()
+    assert keep != m.bdd.false
+
+
+def test_reordering_once_with_reordering_off_stays_off():
+    m = make_manager("cudd", reordering=False)
+    with m.reordering_once():
+        keep = _badly_ordered(m, "u")
+    assert m._direct.reorderings() == 0
+    assert not m.reordering_enabled()
+    assert keep != m.bdd.false
+
+
 def test_a_manager_keeps_its_hooks_while_it_lives():
     m = make_manager("cudd")
     hooks = _cudd_direct._HOOKS[m._direct._mgr]
