@@ -147,20 +147,25 @@ def quickxplain(background: tuple, candidates: tuple, fails) -> tuple:
         raise ValueError("the full set does not fail: no core")
     if fails(background):
         return ()
-
-    def qx(base, added, cs):
-        if added and fails(base):
-            return ()
-        if len(cs) == 1:
-            return cs
-        k = len(cs) // 2
-        c1, c2 = cs[:k], cs[k:]
-        d2 = qx(base + c1, bool(c1), c2)
-        d1 = qx(base + d2, bool(d2), c1)
-        return d1 + d2
-
-    found = set(qx(background, False, candidates))
+    found = set(_qx(fails, background, False, candidates))
     return tuple(c for c in candidates if c in found)
+
+
+def _qx(fails, base, added, cs):
+    """QuickXplain's recursion.  A module function, not one nested in
+    :func:`quickxplain`: a nested function that calls itself holds itself
+    through its closure, and that cycle would keep ``fails`` (with the
+    oracle, its game and every BDD of it) alive until the garbage
+    collector ran."""
+    if added and fails(base):
+        return ()
+    if len(cs) == 1:
+        return cs
+    k = len(cs) // 2
+    c1, c2 = cs[:k], cs[k:]
+    d2 = _qx(fails, base + c1, bool(c1), c2)
+    d1 = _qx(fails, base + d2, bool(d2), c1)
+    return d1 + d2
 
 
 class RealizabilityOracle:

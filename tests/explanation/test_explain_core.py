@@ -60,6 +60,30 @@ def test_quickxplain_refuses_when_nothing_fails():
         quickxplain((), (1, 2), lambda s: False)
 
 
+def test_quickxplain_leaves_no_cycle_holding_its_predicate():
+    # What fails holds (in a diagnosis: the oracle, its game and every BDD
+    # of it) goes with the last reference, not at the next collection.
+    import gc
+    import weakref
+
+    class Held:
+        pass
+    held = Held()
+    gone = weakref.ref(held)
+
+    def fails(s, held=held):
+        return {2, 4} <= set(s)
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        assert quickxplain((), (1, 2, 3, 4, 5), fails) == (2, 4)
+        del fails, held
+        assert gone() is None
+    finally:
+        if was:
+            gc.enable()
+
+
 def test_quickxplain_background_alone():
     assert quickxplain((9,), (1, 2), lambda s: 9 in s) == ()
 
