@@ -47,3 +47,18 @@ def shared_path(*parts: str) -> str:
         pytest.skip(f"{path} is absent (the benchmarks and corpora live in shared/ "
                     "beside the repository)")
     return path
+
+
+@pytest.fixture
+def collected_after():
+    """Collect garbage after the test, inside it.
+
+    hypothesis keeps a test's frames, and with them the BDDs of the games
+    it built, in reference cycles; when the collector frees a ``dd.autoref``
+    manager in such a cycle before its functions, dd reports "nodes still
+    referenced" as an unraisable exception.  Collected here, that happens
+    in the test that made the cycle, under its module's warning filters,
+    instead of in whichever later test the collector happens to run."""
+    yield
+    import gc
+    gc.collect()

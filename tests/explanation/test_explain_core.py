@@ -22,9 +22,12 @@ from oracle import Game
 # the benchmark tests below use CUDD.
 BACKEND = "autoref"
 OPTIONS = SolveOptions(backend=BACKEND)
-# dd.cudd's manager can assert "nodes still referenced" when collected with
-# its BDDs (lead's encoding; reported); it is noise, not a failure here.
-pytestmark = pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+# dd's manager can report "nodes still referenced" when the collector frees
+# it in a cycle with its BDDs (hypothesis keeps such cycles); it is noise, not
+# a failure, and collected after each test (conftest.collected_after) it comes
+# out here, under this filter.
+pytestmark = [pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning"),
+              pytest.mark.usefixtures("collected_after")]
 SMALL = gr1_specs(max_bits=4, max_conjuncts=3, max_leaves=5)
 SETTINGS = settings(max_examples=30, deadline=None,
                     suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])

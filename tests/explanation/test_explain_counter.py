@@ -19,7 +19,8 @@ from gr1kit.testing import gr1_specs
 from oracle import Game, evaluate, judge_counterstrategy, valuations
 
 BACKEND = "autoref"   # see test_explain_core.py
-pytestmark = pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+pytestmark = [pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning"),
+              pytest.mark.usefixtures("collected_after")]
 SMALL = gr1_specs(max_bits=4, max_conjuncts=3, max_leaves=5)
 SETTINGS = settings(max_examples=30, deadline=None,
                     suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
