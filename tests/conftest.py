@@ -1,6 +1,7 @@
 """Shared test setup: make tests/ importable (zoo, oracle), find ``../shared``
 and set hypothesis profiles (``HYPOTHESIS_PROFILE=ci`` is the default;
 ``dev`` runs more examples)."""
+import gc
 import os
 import signal
 import sys
@@ -60,5 +61,4 @@ def collected_after():
     in the test that made the cycle, under its module's warning filters,
     instead of in whichever later test the collector happens to run."""
     yield
-    import gc
     gc.collect()

@@ -229,8 +229,8 @@ class Manager:
         in its declared order when its strategy is built, and BDDs built
         once in an unsifted order can be far larger than one sifting would
         leave them (multi_robot_scenario's two strategy relations: 12,871
-        and 11,875 nodes in the declared order, 7,412 and 5,572 after one
-        sifting).  A game whose BDDs stay small never reaches the threshold
+        and 11,875 nodes in the declared order, 7,870 and 5,732 after the
+        one sifting).  A game whose BDDs stay small never reaches the threshold
         and is not sifted; one sifted already keeps its order, as under
         :meth:`reordering_paused`.
         """

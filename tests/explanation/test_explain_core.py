@@ -4,7 +4,9 @@ The core is checked three ways: by the lead's solver on the re-encoded
 sub-specification, by the explicit-state oracle (tests/oracle: enumeration,
 no BDDs), and against the class the oracle assigns.
 """
+import gc
 import itertools
+import weakref
 
 import pytest
 from hypothesis import HealthCheck, assume, example, given, settings
@@ -66,9 +68,6 @@ def test_quickxplain_refuses_when_nothing_fails():
 def test_quickxplain_leaves_no_cycle_holding_its_predicate():
     # What fails holds (in a diagnosis: the oracle, its game and every BDD
     # of it) goes with the last reference, not at the next collection.
-    import gc
-    import weakref
-
     class Held:
         pass
     held = Held()

@@ -283,10 +283,11 @@ def test_a_first_sifting_is_weighed_against_the_work_before_it(unpaced, first_sh
     assert keep != m.bdd.false
 
 
-def _interleaving_badly(m, n=8):
+def _interleaving_badly(m, n=8, prefix=""):
     # (x0 & y0) | ... | (x{n-1} & y{n-1}) in the order x0..x{n-1} y0..y{n-1}:
-    # about 2**(n+1) nodes, 3n + 2 after sifting pairs each x with its y.
-    xs, ys = [f"x{i}" for i in range(n)], [f"y{i}" for i in range(n)]
+    # about 2**(n+1) nodes, 3n + 2 after sifting pairs each x with its y
+    # (the bits' names after ``prefix``).
+    xs, ys = [f"{prefix}x{i}" for i in range(n)], [f"{prefix}y{i}" for i in range(n)]
     m.bdd.declare(*xs, *ys)
     u = m.bdd.false
     for x, y in zip(xs, ys):
@@ -333,15 +334,9 @@ def test_a_failing_pacing_hook_does_not_fail_the_sifting():
     assert len(readings) >= 2
 
 
-def _badly_ordered(m, prefix, n=12):
-    # (a0 & b0) | ... in the order a0..a{n-1} b0..b{n-1}: about 2**(n+1)
-    # nodes while built, past CUDD's first threshold (4004 live nodes).
-    xs, ys = [f"{prefix}a{i}" for i in range(n)], [f"{prefix}b{i}" for i in range(n)]
-    m.bdd.declare(*xs, *ys)
-    u = m.bdd.false
-    for x, y in zip(xs, ys):
-        u |= m.bdd.var(x) & m.bdd.var(y)
-    return u
+def _badly_ordered(m, prefix):
+    # 2**13 nodes while built: past CUDD's first threshold, 4004 live nodes.
+    return _interleaving_badly(m, 12, prefix)
 
 
 def test_reordering_once_lets_a_manager_never_sifted_sift_once(unpaced):
