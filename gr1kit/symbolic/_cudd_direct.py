@@ -69,9 +69,6 @@ def _lib(mod):
             "Cudd_IsConstant": ([_P], ctypes.c_int),
             "Cudd_ReadNextReordering": ([_P], ctypes.c_uint),
             "Cudd_SetNextReordering": ([_P, ctypes.c_uint], None),
-            "Cudd_ReadReorderings": ([_P], ctypes.c_uint),
-            "Cudd_ReadMaxReorderings": ([_P], ctypes.c_uint),
-            "Cudd_SetMaxReorderings": ([_P, ctypes.c_uint], None),
             "Cudd_AddHook": ([_P, _HOOK, ctypes.c_int], ctypes.c_int),
             "Cudd_ReadKeys": ([_P], ctypes.c_uint),
             "Cudd_ReadDead": ([_P], ctypes.c_uint),
@@ -193,20 +190,6 @@ class Direct:
     def next_reordering(self) -> int:
         """The live nodes at which CUDD sifts next (``Cudd_ReadNextReordering``)."""
         return self._lib.Cudd_ReadNextReordering(self._mgr)
-
-    def reorderings(self) -> int:
-        """The siftings this manager has made, dynamic or asked for
-        (``Cudd_ReadReorderings``)."""
-        return self._lib.Cudd_ReadReorderings(self._mgr)
-
-    def max_reorderings(self) -> int:
-        """How many more dynamic siftings CUDD may make
-        (``Cudd_ReadMaxReorderings``; each one counts it down, and at 0
-        dynamic reordering waits, whatever the live nodes)."""
-        return self._lib.Cudd_ReadMaxReorderings(self._mgr)
-
-    def set_max_reorderings(self, n: int) -> None:
-        self._lib.Cudd_SetMaxReorderings(self._mgr, n)
 
     def live_nodes(self) -> int:
         return self._lib.Cudd_ReadKeys(self._mgr) - self._lib.Cudd_ReadDead(self._mgr)

@@ -218,35 +218,6 @@ class Manager:
         finally:
             self.bdd.configure(reordering=was)
 
-    @contextlib.contextmanager
-    def reordering_once(self):
-        """As :meth:`reordering_paused`, except on a CUDD manager that has
-        never sifted and may: there dynamic reordering stays on inside the
-        block for at most one sifting, when the live nodes reach CUDD's
-        threshold (``Cudd_SetMaxReorderings``), and is as before after it.
-
-        A game whose fixpoint never reached CUDD's first threshold is still
-        in its declared order when its strategy is built, and BDDs built
-        once in an unsifted order can be far larger than one sifting would
-        leave them (multi_robot_scenario's two strategy relations: 12,871
-        and 11,875 nodes in the declared order, 7,870 and 5,732 after the
-        one sifting).  A game whose BDDs stay small never reaches the threshold
-        and is not sifted; one sifted already keeps its order, as under
-        :meth:`reordering_paused`.
-        """
-        direct = self._direct
-        if (direct is None or not self.reordering_enabled() or direct.reorderings()
-                or not direct.max_reorderings()):
-            with self.reordering_paused():
-                yield
-            return
-        allowed = direct.max_reorderings()
-        direct.set_max_reorderings(1)
-        try:
-            yield
-        finally:
-            direct.set_max_reorderings(allowed - 1 + direct.max_reorderings())
-
     def forall(self, qvars, u):
         if not qvars:
             return u

@@ -60,9 +60,7 @@ def synthesize_strategy(solution: Solution, jobs: int | None = None,
     relation says the rest would take under ``PARALLEL_STRATEGY_SECONDS``;
     1 without the ``fork`` start method or on a backend other than CUDD.
     ``progress`` is called as ``progress(message)`` after each goal.
-    Dynamic reordering is paused throughout, except on a game that has
-    never been sifted: there it may sift once
-    (:meth:`~gr1kit.symbolic.backend.Manager.reordering_once`).
+    Dynamic reordering is paused throughout.
 
     Raises
     ------
@@ -76,7 +74,7 @@ def synthesize_strategy(solution: Solution, jobs: int | None = None,
     mgr = game.mgr
     say = progress or (lambda msg: None)
     n = len(game.sys_live)
-    with mgr.reordering_once():
+    with mgr.reordering_paused():
         z = solution.winning
         z_next = game.prime(z)
         # Every goal's moves are moves of sys_trans from Z: that conjunction

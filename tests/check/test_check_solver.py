@@ -101,23 +101,6 @@ def _bench_spec(name):
     return load_spec(path)
 
 
-def test_a_strategy_sifts_a_game_never_sifted_once_and_keeps_its_relations():
-    # multi_robot_scenario's fixpoint stays under CUDD's first reordering
-    # threshold, its strategy relations do not (Manager.reordering_once).
-    sol = solve_gr1(_bench_spec("slugs_examples/multi_robot_scenario.slugsin"), "standard")
-    direct = sol.game.mgr._direct
-    if direct is None:
-        pytest.skip("no direct CUDD calls on this platform")
-    assert direct.reorderings() == 0
-    first = synthesize_strategy(sol, jobs=1)
-    assert direct.reorderings() == 1
-    again = synthesize_strategy(sol, jobs=1)     # sifted now: reordering paused
-    assert direct.reorderings() == 1
-    assert first.relations == again.relations
-    res = verify_strategy(sol.game.spec, extract_explicit(first).doc, "standard")
-    assert res.ok, res.describe()
-
-
 @pytest.mark.parametrize("name", MULTI_GOAL)
 def test_parallel_certificate_export_equals_serial(name):
     spec = _bench_spec(name)

@@ -283,11 +283,10 @@ def test_a_first_sifting_is_weighed_against_the_work_before_it(unpaced, first_sh
     assert keep != m.bdd.false
 
 
-def _interleaving_badly(m, n=8, prefix=""):
+def _interleaving_badly(m, n=8):
     # (x0 & y0) | ... | (x{n-1} & y{n-1}) in the order x0..x{n-1} y0..y{n-1}:
-    # about 2**(n+1) nodes, 3n + 2 after sifting pairs each x with its y
-    # (the bits' names after ``prefix``).
-    xs, ys = [f"{prefix}x{i}" for i in range(n)], [f"{prefix}y{i}" for i in range(n)]
+    # about 2**(n+1) nodes, 3n + 2 after sifting pairs each x with its y.
+    xs, ys = [f"x{i}" for i in range(n)], [f"y{i}" for i in range(n)]
     m.bdd.declare(*xs, *ys)
     u = m.bdd.false
     for x, y in zip(xs, ys):
@@ -332,45 +331,6 @@ def test_a_failing_pacing_hook_does_not_fail_the_sifting():
     assert m.bdd.count(u, nvars=6) == count
     assert m.cudd_statistics()["n_reorderings"] >= 1
     assert len(readings) >= 2
-
-
-def _badly_ordered(m, prefix):
-    # 2**13 nodes while built: past CUDD's first threshold, 4004 live nodes.
-    return _interleaving_badly(m, 12, prefix)
-
-
-def test_reordering_once_lets_a_manager_never_sifted_sift_once(unpaced):
-    free, once = make_manager("cudd"), make_manager("cudd")
-    keep = [_badly_ordered(free, p) for p in ("u", "v", "w")]
-    assert free._direct.reorderings() >= 2     # what reordering alone does
-    allowed = once._direct.max_reorderings()
-    with once.reordering_once():
-        assert once.reordering_enabled()
-        keep += [_badly_ordered(once, p) for p in ("u", "v", "w")]
-        assert once._direct.reorderings() == 1
-    assert once.reordering_enabled()
-    assert once._direct.max_reorderings() == allowed - 1
-    assert once.bdd.count(keep[-1], nvars=24) == free.bdd.count(keep[2], nvars=24)
-
-
-def test_reordering_once_leaves_a_sifted_manager_paused(unpaced):
-    m = make_manager("cudd")
-    m.reorder()
-    with m.reordering_once():
-        assert not m.reordering_enabled()
-        keep = _badly_ordered(m, "u")
-    assert m._direct.reorderings() == 1
-    assert m.reordering_enabled()
-    assert keep != m.bdd.false
-
-
-def test_reordering_once_with_reordering_off_stays_off():
-    m = make_manager("cudd", reordering=False)
-    with m.reordering_once():
-        keep = _badly_ordered(m, "u")
-    assert m._direct.reorderings() == 0
-    assert not m.reordering_enabled()
-    assert keep != m.bdd.false
 
 
 def test_a_manager_keeps_its_hooks_while_it_lives():
