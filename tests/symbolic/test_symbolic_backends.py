@@ -1,6 +1,10 @@
 """One conformance suite for every BDD backend (dd.cudd, dd.autoref)."""
+import subprocess
+import sys
+
 import pytest
 
+from conftest import shared_path
 from gr1kit.symbolic import available_backends, make_manager
 from gr1kit.symbolic.backend import export_dag, import_dag
 
@@ -207,10 +211,6 @@ def test_a_script_that_keeps_its_bdds_to_the_end_exits_quietly(tmp_path):
     # drops a function's hold on its manager first) and print an error from
     # its __dealloc__: "Error in sys.excepthook" here before the managers
     # were kept to the end (backend._keep_at_exit).
-    import subprocess
-    import sys
-
-    from conftest import shared_path
     if "cudd" not in available_backends():
         pytest.skip("dd.cudd not installed")
     path = shared_path("benchmarks", "amba_jcss12", "jcss12_2.slugsin")
