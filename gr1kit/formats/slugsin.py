@@ -4,9 +4,11 @@ Reading: each line of a formula section is one conjunct, with id
 ``SECTION:N`` (N from 1 within the section).  Operators ``! & | ^``,
 constants ``0 1``, ``x'`` for next, and buffers: ``$ N f0 .. f(N-1)`` has
 the value of its last formula, and ``? i`` inside it stands for ``fi``
-(innermost buffer).  Buffer entries are shared, not copied, so a line costs
-its DAG size.  Every variable is Boolean (slugs' compiler has already
-turned integers into bits named ``x@0.lo.hi, x@1, ..``).
+(innermost buffer).  Buffer entries are shared, not copied, and an
+operator applied to operands already met gives the node made before, so a
+line costs the number of its distinct subformulas.  Every variable is
+Boolean (slugs' compiler has already turned integers into bits named
+``x@0.lo.hi, x@1, ..``).
 
 Writing: :func:`dump_slugsin` prints any :class:`GR1Spec`; integer
 variables become bits in slugs' layout, with slugs' "variable limits"
@@ -64,6 +66,13 @@ def parse_prefix(line: str, path: str | None = None, line_no: int = 1, col0: int
     stack = []
     buffers = []    # stack of lists (entries of the open '$' buffers)
     variables = {}  # token -> its Var: one node per variable and line
+    # One node per distinct subformula of the line, as for variables: an
+    # operator applied to the same operand nodes gives the node made
+    # before (generated files repeat a literal's whole pattern, slugs'
+    # compiler writing ``! x`` as ``$ 1 ! | ^ x 0 | ^ 0 0 0``), so that the
+    # encoding and the checks meet each subformula once.  The nodes are
+    # immutable; the formula is the same tree.
+    made = {}
     result = None
     n = len(tokens)
     i = 0
@@ -115,17 +124,22 @@ def parse_prefix(line: str, path: str | None = None, line_no: int = 1, col0: int
             if len(items) < need:
                 break
             stack.pop()
-            if kind == "&":
-                value = And((items[0], items[1]))
-            elif kind == "|":
-                value = Or((items[0], items[1]))
-            elif kind == "!":
-                value = Not(items[0])
-            elif kind == "^":
-                value = Xor(items[0], items[1])
-            else:
+            if kind == "$":
                 buffers.pop()
                 value = items[-1]
+                continue
+            key = (kind, id(items[0]), id(items[-1]))
+            value = made.get(key)
+            if value is None:
+                if kind == "&":
+                    value = And((items[0], items[1]))
+                elif kind == "|":
+                    value = Or((items[0], items[1]))
+                elif kind == "!":
+                    value = Not(items[0])
+                else:
+                    value = Xor(items[0], items[1])
+                made[key] = value
         else:
             if result is not None:
                 raise err(f"extra token {tok!r} after a complete formula", at)

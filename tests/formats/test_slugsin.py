@@ -5,7 +5,7 @@ import pytest
 
 from gr1kit.errors import SpecSyntaxError
 from gr1kit.formats.slugsin import parse_prefix
-from gr1kit.logic.ast import And, Not, Or, Var, Xor
+from gr1kit.logic.ast import FALSE, And, Not, Or, Var, Xor
 
 
 def test_a_line_with_buffers_and_repeated_variables():
@@ -13,6 +13,25 @@ def test_a_line_with_buffers_and_repeated_variables():
     f = parse_prefix("$ 2 & a b' | ? 0 ^ ! a ? 0")
     assert f == Or((And((a, b)), Xor(Not(a), And((a, b)))))
     assert parse_prefix("& a\t\u2003a") == And((a, a))
+
+
+def test_a_repeated_subformula_is_one_node_of_the_same_tree():
+    # slugs' compiler writes the literal ``! a`` as ``$ 1 ! | ^ a 0 | ^ 0 0 0``
+    # each time: the repeats are one node, so the encoding meets it once.
+    lit = "$ 1 ! | ^ a 0 | ^ 0 0 0"
+    f = parse_prefix(f"& {lit} | {lit} ^ b 0")
+    left, right = f.args
+    assert left is right.args[0]
+    zero = Xor(FALSE, FALSE)
+    assert left == Not(Or((Xor(Var("a"), FALSE), Or((zero, FALSE)))))
+    assert right == Or((left, Xor(Var("b"), FALSE)))
+    # Two literals share their constant part, ``| ^ 0 0 0``.
+    h = parse_prefix(f"& {lit} {lit.replace('a', 'b')}")
+    assert h.args[0].arg.args[1] is h.args[1].arg.args[1]
+    assert h.args[0] != h.args[1]
+    # Only the same operator on the same operands is shared.
+    g = parse_prefix("& & a b & b a")
+    assert g.args[0] is not g.args[1] and g.args[0] != g.args[1]
 
 
 @pytest.mark.parametrize("line, column, message", [
