@@ -107,8 +107,9 @@ def _extract_explicit(strategy, max_states, progress, plain=True):
 
 
 #: The plain enumeration's bounds: input bits (a list of every input is
-#: made) and BDD nodes visited (and admissible inputs listed); past either,
-#: the numpy one starts over.  About the time of importing numpy.
+#: made) and steps: BDD nodes visited, admissible inputs listed and BDD
+#: operations of the outputs chosen from a relation; past either, the
+#: numpy one starts over.  About the time of importing numpy.
 _PLAIN_MAX_INPUT_BITS = 10
 _PLAIN_MAX_STEPS = 500_000
 
@@ -127,8 +128,8 @@ class _OverBudget(Exception):
 
 def _extract_plain(strategy, initial, max_states, progress, t0):
     """:func:`_extract_batched`'s document, made without numpy, or None
-    when the strategy is not small (too many input bits, more work than
-    ``_PLAIN_MAX_STEPS`` node visits, or past ``max_states`` or the
+    when the strategy is not small (too many input bits, more than
+    ``_PLAIN_MAX_STEPS`` steps of work, or past ``max_states`` or the
     transition bound, whose reports the batched enumeration makes).
 
     It takes the batched enumeration's steps in its order: a batch is the
@@ -229,8 +230,13 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
             # Chosen here, bit by bit as the functions would: each 0 where
             # some completion allows it.  Cheaper than the functions while
             # few states are asked; past a share of their cost, make them.
+            # Its BDD operations count in the enumeration's budget too: on
+            # a wide game with many states they are most of the work.
             g[3] -= 2 * len(yp) + 1
-            choice = bdd.let({b: a[k] for k, b in enumerate(pre)}, g[2])
+            steps[0] += 2 * len(yp) + 1
+            if steps[0] > _PLAIN_MAX_STEPS:
+                raise _OverBudget
+            choice = let(bdd, {b: a[k] for k, b in enumerate(pre)}, g[2])
             ys = []
             for b in yp:
                 low = choice & ~bdd.var(b)
