@@ -223,6 +223,8 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
             goals[j] = [nodes, refs["J"], rel, budget, None]
         return goals[j]
 
+    choice_ops = 2 * len(yp) + 1    # BDD operations of one choice from a relation
+
     def outputs(j, a):
         """The outputs goal ``j``'s functions give at ``a`` (x, y, x')."""
         g = goal(j)
@@ -232,8 +234,8 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
             # few states are asked; past a share of their cost, make them.
             # Its BDD operations count in the enumeration's budget too: on
             # a wide game with many states they are most of the work.
-            g[3] -= 2 * len(yp) + 1
-            steps[0] += 2 * len(yp) + 1
+            g[3] -= choice_ops
+            steps[0] += choice_ops
             if steps[0] > _PLAIN_MAX_STEPS:
                 raise _OverBudget
             choice = let(bdd, {b: a[k] for k, b in enumerate(pre)}, g[2])

@@ -213,19 +213,30 @@ def test_both_enumerations_make_the_same_automaton(spec, semantics, max_states, 
 def test_the_plain_enumeration_tells_wide_states_apart():
     # 52 state bits and the goal: the keys are byte strings, ordered as
     # numpy orders them, so that both number the states alike.
-    from gr1kit.formats.structuredslugs import parse_structuredslugs
-    from gr1kit.symbolic import extract_explicit, solve_gr1, synthesize_strategy
+    from gr1kit.symbolic import extract_explicit
     from gr1kit.symbolic.explicit import _extract_plain
+    _, strat = _fifty_outputs()
+    a = extract_explicit(strat)
+    b = extract_explicit(strat, plain=False)
+    assert a.complete and a.doc == b.doc and a.states > 8
+    assert _extract_plain(strat, [_all_false(strat)], 100, None, 0.0)
+
+
+def _fifty_outputs():
+    """A specification of 2 inputs and 50 outputs, each copying an input,
+    and its strategy."""
+    from gr1kit.formats.structuredslugs import parse_structuredslugs
+    from gr1kit.symbolic import solve_gr1, synthesize_strategy
     sys_ = [f"s{k}" for k in range(50)]
     text = "\n".join(["[INPUT]", "a", "b", "[OUTPUT]", *sys_, "[SYS_TRANS]",
                       *(f"{v}' <-> {'a' if k % 3 else 'b'}'" for k, v in enumerate(sys_)),
                       "[ENV_LIVENESS]", "b", "!a", "[SYS_LIVENESS]", "s0", "!s1", ""])
-    strat = synthesize_strategy(solve_gr1(parse_structuredslugs(text, "wide")))
-    a = extract_explicit(strat)
-    b = extract_explicit(strat, plain=False)
-    assert a.complete and a.doc == b.doc and a.states > 8
-    assert _extract_plain(strat, [dict(zip(strat.game.x + strat.game.y,
-                                           [False] * (2 + len(sys_))))], 100, None, 0.0)
+    spec = parse_structuredslugs(text, "wide")
+    return spec, synthesize_strategy(solve_gr1(spec))
+
+
+def _all_false(strat) -> dict:
+    return dict.fromkeys(strat.game.x + strat.game.y, False)
 
 
 def test_the_plain_enumeration_counts_the_outputs_it_chooses_in_its_budget(monkeypatch):
@@ -233,14 +244,8 @@ def test_the_plain_enumeration_counts_the_outputs_it_chooses_in_its_budget(monke
     # an output bit; on a wide game with many states that is most of the
     # plain enumeration's work, so it gives up within its budget and the
     # numpy one starts (a wide map of the explorer: 100 one-hot regions).
-    from gr1kit.formats.structuredslugs import parse_structuredslugs
-    from gr1kit.symbolic import explicit, extract_explicit, solve_gr1, synthesize_strategy
-    sys_ = [f"s{k}" for k in range(50)]
-    text = "\n".join(["[INPUT]", "a", "b", "[OUTPUT]", *sys_, "[SYS_TRANS]",
-                      *(f"{v}' <-> {'a' if k % 3 else 'b'}'" for k, v in enumerate(sys_)),
-                      "[ENV_LIVENESS]", "b", "!a", "[SYS_LIVENESS]", "s0", "!s1", ""])
-    spec = parse_structuredslugs(text, "wide")
-    strat = synthesize_strategy(solve_gr1(spec))
+    from gr1kit.symbolic import explicit, extract_explicit
+    spec, strat = _fifty_outputs()
     one_choice = 2 * len(strat.game.yp) + 1
     chosen, real_let = [], explicit.let
 
@@ -250,9 +255,7 @@ def test_the_plain_enumeration_counts_the_outputs_it_chooses_in_its_budget(monke
     monkeypatch.setattr(explicit, "let", counted)
     monkeypatch.setattr(explicit, "_CHOICE_OPS_PER_NODE", 1e9)   # every output chosen
     monkeypatch.setattr(explicit, "_PLAIN_MAX_STEPS", 10 * one_choice)
-    assert explicit._extract_plain(strat, [dict(zip(strat.game.x + strat.game.y,
-                                                    [False] * (2 + len(sys_))))],
-                                   100, None, 0.0) is None
+    assert explicit._extract_plain(strat, [_all_false(strat)], 100, None, 0.0) is None
     assert 0 < len(chosen) <= 10
     # The numpy enumeration then makes the automaton, which z3 checks.
     ex = extract_explicit(strat)
