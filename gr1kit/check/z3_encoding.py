@@ -107,24 +107,41 @@ def term_interval(term, variables: dict, raw: bool = False) -> tuple:
 
 
 def _bool_combine(node, kids):
-    """The Boolean connectives, shared by both encodings."""
+    """The Boolean connectives, shared by both encodings.
+
+    Made by z3's C functions (``Z3_mk_not``, ``Z3_mk_and``, ...) on the
+    operands' ASTs: the expressions ``z3.Not``, ``z3.And`` and the rest
+    make, without their checks and coercions of every operand in Python,
+    which are most of the cost of encoding a large formula.  The operands
+    are Boolean expressions of one context (this module's); z3 itself
+    rejects any other sort (``Z3Exception``)."""
     if isinstance(node, Const):
         return z3.BoolVal(node.value)
     if isinstance(node, Not):
-        return z3.Not(kids[0])
+        a = kids[0]
+        return z3.BoolRef(z3.Z3_mk_not(a.ctx_ref(), a.as_ast()), a.ctx)
     if isinstance(node, And):
-        return z3.And(*kids)
+        return _nary(z3.Z3_mk_and, kids)
     if isinstance(node, Or):
-        return z3.Or(*kids)
+        return _nary(z3.Z3_mk_or, kids)
     if isinstance(node, Xor):
-        return z3.Xor(kids[0], kids[1])
+        a, b = kids
+        return z3.BoolRef(z3.Z3_mk_xor(a.ctx_ref(), a.as_ast(), b.as_ast()), a.ctx)
     if isinstance(node, Implies):
-        return z3.Implies(kids[0], kids[1])
+        a, b = kids
+        return z3.BoolRef(z3.Z3_mk_implies(a.ctx_ref(), a.as_ast(), b.as_ast()), a.ctx)
     if isinstance(node, Iff):
-        return kids[0] == kids[1]
+        a, b = kids
+        return z3.BoolRef(z3.Z3_mk_eq(a.ctx_ref(), a.as_ast(), b.as_ast()), a.ctx)
     if isinstance(node, Temporal):
         raise ValueError(f"temporal operator {node.op} is outside the state fragment")
     return None
+
+
+def _nary(mk, kids):
+    """``mk`` (``Z3_mk_and``, ``Z3_mk_or``) of the Boolean expressions ``kids``."""
+    arr = (z3.Ast * len(kids))(*[k.as_ast() for k in kids])
+    return z3.BoolRef(mk(kids[0].ctx_ref(), len(kids), arr), kids[0].ctx)
 
 
 def _compare(op, a, b):
