@@ -279,7 +279,11 @@ class Closing:
     ``variables``; each truth value is then one substitution of literals
     for them (``Z3_substitute_vars``, no per-variable work in Python) and
     one simplification, which is ``true`` or ``false`` since every variable
-    has a value.
+    has a value.  Both are z3's C functions called on the ASTs, each result
+    held by a z3 expression as z3's own ``substitute_vars`` and
+    ``simplify`` hold theirs, without those functions' checks of every
+    argument in Python (called once per distinct valuation, they were most
+    of a check's time on a large map).
 
     Parameters
     ----------
@@ -301,14 +305,18 @@ class Closing:
 
     def __call__(self, values) -> bool:
         """The truth value for ``values``, in the order of the variables."""
+        pattern = self.pattern
+        ctx = pattern.ctx
         if values:
-            lits = [lit(v) for lit, v in zip(self._literal, values)]
-            got = z3.simplify(z3.substitute_vars(self.pattern, *lits))
-        else:
-            got = z3.simplify(self.pattern)
-        if z3.is_true(got):
+            n = len(values)
+            lits = (z3.Ast * n)(*[lit(v).as_ast() for lit, v in zip(self._literal, values)])
+            pattern = z3.BoolRef(z3.Z3_substitute_vars(ctx.ref(), pattern.as_ast(), n, lits),
+                                 ctx)
+        got = z3.BoolRef(z3.Z3_simplify(ctx.ref(), pattern.as_ast()), ctx)
+        value = z3.Z3_get_bool_value(ctx.ref(), got.as_ast())
+        if value == z3.Z3_L_TRUE:
             return True
-        if z3.is_false(got):
+        if value == z3.Z3_L_FALSE:
             return False
         raise AssertionError(f"formula not closed by its values: {got}")
 

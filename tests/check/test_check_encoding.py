@@ -60,3 +60,25 @@ def test_a_connective_on_a_term_is_refused_by_z3():
         _bool_combine(Not(Var("n")), [n])
     with pytest.raises(z3.Z3Exception):
         _bool_combine(And((Var("n"), Var("b"))), [n, z3.Bool("b")])
+
+
+@settings(max_examples=80, deadline=None)
+@given(typed_formulas(), st.data())
+def test_a_closing_decides_as_the_encodings_evaluation(case, data):
+    # Closing (the explicit checker's and the history check's truth of a
+    # formula on values) against IntEncoding.evaluate (z3's substitute
+    # and simplify of the expression).
+    from gr1kit.check.z3_encoding import Closing
+    from gr1kit.logic.ast import postorder
+    vs, f = case
+    enc = IntEncoding(GR1Spec(variables=vs))
+    used = sorted({(n.name, n.primed) for n in postorder(f) if isinstance(n, Var)})
+    kinds = {v.name: v for v in vs}
+
+    def value(name):
+        v = kinds[name]
+        return data.draw(st.booleans() if v.is_bool else st.integers(v.lo, v.hi))
+    values = [value(name) for name, _ in used]
+    cur = {name: x for (name, primed), x in zip(used, values) if not primed}
+    nxt = {name: x for (name, primed), x in zip(used, values) if primed}
+    assert Closing(enc, f, used)(values) == enc.evaluate(f, cur, nxt)
