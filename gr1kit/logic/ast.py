@@ -21,7 +21,7 @@ Examples
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import FrozenInstanceError, dataclass
 from typing import Callable, Iterator, Union
 
 __all__ = [
@@ -38,12 +38,19 @@ ARITH_OPS = ("+", "-")
 
 
 class Node:
-    """Base of all syntax nodes.  Hash is computed once and cached."""
+    """Base of all syntax nodes: immutable, its hash computed once and cached."""
 
     __slots__ = ()
 
     def __hash__(self) -> int:  # pragma: no cover - overridden per class
         raise NotImplementedError
+
+    # A frozen dataclass's refusals, with its messages.
+    def __setattr__(self, name, value):
+        raise FrozenInstanceError(f"cannot assign to field {name!r}")
+
+    def __delattr__(self, name):
+        raise FrozenInstanceError(f"cannot delete field {name!r}")
 
     def __repr__(self) -> str:
         fields = ", ".join(f"{f}={getattr(self, f)!r}" for f in self.__dataclass_fields__)
@@ -51,12 +58,38 @@ class Node:
 
 
 def _node(cls):
-    """A syntax node class: a frozen dataclass whose ``__eq__``, ``__hash__``
-    (:func:`_cached_hash`) and ``__repr__`` (:class:`Node`'s, the same text
-    as a dataclass's) are shared, not generated per class: each generated
-    method is compiled when the module is imported, a cost every gr1kit
-    process pays at start-up."""
-    return dataclass(frozen=True, eq=False, repr=False)(cls)
+    """A syntax node class: a dataclass (its fields for ``dataclasses.fields``,
+    ``replace`` and ``match``) whose methods are written here, not generated:
+    ``__init__`` (one of the ``_init_*`` below), ``__setattr__`` and
+    ``__delattr__`` (:class:`Node`'s, refusing as a frozen dataclass's do),
+    ``__eq__`` and ``__hash__`` (:func:`_cached_hash`) and ``__repr__``
+    (:class:`Node`'s, the same text as a dataclass's).  A dataclass's
+    generated methods are compiled each time the module is imported (a
+    third of a millisecond a class), a cost every gr1kit process would pay
+    at start-up; these are compiled once, into the module's bytecode file."""
+    return dataclass(init=False, eq=False, repr=False)(cls)
+
+
+_set = object.__setattr__
+
+
+def _init_value(self, value):
+    _set(self, "value", value)
+
+
+def _init_args(self, args):
+    _set(self, "args", args)
+
+
+def _init_binary(self, left, right):
+    _set(self, "left", left)
+    _set(self, "right", right)
+
+
+def _init_op_binary(self, op, left, right):
+    _set(self, "op", op)
+    _set(self, "left", left)
+    _set(self, "right", right)
 
 
 def _cached_hash(cls):
@@ -138,6 +171,8 @@ class Const(Node):
 
     value: bool
 
+    __init__ = _init_value
+
 
 @_cached_hash
 @_node
@@ -150,6 +185,10 @@ class Var(Node):
     name: str
     primed: bool = False
 
+    def __init__(self, name, primed=False):
+        _set(self, "name", name)
+        _set(self, "primed", primed)
+
 
 @_cached_hash
 @_node
@@ -157,6 +196,9 @@ class Not(Node):
     """Negation of a formula."""
 
     arg: "Formula"
+
+    def __init__(self, arg):
+        _set(self, "arg", arg)
 
 
 @_cached_hash
@@ -166,6 +208,8 @@ class And(Node):
 
     args: tuple
 
+    __init__ = _init_args
+
 
 @_cached_hash
 @_node
@@ -173,6 +217,8 @@ class Or(Node):
     """Disjunction of two or more formulas (flattened by :func:`disj`)."""
 
     args: tuple
+
+    __init__ = _init_args
 
 
 @_cached_hash
@@ -183,6 +229,8 @@ class Xor(Node):
     left: "Formula"
     right: "Formula"
 
+    __init__ = _init_binary
+
 
 @_cached_hash
 @_node
@@ -192,6 +240,8 @@ class Implies(Node):
     left: "Formula"
     right: "Formula"
 
+    __init__ = _init_binary
+
 
 @_cached_hash
 @_node
@@ -200,6 +250,8 @@ class Iff(Node):
 
     left: "Formula"
     right: "Formula"
+
+    __init__ = _init_binary
 
 
 @_cached_hash
@@ -211,6 +263,8 @@ class Compare(Node):
     left: "Term"
     right: "Term"
 
+    __init__ = _init_op_binary
+
 
 @_cached_hash
 @_node
@@ -218,6 +272,8 @@ class Num(Node):
     """An integer constant (a term)."""
 
     value: int
+
+    __init__ = _init_value
 
 
 @_cached_hash
@@ -228,6 +284,8 @@ class Arith(Node):
     op: str
     left: "Term"
     right: "Term"
+
+    __init__ = _init_op_binary
 
 
 @_cached_hash
@@ -241,6 +299,10 @@ class Temporal(Node):
 
     op: str
     args: tuple
+
+    def __init__(self, op, args):
+        _set(self, "op", op)
+        _set(self, "args", args)
 
 
 Formula = Union[Const, Var, Not, And, Or, Xor, Implies, Iff, Compare, Temporal]

@@ -103,3 +103,31 @@ def test_fold_combines_each_shared_node_once_after_its_children():
     assert len(seen) == 3
     fold(f, combine, memo)
     assert len(seen) == 5 and seen[3] == Not(s) and seen[4] is f
+
+
+@settings(max_examples=200, deadline=None)
+@given(formulas(allow_primes=True, max_leaves=12, temporal=True))
+def test_every_node_is_a_frozen_dataclass_made_from_its_fields(f):
+    # The node classes' written methods do what a frozen dataclass's
+    # generated ones would: a node is made again from its fields by
+    # position, by keyword and by dataclasses.replace, prints as a
+    # dataclass prints, and refuses a new value for any field.
+    import dataclasses
+
+    import pytest
+
+    from gr1kit.logic.ast import postorder
+
+    for node in postorder(f):
+        names = [fl.name for fl in dataclasses.fields(node)]
+        values = [getattr(node, n) for n in names]
+        assert names and type(node).__match_args__ == tuple(names)
+        assert type(node)(*values) == node == type(node)(**dict(zip(names, values)))
+        assert dataclasses.replace(node) == node
+        assert repr(node) == f"{type(node).__qualname__}(" + ", ".join(
+            f"{n}={v!r}" for n, v in zip(names, values)) + ")"
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(node, names[0], values[0])
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            delattr(node, names[-1])
+    assert Var("x") == Var("x", False) == Var(name="x") != Var("x", primed=True)
