@@ -43,7 +43,7 @@ import numpy as np
 import z3
 
 from ..errors import InputError
-from ..logic.ast import Var, postorder, top_conjuncts
+from ..logic.ast import Implies, Var, postorder, top_conjuncts
 from ._solving import is_sat
 from .z3_encoding import Closing, IntEncoding
 from .result import (CheckResult, ConjunctRef, ExtraObligations, Failure, Lasso,
@@ -128,9 +128,14 @@ def verify_strategy(spec, strategy, semantics: str | None = None, *,
 
 
 class _ConjInfo:
-    """A conjunct with its z3 expression and the variable positions it reads."""
+    """A conjunct with its z3 expression and the variable positions it reads.
 
-    __slots__ = ("conj", "formula", "expr", "names", "truth", "cur", "nxt", "key", "pieces")
+    The expression and the :class:`Closing` that decides the conjunct on
+    values are made when first asked for: a guarded implication's whole
+    (:meth:`_Checker._guard`) is seldom decided whole."""
+
+    __slots__ = ("conj", "formula", "names", "cur", "nxt", "key", "pieces", "guard",
+                 "_enc", "_memo", "_z3")
 
     def __init__(self, conj, enc, pos, key, formula=None, memo=None):
         self.conj = conj
@@ -142,10 +147,28 @@ class _ConjInfo:
         names = list(pos)
         self.names = tuple([(names[i], False) for i in self.cur]
                            + [(names[i], True) for i in self.nxt])
-        memo = memo if memo is not None else TruthMemo()
-        self.expr, self.truth = memo.encoded(enc, formula, self.names)
+        self._enc = enc
+        self._memo = memo if memo is not None else TruthMemo()
+        self._z3 = None
         self.key = key
         self.pieces = None   # for a conjunction: one _ConjInfo per part
+        self.guard = None    # for some implications: (antecedent, consequent) infos
+
+    def _encoded(self):
+        got = self._z3
+        if got is None:
+            got = self._z3 = self._memo.encoded(self._enc, self.formula, self.names)
+        return got
+
+    @property
+    def expr(self):
+        """The conjunct's z3 expression."""
+        return self._encoded()[0]
+
+    @property
+    def truth(self):
+        """The conjunct's :class:`Closing`: its truth value on values of ``names``."""
+        return self._encoded()[1]
 
 
 class TruthMemo:
@@ -204,6 +227,9 @@ class _Checker:
                     for f in pieces:
                         info.pieces.append(_ConjInfo(c, self.enc, self.pos, k, f, self.memo))
                         k += 1
+                if part not in ("env_init", "sys_init"):
+                    for piece in info.pieces or (info,):
+                        k = self._guard(piece, k)
                 infos.append(info)
             self.parts[part] = infos
         self._cache = {}
@@ -234,6 +260,24 @@ class _Checker:
         self.omitted = 0
         self.queries = 0
         self.timings = []
+
+    def _guard(self, info, k) -> int:
+        """Give ``info`` an antecedent and a consequent to decide apart when
+        it is an implication whose antecedent reads fewer variables than
+        the whole; return the next key.  ``A -> B`` holds on a transition
+        where ``A`` does not, and elsewhere where ``B`` does: ``A`` is
+        decided once per distinct value of its own variables (a motion
+        constraint's ``region = r``: once per region, not once per move of
+        the automaton), ``B`` only where ``A`` holds; both by z3."""
+        f = info.formula
+        if not isinstance(f, Implies):
+            return k
+        a = _ConjInfo(info.conj, self.enc, self.pos, k, f.left, self.memo)
+        if len(a.cur) + len(a.nxt) >= len(info.cur) + len(info.nxt):
+            return k
+        b = _ConjInfo(info.conj, self.enc, self.pos, k + 1, f.right, self.memo)
+        info.guard = (a, b)
+        return k + 2
 
     # ---------------------------------------------------------------- helpers
     def holds(self, info, cur, nxt=None) -> bool:
@@ -281,6 +325,13 @@ class _Checker:
             return np.zeros(0, dtype=bool)
         if info.pieces is not None:
             return self._all_true(info.pieces, src, dst)
+        if info.guard is not None:
+            a, b = info.guard
+            out = ~self.edge_truth(a, src, dst)
+            idx = np.flatnonzero(~out)
+            if len(idx):
+                out[idx] = self.edge_truth(b, src[idx], dst[idx])
+            return out
         codes = self._codes(info, src, dst)
         memo = self._pair.setdefault(info.key, {})
         vals = self.s.valuations
@@ -652,6 +703,8 @@ class _Checker:
         n = len(self.s)
         for goal in goals:
             miss = np.flatnonzero(~self.edge_truth(goal, src, dst))
+            # Only transitions on a cycle can be inner to a component.
+            miss = miss[_on_cycles(src[miss], dst[miss], n)]
             bs, bd = src[miss], dst[miss]
             bad = nx.DiGraph()
             bad.add_edges_from(zip(bs.tolist(), bd.tolist()))
@@ -728,6 +781,29 @@ class _Checker:
 
 _DENSE = 1 << 22
 """Projection code spaces up to this size are looked up in a dense table."""
+
+
+def _on_cycles(src: np.ndarray, dst: np.ndarray, n: int) -> np.ndarray:
+    """A mask of the transitions ``src[k] -> dst[k]`` (states below ``n``)
+    left when states without an incoming or without an outgoing transition
+    are taken away, with their transitions, round by round: every
+    transition on a cycle is left, the strongly connected components'
+    inner ones among them.  A round is a sweep of numpy over the
+    transitions left, some hundred times cheaper per transition than
+    putting it in a networkx graph; the rounds stop when one takes away
+    none, or fewer than a 64th of those it swept (a long path loses a state
+    at each end per round), so that all the rounds together sweep at most
+    about 64 times the transitions given."""
+    keep = np.ones(len(src), dtype=bool)
+    while True:
+        s, d = src[keep], dst[keep]
+        has_in = np.bincount(d, minlength=n) > 0
+        has_out = np.bincount(s, minlength=n) > 0
+        gone = ~(has_in[s] & has_out[d])
+        removed = int(np.count_nonzero(gone))
+        keep[np.flatnonzero(keep)[gone]] = False
+        if removed * 64 <= len(s):
+            return keep
 
 
 def _row_ids(rows: np.ndarray):

@@ -297,11 +297,20 @@ class Closing:
 
     def __init__(self, enc: IntEncoding, formula, variables):
         expr = enc.formula(formula)
-        consts = [enc.var(name, primed) for name, primed in variables]
-        holes = [z3.Var(i, c.sort()) for i, c in enumerate(consts)]
-        self.pattern = z3.substitute(expr, *zip(consts, holes)) if consts else expr
         kinds = [enc.variables[name].is_bool for name, _ in variables]
         self._literal = [_BOOLS if b else _ints for b in kinds]
+        n = len(variables)
+        if not n:
+            self.pattern = expr
+            return
+        # The pattern: z3's Z3_substitute of the holes (de Bruijn variables,
+        # made once per position and sort) for the constants, as
+        # z3.substitute does it, without its checks of every pair.
+        ctx = expr.ctx
+        consts = (z3.Ast * n)(*[enc.var(name, primed).as_ast() for name, primed in variables])
+        holes = (z3.Ast * n)(*[_hole(i, b).as_ast() for i, b in enumerate(kinds)])
+        self.pattern = z3.BoolRef(z3.Z3_substitute(ctx.ref(), expr.as_ast(), n, consts, holes),
+                                  ctx)
 
     def __call__(self, values) -> bool:
         """The truth value for ``values``, in the order of the variables."""
@@ -319,6 +328,17 @@ class Closing:
         if value == z3.Z3_L_FALSE:
             return False
         raise AssertionError(f"formula not closed by its values: {got}")
+
+
+_HOLES = {}
+
+
+def _hole(i: int, is_bool: bool):
+    """z3's de Bruijn variable ``i`` of sort Bool or Int (made once)."""
+    got = _HOLES.get((i, is_bool))
+    if got is None:
+        got = _HOLES[i, is_bool] = z3.Var(i, z3.BoolSort() if is_bool else z3.IntSort())
+    return got
 
 
 def _BOOLS(value):

@@ -5,6 +5,7 @@ import copy
 import json
 
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from gr1kit.check import ExtraObligations, verify_document, verify_strategy
 from gr1kit.errors import SchemaError, VerificationFailed
@@ -263,3 +264,41 @@ def test_document_dispatch_and_json_roundtrip(tmp_path):
     res = verify_document(spec, str(p))
     assert res.ok and res.kind == "strategy"
     json.dumps(res.to_json())
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(1, 12).flatmap(lambda n: st.tuples(
+    st.just(n), st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)),
+                         max_size=40))))
+def test_trimming_keeps_every_transition_on_a_cycle(graph):
+    # What the liveness check trims before its strongly connected
+    # components: every transition inside a component (on a cycle) stays,
+    # and a graph without cycles trimmed to the end has none left.
+    import networkx as nx
+    import numpy as np
+
+    from gr1kit.check.explicit import _on_cycles
+    n, edges = graph
+    src = np.array([u for u, _ in edges], dtype=np.int64)
+    dst = np.array([v for _, v in edges], dtype=np.int64)
+    keep = _on_cycles(src, dst, n)
+    g = nx.DiGraph(edges)
+    g.add_nodes_from(range(n))
+    comp = {v: k for k, c in enumerate(nx.strongly_connected_components(g)) for v in c}
+    for (u, v), kept in zip(edges, keep.tolist()):
+        if comp[u] == comp[v] and (u != v or g.has_edge(u, u)):
+            assert kept, (u, v)
+    if nx.is_directed_acyclic_graph(g) and len(edges) <= 4:
+        assert not keep.any()
+
+
+def test_trimming_stops_on_a_long_path_and_keeps_its_cycle():
+    # A path of 1,000 states into a cycle of three loses a state at each
+    # end per round: the rounds stop early, and what is left holds the cycle.
+    import numpy as np
+
+    from gr1kit.check.explicit import _on_cycles
+    src = np.array(list(range(1000)) + [1000, 1001, 1002], dtype=np.int64)
+    dst = np.array(list(range(1, 1001)) + [1001, 1002, 1000], dtype=np.int64)
+    keep = _on_cycles(src, dst, 1003)
+    assert keep[-3:].all() and 0 < np.count_nonzero(~keep) < 100

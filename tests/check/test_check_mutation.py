@@ -92,6 +92,17 @@ def _dense_limit(limit):
         explicit_module._DENSE = saved
 
 
+@contextlib.contextmanager
+def _no_guards():
+    """The checker deciding every implication whole, as before its guards."""
+    saved = explicit_module._Checker._guard
+    explicit_module._Checker._guard = lambda self, info, k: k
+    try:
+        yield
+    finally:
+        explicit_module._Checker._guard = saved
+
+
 def _shown(f):
     """A failure as compared across checker paths: a z3-chosen input left out."""
     picked = f.obligation in ("initial", "completeness")
@@ -133,6 +144,11 @@ def test_checker_verdict_equals_oracle_on_mutants(spec, semantics, data):
         with _dense_limit(0):
             sorted_ = verify_strategy(spec, mutant, semantics, max_failures=1000)
         assert [_shown(f) for f in sorted_.failures] == [_shown(f) for f in got.failures]
+        # Implications decided antecedent first give the failures deciding
+        # them whole gives.
+        with _no_guards():
+            whole = verify_strategy(spec, mutant, semantics, max_failures=1000)
+        assert [_shown(f) for f in whole.failures] == [_shown(f) for f in got.failures]
         if not oracle.behaviour_ok:
             assert not got.ok
         assert {f.obligation for f in got.failures} == _categories(oracle), \
@@ -178,3 +194,47 @@ def test_every_mutation_kind_can_break_a_strategy(semantics):
     # change_goal never changes behaviour (the successors are explicit); the
     # checker still rejects it as ill-formed, which the loop above checked.
     assert set(broke) >= set(MUTATIONS) - {"change_goal"}, broke
+
+
+def _guarded_spec():
+    # Implications whose antecedent reads fewer variables than the whole,
+    # in safety (one inside a conjunction) and in a goal.
+    p = parse_formula
+    return GR1Spec(
+        variables=(Variable("a", "env"), Variable("b", "sys"), Variable("c", "sys")),
+        sys_init=make_conjuncts("sys_init", [p("!c")]),
+        sys_safety=make_conjuncts("sys_safety", [p("a' -> b'"),
+                                                 p("(c -> (b <-> c')) & (!a' -> !b')")]),
+        env_liveness=make_conjuncts("env_liveness", [p("a")]),
+        sys_liveness=make_conjuncts("sys_liveness", [p("b -> c"), p("!c -> c'")]),
+        name="guarded")
+
+
+@pytest.mark.parametrize("semantics", ["standard", "robotics"])
+def test_implications_decided_antecedent_first_give_the_same_failures(semantics):
+    spec = _guarded_spec()
+    game = Game(spec)
+    doc = strategy_document(game, semantics)
+    checker = explicit_module._Checker(
+        spec, explicit_module.read_strategy(doc, spec), semantics,
+        explicit_module.ExtraObligations(), 10, explicit_module.TruthMemo())
+    guarded = [piece for part in ("sys_safety", "sys_liveness")
+               for info in checker.parts[part] for piece in (info.pieces or (info,))
+               if piece.guard is not None]
+    assert len(guarded) == 5
+    assert verify_strategy(spec, doc, semantics).ok
+    failed = 0
+    for kind in MUTATIONS:
+        for seed in range(20):
+            rnd = random.Random(seed)
+            mutant = mutate(spec, doc, kind, lambda lo, hi, label: rnd.randint(lo, hi))
+            if mutant is None:
+                continue
+            oracle = judge_strategy(spec, mutant, semantics)
+            got = verify_strategy(spec, mutant, semantics, max_failures=1000)
+            with _no_guards():
+                whole = verify_strategy(spec, mutant, semantics, max_failures=1000)
+            assert got.ok == oracle.ok == whole.ok
+            assert [_shown(f) for f in got.failures] == [_shown(f) for f in whole.failures]
+            failed += {"safety", "liveness"} <= {f.obligation for f in got.failures}
+    assert failed
