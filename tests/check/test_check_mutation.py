@@ -158,18 +158,34 @@ def test_checker_verdict_equals_oracle_on_mutants(spec, semantics, data):
             assert f.describe().startswith(f"[{f.obligation}]")
 
 
-# A specification on which every mutation kind is known to bite: two env
-# inputs in the initial condition, a sys variable that must track the
-# input, a goal that must be visited, and a transition goal.
-def _tracking_spec():
+def _abc_spec(name, sys_safety, sys_liveness):
+    """Env input ``a``, sys variables ``b`` and ``c`` (``c`` false at first),
+    env liveness ``a``; the given sys safety and liveness formulas."""
     p = parse_formula
     return GR1Spec(
         variables=(Variable("a", "env"), Variable("b", "sys"), Variable("c", "sys")),
         sys_init=make_conjuncts("sys_init", [p("!c")]),
-        sys_safety=make_conjuncts("sys_safety", [p("b' <-> a'")]),
+        sys_safety=make_conjuncts("sys_safety", [p(t) for t in sys_safety]),
         env_liveness=make_conjuncts("env_liveness", [p("a")]),
-        sys_liveness=make_conjuncts("sys_liveness", [p("c"), p("!c & c'")]),
-        name="tracking")
+        sys_liveness=make_conjuncts("sys_liveness", [p(t) for t in sys_liveness]),
+        name=name)
+
+
+def _mutants(spec, doc, seeds):
+    """``(kind, mutant)`` for every mutation kind and seed, deterministically."""
+    for kind in MUTATIONS:
+        for seed in range(seeds):
+            rnd = random.Random(seed)
+            mutant = mutate(spec, doc, kind, lambda lo, hi, label: rnd.randint(lo, hi))
+            if mutant is not None:
+                yield kind, mutant
+
+
+# A specification on which every mutation kind is known to bite: two env
+# inputs in the initial condition, a sys variable that must track the
+# input, a goal that must be visited, and a transition goal.
+def _tracking_spec():
+    return _abc_spec("tracking", ["b' <-> a'"], ["c", "!c & c'"])
 
 
 @pytest.mark.parametrize("semantics", ["standard", "robotics"])
@@ -179,18 +195,12 @@ def test_every_mutation_kind_can_break_a_strategy(semantics):
     doc = strategy_document(game, semantics)
     assert verify_strategy(spec, doc, semantics).ok
     broke = {}
-    for kind in MUTATIONS:
-        # Enumerate the mutants of this kind deterministically.
-        for seed in range(40):
-            rnd = random.Random(seed)
-            mutant = mutate(spec, doc, kind, lambda lo, hi, label: rnd.randint(lo, hi))
-            if mutant is None:
-                continue
-            oracle = judge_strategy(spec, mutant, semantics)
-            got = verify_strategy(spec, mutant, semantics)
-            assert got.ok == oracle.ok
-            if not oracle.behaviour_ok:
-                broke[kind] = broke.get(kind, 0) + 1
+    for kind, mutant in _mutants(spec, doc, 40):
+        oracle = judge_strategy(spec, mutant, semantics)
+        got = verify_strategy(spec, mutant, semantics)
+        assert got.ok == oracle.ok
+        if not oracle.behaviour_ok:
+            broke[kind] = broke.get(kind, 0) + 1
     # change_goal never changes behaviour (the successors are explicit); the
     # checker still rejects it as ill-formed, which the loop above checked.
     assert set(broke) >= set(MUTATIONS) - {"change_goal"}, broke
@@ -198,16 +208,9 @@ def test_every_mutation_kind_can_break_a_strategy(semantics):
 
 def _guarded_spec():
     # Implications whose antecedent reads fewer variables than the whole,
-    # in safety (one inside a conjunction) and in a goal.
-    p = parse_formula
-    return GR1Spec(
-        variables=(Variable("a", "env"), Variable("b", "sys"), Variable("c", "sys")),
-        sys_init=make_conjuncts("sys_init", [p("!c")]),
-        sys_safety=make_conjuncts("sys_safety", [p("a' -> b'"),
-                                                 p("(c -> (b <-> c')) & (!a' -> !b')")]),
-        env_liveness=make_conjuncts("env_liveness", [p("a")]),
-        sys_liveness=make_conjuncts("sys_liveness", [p("b -> c"), p("!c -> c'")]),
-        name="guarded")
+    # in safety (one inside a conjunction) and in goals.
+    return _abc_spec("guarded", ["a' -> b'", "(c -> (b <-> c')) & (!a' -> !b')"],
+                     ["b -> c", "!c -> c'"])
 
 
 @pytest.mark.parametrize("semantics", ["standard", "robotics"])
@@ -224,17 +227,12 @@ def test_implications_decided_antecedent_first_give_the_same_failures(semantics)
     assert len(guarded) == 5
     assert verify_strategy(spec, doc, semantics).ok
     failed = 0
-    for kind in MUTATIONS:
-        for seed in range(20):
-            rnd = random.Random(seed)
-            mutant = mutate(spec, doc, kind, lambda lo, hi, label: rnd.randint(lo, hi))
-            if mutant is None:
-                continue
-            oracle = judge_strategy(spec, mutant, semantics)
-            got = verify_strategy(spec, mutant, semantics, max_failures=1000)
-            with _no_guards():
-                whole = verify_strategy(spec, mutant, semantics, max_failures=1000)
-            assert got.ok == oracle.ok == whole.ok
-            assert [_shown(f) for f in got.failures] == [_shown(f) for f in whole.failures]
-            failed += {"safety", "liveness"} <= {f.obligation for f in got.failures}
+    for _, mutant in _mutants(spec, doc, 20):
+        oracle = judge_strategy(spec, mutant, semantics)
+        got = verify_strategy(spec, mutant, semantics, max_failures=1000)
+        with _no_guards():
+            whole = verify_strategy(spec, mutant, semantics, max_failures=1000)
+        assert got.ok == oracle.ok == whole.ok
+        assert [_shown(f) for f in got.failures] == [_shown(f) for f in whole.failures]
+        failed += {"safety", "liveness"} <= {f.obligation for f in got.failures}
     assert failed
