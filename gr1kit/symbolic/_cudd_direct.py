@@ -368,21 +368,23 @@ class Direct:
             _same(r, _let(self.bdd, mapping, u), "swap (is the BDD over one side only?)")
         return r
 
-    def export_dag(self, roots: dict, rename=None):
+    def export_dag(self, roots: dict, rename=None, memo=None, nodes=None):
         """:func:`~gr1kit.symbolic.backend.export_dag`, walking CUDD's nodes
         by their pointers (no dd object made per node).
 
         A pointer's low bit is CUDD's complement mark: the semantic children
         of a complemented node are its children complemented.  The BDDs in
         ``roots`` are referenced by their dd objects for the whole walk, so
-        no node met can be freed meanwhile.
+        no node met can be freed meanwhile.  ``memo`` (pointer -> reference)
+        and ``nodes``, from an earlier call, continue that call's DAG
+        (:class:`~gr1kit.symbolic.backend.DagExport`, which holds the BDDs
+        exported before so that the pointers in ``memo`` stay theirs).
         """
         lib = self._lib
         t_of, e_of, index_of = lib.Cudd_T, lib.Cudd_E, lib.Cudd_NodeReadIndex
         names = self.bdd._var_with_index
-        one = int(self.bdd.true) - 2          # the regular constant node
-        memo = {one: 1, one ^ 1: 0}
-        nodes = []
+        if memo is None:
+            memo, nodes = self.export_memo(), []
         for u in roots.values():
             self._mine(u)
         for root in roots.values():
@@ -407,6 +409,11 @@ class Direct:
                 nodes.append([name if rename is None else rename(name), memo[lo], memo[hi]])
                 memo[p] = len(nodes) + 1
         return nodes, {name: memo[int(u) - 2] for name, u in roots.items()}
+
+    def export_memo(self) -> dict:
+        """A memo for :meth:`export_dag` that knows only the constants."""
+        one = int(self.bdd.true) - 2          # the regular constant node
+        return {one: 1, one ^ 1: 0}
 
     def _grows(self, pairs, inverse_pairs) -> bool:
         """Whether the mapping with ``pairs`` (and its ``inverse_pairs``) is a

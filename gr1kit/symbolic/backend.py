@@ -21,6 +21,7 @@ from . import _cudd_direct
 from ._dd_import import import_dd
 
 __all__ = ["BACKENDS", "BDDManager", "make_manager", "available_backends", "export_dag",
+           "DagExport",
            "import_dag", "let"]
 
 BACKENDS = ("auto", "cudd", "autoref")
@@ -468,9 +469,48 @@ def export_dag(bdd, roots: dict, rename=None):
     return _export_dag(bdd, roots, rename)
 
 
-def _export_dag(bdd, roots: dict, rename=None):
-    memo = {}
-    nodes = []
+class DagExport:
+    """:func:`export_dag` of BDDs given over time, into one growing DAG.
+
+    Each :meth:`add` walks only the nodes no earlier one met and appends
+    them to :attr:`nodes` (children first, as :func:`export_dag` lists
+    them); the references it returns point into that list, which only
+    grows.  BDDs that share most of their nodes, as the output functions
+    of a strategy's goals do, are so walked once between them.  Every BDD
+    added is held until this object goes, so that no node met can be freed
+    and its pointer given to another node meanwhile.
+    """
+
+    def __init__(self, bdd):
+        self.bdd = bdd
+        self.nodes = []
+        self._direct = _cudd_direct.direct_of(bdd)
+        self._memo = self._direct.export_memo() if self._direct is not None else {}
+        self._held = []
+        self._rebuilt = None    # ref -> BDD, where CHECK asks
+
+    def add(self, roots: dict) -> dict:
+        """Export ``roots`` (name -> BDD); their references into :attr:`nodes`."""
+        self._held.extend(roots.values())
+        if self._direct is not None:
+            _, refs = self._direct.export_dag(roots, None, self._memo, self.nodes)
+        else:
+            _, refs = _export_dag(self.bdd, roots, None, self._memo, self.nodes)
+        if _cudd_direct.CHECK:
+            # Each node rebuilt once, as it is added.
+            if self._rebuilt is None:
+                self._rebuilt = [self.bdd.false, self.bdd.true]
+            rebuilt = self._rebuilt
+            for name, lo, hi in self.nodes[len(rebuilt) - 2:]:
+                rebuilt.append(self.bdd.ite(self.bdd.var(name), rebuilt[hi], rebuilt[lo]))
+            if any(rebuilt[refs[name]] != u for name, u in roots.items()):
+                raise AssertionError("DagExport's DAG differs from the BDDs added")
+        return refs
+
+
+def _export_dag(bdd, roots: dict, rename=None, memo=None, nodes=None):
+    if memo is None:
+        memo, nodes = {}, []
     true, false = bdd.true, bdd.false
 
     def semantic(u):

@@ -19,7 +19,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from .backend import export_dag, let
+from .backend import DagExport, let
 from .strategy import SymbolicStrategy, output_functions, variables_doc
 
 __all__ = ["ExplicitStrategy", "extract_explicit"]
@@ -152,9 +152,14 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
     max_transitions = _TRANSITIONS_PER_STATE * max_states
     steps = [0]
 
+    # One DAG for every BDD walked (the goals' output functions share most
+    # of their nodes), its variables as columns of a row.
+    shared, walked = DagExport(bdd), []
+
     def compile_(roots):
-        nodes, refs = export_dag(bdd, roots)
-        return [(column[v], lo, hi) for v, lo, hi in nodes], refs
+        refs = shared.add(roots)
+        walked.extend((column[v], lo, hi) for v, lo, hi in shared.nodes[len(walked):])
+        return walked, refs
 
     def value(nodes, ref, a):
         n = 1
@@ -344,6 +349,9 @@ def _batched_key(row, goal):
 
 
 _BATCH_MAX_INPUT_BITS = 16
+#: A batch's goals with fewer transitions than this may be evaluated
+#: together (where :meth:`~gr1kit.symbolic.batch.SharedDAG.merging_pays`).
+_MERGED_ROWS = 256
 _TRANSITIONS_PER_STATE = 50
 _BATCH_ROWS = 1 << 17
 _COUNT_ROWS = 1 << 20   # (projection, input) pairs per evaluation of env safety
@@ -360,7 +368,7 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
     # numpy on first use: a realizability check never imports it.
     import numpy as np
 
-    from .batch import CompiledBDDs, minterm_columns, pack_words
+    from .batch import SharedDAG, minterm_columns, pack_words
 
     game = strategy.game
     sol = strategy.solution
@@ -369,18 +377,34 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
     n_goals = len(game.sys_live)
     cols3 = list(game.x) + list(game.y) + list(game.xp)
     cols4 = cols3 + list(game.yp)
-    env_c = CompiledBDDs(bdd, {"env": game.env_trans}, cols3)
+    # One DAG for all that is evaluated: the goals' output functions share
+    # most of their nodes (the moves the specification allows).
+    dag = SharedDAG(bdd, cols4)
+    env_c = dag.compile({"env": game.env_trans}, len(cols3))
     # The output functions of goal j cost a pass over its relation per bit:
     # compiled when a state with goal j is first expanded, so that a run
     # stopped early by --max-states pays only for the goals it reached.
     out_c, goal_c = [None] * n_goals, [None] * n_goals
+    out_refs, goal_refs = {}, {}    # (j, k) -> reference of goal j's k-th output, j -> J's
+    merged_c = [None]               # the goals compiled so far, in one
 
     def compiled(j):
         if out_c[j] is None:
             funcs = output_functions(strategy, j, small=False)
-            out_c[j] = (CompiledBDDs(bdd, dict(funcs), cols3), [b for b, _ in funcs])
-            goal_c[j] = CompiledBDDs(bdd, {"J": game.sys_live[j]}, cols4)
+            refs = dag.add({k: f for k, (_, f) in enumerate(funcs)})
+            out_refs.update(((j, k), r) for k, r in refs.items())
+            out_c[j] = (dag.part(refs, len(cols3)), list(range(len(funcs))))
+            goal_refs[j] = dag.add({"J": game.sys_live[j]})["J"]
+            goal_c[j] = dag.part({"J": goal_refs[j]})
+            merged_c[0] = None
         return out_c[j], goal_c[j]
+
+    def merged():
+        """The output functions and goals of every goal compiled so far,
+        compiled together (names ``(j, k)`` and ``j``)."""
+        if merged_c[0] is None:
+            merged_c[0] = (dag.part(out_refs, len(cols3)), dag.part(goal_refs))
+        return merged_c[0]
     support = bdd.support(game.env_trans)
     env_cols = [k for k, b in enumerate(game.x + game.y) if b in support]
     small_inputs = nx <= _BATCH_MAX_INPUT_BITS
@@ -534,18 +558,43 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
         g2 = g.copy()
         # Goal j's transitions are the slice starts[j]:starts[j + 1].
         starts = np.searchsorted(g, np.arange(n_goals + 1)).tolist()
+        # Goals with few transitions here are evaluated together, on the
+        # DAG of all goals compiled so far: a numpy step per height costs
+        # about the same for a few columns as for many, and a map's goals
+        # share most nodes.
+        few = [j for j in range(n_goals) if 0 < starts[j + 1] - starts[j] < _MERGED_ROWS]
+        if len(few) < 2 or not dag.merging_pays(
+                [(compiled(j)[0][0], starts[j + 1] - starts[j]) for j in few]):
+            few = []
         for j in range(n_goals):
-            if starts[j] == starts[j + 1]:
+            if starts[j] == starts[j + 1] or j in few:
                 continue
             sel = slice(starts[j], starts[j + 1])
             (comp, order), goal_j = compiled(j)
             Mj = M[:, sel]
-            vals = comp.evaluate(Mj)
-            Yj = (np.stack([vals[b] for b in order]) if order
-                  else np.zeros((0, Mj.shape[1]), dtype=bool))
+            Yj = comp.evaluate_rows(Mj, order)
             Y[:, sel] = Yj
             reached = goal_j.evaluate(np.vstack([Mj, Yj]))["J"]
             g2[sel] = np.where(reached, (j + 1) % n_goals, j)
+        if few:
+            orders = [compiled(j)[0][1] for j in few]
+            comp, goal_u = merged()
+            cols = np.concatenate([np.arange(starts[j], starts[j + 1]) for j in few])
+            Mf = M[:, cols]
+            # Every goal's outputs on every column; each column keeps its
+            # own goal's (rows j * ny ... of the values).
+            vals = comp.evaluate_rows(Mf, [(j, k) for j, order in zip(few, orders)
+                                           for k in order])
+            at = np.repeat(np.arange(len(few)) * ny,
+                           [starts[j + 1] - starts[j] for j in few])
+            Yf = vals[at[None, :] + np.arange(ny)[:, None], np.arange(len(cols))[None, :]]
+            Y[:, cols] = Yf
+            reached = goal_u.evaluate_rows(np.vstack([Mf, Yf]), few)
+            hit = reached[np.repeat(np.arange(len(few)),
+                                    [starts[j + 1] - starts[j] for j in few]),
+                          np.arange(len(cols))]
+            g_f = g[cols]
+            g2[cols] = np.where(hit, (g_f + 1) % n_goals, g_f)
         nxt = np.vstack([M[width:width + nx], Y]).T
         uniq, first, inv = np.unique(keys_of(nxt, g2), return_index=True, return_inverse=True)
         uid = np.empty(len(uniq), dtype=np.int64)

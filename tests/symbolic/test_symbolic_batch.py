@@ -187,12 +187,15 @@ def test_explicit_extraction_of_a_wide_game():
 
 @settings(max_examples=60, deadline=None)
 @given(gr1_specs(max_bits=6), st.sampled_from(["standard", "robotics"]),
-       st.sampled_from([3, 10, 100_000]), st.sampled_from([0.0, 0.15, 1e9]))
-def test_both_enumerations_make_the_same_automaton(spec, semantics, max_states, per_node):
+       st.sampled_from([3, 10, 100_000]), st.sampled_from([0.0, 0.15, 1e9]),
+       st.sampled_from([0, 10**9]))
+def test_both_enumerations_make_the_same_automaton(spec, semantics, max_states, per_node,
+                                                   merged_rows):
     # The plain enumeration of a small strategy and numpy's, state for
     # state; past max_states both give the batched report.  The plain one
     # chooses outputs from the relations (per_node 1e9), from the output
-    # functions (0), or from the one and then the other (0.15).
+    # functions (0), or from the one and then the other (0.15); numpy's
+    # evaluates each goal apart (merged_rows 0) or a batch's goals together.
     from gr1kit.symbolic import explicit, extract_explicit, solve_gr1, synthesize_strategy
     sol = solve_gr1(spec, semantics)
     if not sol.realizable:
@@ -204,7 +207,12 @@ def test_both_enumerations_make_the_same_automaton(spec, semantics, max_states, 
         a = extract_explicit(strat, max_states)
     finally:
         explicit._CHOICE_OPS_PER_NODE = was
-    b = extract_explicit(strat, max_states, plain=False)
+    was = explicit._MERGED_ROWS
+    explicit._MERGED_ROWS = merged_rows
+    try:
+        b = extract_explicit(strat, max_states, plain=False)
+    finally:
+        explicit._MERGED_ROWS = was
     assert (a.doc, a.complete, a.states, a.reason) == (b.doc, b.complete, b.states, b.reason)
     if a.complete:
         assert verify_strategy(spec, a.doc, semantics).ok
@@ -260,3 +268,118 @@ def test_the_plain_enumeration_counts_the_outputs_it_chooses_in_its_budget(monke
     # The numpy enumeration then makes the automaton, which z3 checks.
     ex = extract_explicit(strat)
     assert ex.complete and verify_strategy(spec, ex.doc).ok
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.lists(_formulas(), min_size=1, max_size=3), min_size=1, max_size=4),
+       st.sampled_from([5, _PACK_ROWS + 3]), st.integers(0, 2**32 - 1))
+def test_a_shared_dag_compiles_each_part_as_alone(groups, rows, seed):
+    # BDDs added to one SharedDAG group by group (sharing nodes across
+    # groups) evaluate as each group compiled alone, and so does a part
+    # made of several groups' references; each part holds only the nodes
+    # its roots reach.
+    from gr1kit.symbolic.batch import SharedDAG
+    mgr = make_manager()
+    bdd = mgr.bdd
+    bdd.declare(*NAMES)
+    columns = np.ascontiguousarray(np.random.default_rng(seed).random((len(NAMES), rows)) < 0.5)
+    dag = SharedDAG(bdd, NAMES)
+    all_refs, all_roots = {}, {}
+    for g, formulas in enumerate(groups):
+        roots = {(g, k): _bdd(bdd, f) for k, f in enumerate(formulas)}
+        alone = CompiledBDDs(bdd, roots, NAMES)
+        refs = dag.add(roots)
+        part = dag.part(refs)
+        assert part.n_refs == alone.n_refs
+        want = alone.evaluate(columns)
+        got = part.evaluate(columns)
+        assert all((got[n] == want[n]).all() for n in roots)
+        all_refs.update(refs)
+        all_roots.update(roots)
+    got = dag.part(all_refs).evaluate(columns)
+    want = CompiledBDDs(bdd, all_roots, NAMES).evaluate(columns)
+    assert all((got[n] == want[n]).all() for n in all_roots)
+
+
+def test_a_shared_dag_refuses_a_part_outside_its_width():
+    from gr1kit.symbolic.batch import SharedDAG
+    mgr = make_manager()
+    bdd = mgr.bdd
+    bdd.declare(*NAMES)
+    dag = SharedDAG(bdd, NAMES)
+    dag.compile({"u": bdd.var("a") & bdd.var("b")}, 2)
+    with pytest.raises(ValueError, match="support outside the columns: \\['e'\\]"):
+        dag.compile({"v": bdd.var("a") | bdd.var("e")}, 4)
+    with pytest.raises(ValueError, match="outside the columns"):
+        SharedDAG(bdd, NAMES[:2]).compile({"w": bdd.var("c")})
+
+
+def test_a_batchs_goals_evaluated_together_give_each_its_own_outputs(monkeypatch):
+    # A robot on a ring of 8 cells with three goals, the environment free to
+    # hold it and to meet two of the goals itself (``e``), so that states
+    # reach them at different steps: a breadth-first batch holds states of
+    # several goals, whose
+    # outputs and goal counters are evaluated together on all the goals'
+    # DAG; the automaton is the plain enumeration's and each goal apart's,
+    # and z3 checks it.
+    from gr1kit.formats.structuredslugs import parse_structuredslugs
+    from gr1kit.symbolic import explicit, extract_explicit, solve_gr1, synthesize_strategy
+    from gr1kit.symbolic.batch import SharedDAG
+    spec = parse_structuredslugs("""
+[INPUT]
+hold
+e
+[OUTPUT]
+pos:0...7
+[SYS_INIT]
+pos = 0
+[SYS_TRANS]
+hold' -> pos' = pos
+!hold' & pos < 7 -> (pos' = pos + 1 | pos' = pos)
+!hold' & pos > 0 & pos < 7 -> (pos' = pos - 1 | pos' = pos + 1 | pos' = pos)
+!hold' & pos = 7 -> (pos' = 0 | pos' = 6)
+[ENV_LIVENESS]
+!hold
+[SYS_LIVENESS]
+pos = 2 | e
+pos = 5 | e
+pos = 7
+""", "ring.structuredslugs")
+    strat = synthesize_strategy(solve_gr1(spec))
+    parts = []
+    real_part = SharedDAG.part
+
+    def part(self, refs, width=None):
+        parts.append({name[0] for name in refs if isinstance(name, tuple)})
+        return real_part(self, refs, width)
+    monkeypatch.setattr(SharedDAG, "part", part)
+    together = extract_explicit(strat, plain=False)
+    assert any(len(goals) >= 2 for goals in parts)      # the goals were evaluated together
+    monkeypatch.setattr(explicit, "_MERGED_ROWS", 0)
+    apart = extract_explicit(strat, plain=False)
+    plain = extract_explicit(strat)
+    assert together.complete and together.doc == apart.doc == plain.doc
+    assert len({st_["goal"] for st_ in together.doc["states"]}) == 3
+    assert verify_strategy(spec, together.doc).ok
+
+
+def test_goals_are_evaluated_together_only_where_that_costs_less():
+    # Two small parts of a DAG that also holds a large BDD: evaluated apart
+    # (the whole DAG stands for their union); two parts that are most of
+    # the DAG: together.
+    from functools import reduce
+    from gr1kit.symbolic.batch import SharedDAG
+    mgr = make_manager()
+    bdd = mgr.bdd
+    names = [f"v{k}" for k in range(24)]
+    bdd.declare(*names)
+    v = [bdd.var(n) for n in names]
+    dag = SharedDAG(bdd, names)
+    a = dag.compile({"a": v[0] & v[1]})
+    b = dag.compile({"b": v[0] | v[2]})
+    assert dag.merging_pays([(a, 10), (b, 10)])
+    # a parity of 24 bits: 47 nodes without complement edges, 24 heights
+    dag.compile({"big": reduce(lambda x, y: bdd.apply("xor", x, y), v)})
+    assert not dag.merging_pays([(a, 10), (b, 10)])
+    big = dag.compile({"big2": reduce(lambda x, y: bdd.apply("xor", x, y), v[1:])})
+    assert dag.merging_pays([(big, 10), (big, 10)])
