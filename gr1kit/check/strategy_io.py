@@ -9,6 +9,7 @@ is left to the checker, which reports it as a failed obligation.
 """
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass
 
 from ..errors import SchemaError, SpecSyntaxError
@@ -206,6 +207,10 @@ def read_strategy(source, spec) -> ExplicitStrategy:
     initial = _need(doc, "initial", (list,), "$", file)
     names = tuple(v.name for v in spec.variables)
     is_bool = {v.name: v.is_bool for v in spec.variables}
+    fast = _states_at_once(states, initial, names, is_bool)
+    if fast is not None:
+        return ExplicitStrategy(names, semantics, goals, *fast)
+    # Something is wrong: state by state, to name the first problem.
     index = {}
     ids, vals, goal, raw_succ = [], [], [], []
     for k, st in enumerate(states):
@@ -254,3 +259,41 @@ def read_strategy(source, spec) -> ExplicitStrategy:
         init.append(index[t])
     return ExplicitStrategy(names, semantics, goals, tuple(ids), tuple(vals),
                             tuple(goal), tuple(succs), tuple(init))
+
+
+def _states_at_once(states, initial, names, is_bool):
+    """``read_strategy``'s (ids, valuations, goal, successors, initial) of a
+    well-formed document, or None if anything in it is not as the
+    state-by-state reading would accept (which then names the first
+    problem).  Each test here takes a whole column of the document in
+    C (``map``, ``zip``, ``set``), not a value at a time in Python: a map's
+    automaton has thousands of states of a hundred variables."""
+    if not names or any(type(st) is not dict for st in states):
+        return None
+    try:
+        ids = [st["id"] for st in states]
+        vals = [st["valuation"] for st in states]
+        goal = [st["goal"] for st in states]
+        raw_succ = [st["successors"] for st in states]
+    except KeyError:
+        return None
+    keys = set(names)
+    if (not set(map(type, ids)) <= {int, str} or len(set(ids)) != len(ids)
+            or set(map(type, vals)) - {dict} or any(v.keys() != keys for v in vals)
+            or set(map(type, goal)) - {int} or set(map(type, raw_succ)) - {list}):
+        return None
+    rows = list(map(operator.itemgetter(*names), vals)) if len(names) > 1 else \
+        [(v[names[0]],) for v in vals]
+    for n, column in zip(names, zip(*rows) if rows else [()] * len(names)):
+        if set(map(type, column)) - {bool if is_bool[n] else int}:
+            return None
+    index = {sid: k for k, sid in enumerate(ids)}
+    targets = [t for succ in raw_succ for t in succ] + list(initial)
+    if not set(map(type, targets)) <= {int, str}:
+        return None
+    try:
+        succs = tuple(tuple(map(index.__getitem__, succ)) for succ in raw_succ)
+        init = tuple(map(index.__getitem__, initial))
+    except KeyError:
+        return None
+    return tuple(ids), tuple(rows), tuple(goal), succs, init

@@ -302,3 +302,60 @@ def test_trimming_stops_on_a_long_path_and_keeps_its_cycle():
     dst = np.array(list(range(1, 1001)) + [1001, 1002, 1000], dtype=np.int64)
     keep = _on_cycles(src, dst, 1003)
     assert keep[-3:].all() and 0 < np.count_nonzero(~keep) < 100
+
+
+def _corruptions():
+    """Ways to break one state of a strategy document (k: its index)."""
+    def value(k, new):
+        return lambda d: d["states"][k]["valuation"].update(new)
+    return [
+        lambda d, k: None,
+        lambda d, k: value(k, {"b": 1})(d),
+        lambda d, k: value(k, {"n": True})(d),
+        lambda d, k: value(k, {"n": "1"})(d),
+        lambda d, k: value(k, {"n": 1.0})(d),
+        lambda d, k: value(k, {"zz": 0})(d),
+        lambda d, k: d["states"][k]["valuation"].pop("a"),
+        lambda d, k: d["states"][k].pop("goal"),
+        lambda d, k: d["states"][k].update(goal=False),
+        lambda d, k: d["states"][k].update(id=True),
+        lambda d, k: d["states"][k].update(id=d["states"][0]["id"]),
+        lambda d, k: d["states"][k].update(id=str(d["states"][k]["id"])),
+        lambda d, k: d["states"][k].update(successors=tuple(d["states"][k]["successors"])),
+        lambda d, k: d["states"][k]["successors"].append(True),
+        lambda d, k: d["states"][k]["successors"].append(10**6),
+        lambda d, k: d["states"].__setitem__(k, []),
+        lambda d, k: d["initial"].append(-1),
+        lambda d, k: d["states"][k].update(valuation=[]),
+    ]
+
+
+@pytest.mark.parametrize("which", range(len(_corruptions())))
+@settings(max_examples=6, deadline=None)
+@given(st.integers(0, 10**6), st.sampled_from(["standard", "robotics"]))
+def test_a_strategy_read_at_once_is_read_as_state_by_state(which, where, semantics):
+    # The column-wise reading of a document gives what the state-by-state
+    # one gives, and on a malformed document the same error (the first
+    # problem, by its JSON path); both on the same document.
+    from gr1kit.check import strategy_io
+    spec = spec_of([A, B, N], sys_safety=["b' <-> a'", "n' = 0 | n' = 1 | n' = 2"],
+                   env_liveness=["a"], sys_liveness=["b", "n = 2"])
+    doc = good(spec, semantics)
+    k = where % len(doc["states"])
+    _corruptions()[which](doc, k)
+
+    def outcome(read):
+        try:
+            return read(copy.deepcopy(doc), spec)
+        except SchemaError as err:
+            return str(err)
+    at_once = outcome(strategy_io.read_strategy)
+    real = strategy_io._states_at_once
+    try:
+        strategy_io._states_at_once = lambda *a: None
+        one_by_one = outcome(strategy_io.read_strategy)
+    finally:
+        strategy_io._states_at_once = real
+    assert at_once == one_by_one
+    if which == 0:
+        assert not isinstance(at_once, str) and verify_strategy(spec, doc, semantics).ok
