@@ -143,8 +143,9 @@ class SharedDAG:
         self._index = {name: k for k, name in enumerate(columns)}
         self._columns = list(columns)
         self._height = [0, 0]       # per reference
-        self._parts = []            # (var, low, high, height) per export
-        self._dag = None
+        empty = np.zeros(0, dtype=np.int64)
+        self._dag = (empty, empty, empty, empty)    # var, low, high, height per node
+        self._by_height = []
 
     def compile(self, roots: dict, width: int | None = None) -> CompiledBDDs:
         """``CompiledBDDs(bdd, roots, columns[:width])``, the same values."""
@@ -154,16 +155,10 @@ class SharedDAG:
         """Export ``roots`` (name -> BDD); their references in this DAG,
         for :meth:`part`."""
         refs = self._export.add(roots)
-        done = len(self._height) - 2
-        new = self._export.nodes[done:]
+        new = self._export.nodes[len(self._height) - 2:]
         if new:
-            self._parts.append(_arrays(new, self._index, self._height))
-            self._dag = None
-        if self._dag is None:
-            parts = self._parts
-            self._dag = tuple(np.concatenate([p[k] for p in parts]) if parts
-                              else np.zeros(0, dtype=np.int64) for k in range(4))
-            self._parts = [self._dag] if parts else []
+            self._dag = tuple(np.concatenate([old, part]) for old, part in
+                              zip(self._dag, _arrays(new, self._index, self._height)))
             h = self._dag[3]
             by_height = np.argsort(h, kind="stable")
             cuts = np.flatnonzero(np.diff(h[by_height])) + 1
