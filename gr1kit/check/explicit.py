@@ -706,23 +706,18 @@ class _Checker:
             # Only transitions on a cycle can be inner to a component.
             miss = miss[_on_cycles(src[miss], dst[miss], n)]
             bs, bd = src[miss], dst[miss]
-            bad = nx.DiGraph()
-            bad.add_edges_from(zip(bs.tolist(), bd.tolist()))
-            comp = np.full(n, -1, dtype=np.int64)
-            comps = list(nx.strongly_connected_components(bad))
-            for k, c in enumerate(comps):
-                comp[np.fromiter(c, dtype=np.int64, count=len(c))] = k
+            comp, n_comps = _components(bs, bd, n)
             inner = np.flatnonzero((comp[bs] == comp[bd]) & (comp[bs] >= 0))
             if len(inner) == 0:
                 continue
             ic = comp[bs[inner]]
             # Per env liveness, the components with an inner transition meeting it.
-            fair = np.zeros(len(comps), dtype=bool)
+            fair = np.zeros(n_comps, dtype=bool)
             fair[ic] = True
             hits = []
             for a in assumptions:
                 ok = self.edge_truth(a, bs[inner], bd[inner])
-                has = np.zeros(len(comps), dtype=bool)
+                has = np.zeros(n_comps, dtype=bool)
                 has[ic[ok]] = True
                 fair &= has
                 hits.append(ok)
@@ -737,7 +732,9 @@ class _Checker:
             else:
                 e = int(np.flatnonzero(mine)[0])
                 chosen = [(int(bs[inner][e]), int(bd[inner][e]))]
-            lasso = self.lasso(live, src, dst, bad.subgraph(comps[k]), chosen)
+            inside = nx.DiGraph()
+            inside.add_edges_from(zip(bs[inner][mine].tolist(), bd[inner][mine].tolist()))
+            lasso = self.lasso(live, src, dst, inside, chosen)
             self.fail("liveness", f"a run on which every env liveness holds infinitely"
                       f" often but sys liveness {goal.conj.id} never holds again",
                       lasso=lasso, conjuncts=[goal] + list(assumptions))
@@ -777,6 +774,58 @@ class _Checker:
         back = nx.shortest_path(comp_graph, here, start)
         cycle.extend(back[1:-1])
         return Lasso(tuple(self.view(q) for q in stem), tuple(self.view(q) for q in cycle))
+
+
+def _components(src: np.ndarray, dst: np.ndarray, n: int):
+    """The strongly connected components of the graph of the transitions
+    ``src[k] -> dst[k]`` (states below ``n``): per state its component's
+    number (-1 for a state on no transition), and the number of
+    components.  Tarjan's algorithm without recursion, over the successor
+    lists in one array (CSR): no graph object is built, which took networkx
+    longer than the components themselves on a map's automaton."""
+    order = np.argsort(src, kind="stable")
+    succ = dst[order].tolist()
+    first = np.searchsorted(src[order], np.arange(n + 1)).tolist()
+    index = [-1] * n        # discovery order
+    low = [0] * n           # least discovery order reachable on the stack
+    on_stack = [False] * n
+    comp = [-1] * n
+    stack, count, n_comps = [], 0, 0
+    for root in np.unique(np.concatenate([src, dst])).tolist():
+        if index[root] >= 0:
+            continue
+        index[root] = low[root] = count
+        count += 1
+        stack.append(root)
+        on_stack[root] = True
+        calls = [[root, first[root]]]      # (state, its next successor's position)
+        while calls:
+            top = calls[-1]
+            v, i = top
+            if i < first[v + 1]:
+                top[1] = i + 1
+                w = succ[i]
+                if index[w] < 0:
+                    index[w] = low[w] = count
+                    count += 1
+                    stack.append(w)
+                    on_stack[w] = True
+                    calls.append([w, first[w]])
+                elif on_stack[w] and index[w] < low[v]:
+                    low[v] = index[w]
+                continue
+            calls.pop()
+            if calls and low[v] < low[calls[-1][0]]:
+                low[calls[-1][0]] = low[v]
+            if low[v] == index[v]:
+                while True:
+                    w = stack.pop()
+                    on_stack[w] = False
+                    comp[w] = n_comps
+                    if w == v:
+                        break
+                n_comps += 1
+    return np.array(comp, dtype=np.int64), n_comps
 
 
 _DENSE = 1 << 22

@@ -292,6 +292,45 @@ def test_trimming_keeps_every_transition_on_a_cycle(graph):
         assert not keep.any()
 
 
+@settings(max_examples=300, deadline=None)
+@given(st.integers(1, 12).flatmap(lambda n: st.tuples(
+    st.just(n), st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)),
+                         max_size=40))))
+def test_the_liveness_checks_components_are_networkxs(graph):
+    # The strongly connected components the liveness check finds are
+    # networkx's, as a partition of the states on some transition; a state
+    # on none has -1.
+    import networkx as nx
+    import numpy as np
+
+    from gr1kit.check.explicit import _components
+    n, edges = graph
+    src = np.array([u for u, _ in edges], dtype=np.int64)
+    dst = np.array([v for _, v in edges], dtype=np.int64)
+    comp, n_comps = _components(src, dst, n)
+    g = nx.DiGraph(edges)
+    want = {frozenset(c) for c in nx.strongly_connected_components(g)}
+    got = {}
+    for v, c in enumerate(comp.tolist()):
+        assert (c >= 0) == (v in g)
+        if c >= 0:
+            got.setdefault(c, set()).add(v)
+    assert {frozenset(c) for c in got.values()} == want
+    assert sorted(got) == list(range(n_comps))
+
+
+def test_the_liveness_checks_components_on_a_long_cycle():
+    # 200,000 states in one cycle, with a chord: no recursion to run out of.
+    import numpy as np
+
+    from gr1kit.check.explicit import _components
+    n = 200_000
+    src = np.concatenate([np.arange(n), [5]])
+    dst = np.concatenate([(np.arange(n) + 1) % n, [n // 2]])
+    comp, n_comps = _components(src, dst, n)
+    assert n_comps == 1 and (comp == 0).all()
+
+
 def test_trimming_stops_on_a_long_path_and_keeps_its_cycle():
     # A path of 1,000 states into a cycle of three loses a state at each
     # end per round: the rounds stop early, and what is left holds the cycle.
