@@ -250,6 +250,9 @@ class _Checker:
             self.val = np.array([[min(max(x, -lim), lim) for x in row]
                                  for row in strat.valuations],
                                 dtype=np.int64).reshape(n, len(self.names))
+        # The values a variable at a time, each contiguous: a projection
+        # gathers whole columns, not a few values from every row.
+        self.columns = np.ascontiguousarray(self.val.T)
         lens = np.fromiter((len(x) for x in strat.successors), dtype=np.int64, count=n)
         self.off = np.concatenate(([0], np.cumsum(lens))).astype(np.int64)
         self.src_all = np.repeat(np.arange(n, dtype=np.int64), lens)
@@ -306,7 +309,7 @@ class _Checker:
             if not positions or n == 0:
                 got = (np.zeros(n, dtype=np.int64), 1)
             else:
-                got = _row_ids(self.val[:, list(positions)])
+                got = _row_ids(self.columns[list(positions)].T)
             self._proj[positions] = got
         return got
 
