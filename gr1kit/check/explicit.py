@@ -237,7 +237,7 @@ class _Checker:
         self._pair = {}      # conjunct key -> {pair code: truth}
         n = len(strat)
         try:
-            self.val = np.array(strat.valuations, dtype=np.int64).reshape(n, len(self.names))
+            val = np.array(strat.valuations, dtype=np.int64).reshape(n, len(self.names))
             self.huge = None
         except OverflowError:
             # A value past 64 bits is outside every range: it is kept as
@@ -247,12 +247,12 @@ class _Checker:
             self.huge = np.array([[not -lim <= x <= lim for x in row]
                                   for row in strat.valuations], dtype=bool).reshape(
                                       n, len(self.names))
-            self.val = np.array([[min(max(x, -lim), lim) for x in row]
-                                 for row in strat.valuations],
-                                dtype=np.int64).reshape(n, len(self.names))
+            val = np.array([[min(max(x, -lim), lim) for x in row]
+                            for row in strat.valuations],
+                           dtype=np.int64).reshape(n, len(self.names))
         # The values a variable at a time, each contiguous: a projection
-        # gathers whole columns, not a few values from every row.
-        self.columns = np.ascontiguousarray(self.val.T)
+        # gathers whole columns, not a value from every row.
+        self.columns = np.ascontiguousarray(val.T)
         lens = np.fromiter((len(x) for x in strat.successors), dtype=np.int64, count=n)
         self.off = np.concatenate(([0], np.cumsum(lens))).astype(np.int64)
         self.src_all = np.repeat(np.arange(n, dtype=np.int64), lens)
@@ -391,7 +391,7 @@ class _Checker:
         for i in idx:
             v = self.vars[i]
             if not v.is_bool:
-                col = self.val[:, i]
+                col = self.columns[i]
                 bad |= (col < v.lo) | (col > v.hi)
                 if self.huge is not None:
                     bad |= self.huge[:, i]
