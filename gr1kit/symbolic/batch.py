@@ -13,7 +13,7 @@ import numpy as np
 
 from .backend import DagExport, export_dag
 
-__all__ = ["CompiledBDDs", "SharedDAG", "pack_words", "unpack_words", "minterm_columns"]
+__all__ = ["CompiledBDDs", "SharedDAG", "pack_words", "minterm_columns"]
 
 
 class CompiledBDDs:
@@ -223,12 +223,6 @@ def pack_words(columns: np.ndarray) -> np.ndarray:
     if pad:
         packed = np.pad(packed, ((0, 0), (0, pad)))
     return np.ascontiguousarray(packed).view(np.uint64)
-
-
-def unpack_words(words: np.ndarray, rows: int) -> np.ndarray:
-    """The first ``rows`` bits of packed ``words``, as bools."""
-    bits = np.unpackbits(np.ascontiguousarray(words).view(np.uint8), bitorder="little")
-    return bits[:rows].astype(bool)
 
 
 def _select_bool(c, hi, lo):

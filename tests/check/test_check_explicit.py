@@ -266,21 +266,30 @@ def test_document_dispatch_and_json_roundtrip(tmp_path):
     json.dumps(res.to_json())
 
 
-@settings(max_examples=300, deadline=None)
-@given(st.integers(1, 12).flatmap(lambda n: st.tuples(
+#: Small directed graphs: (states, transitions between them).
+_GRAPHS = st.integers(1, 12).flatmap(lambda n: st.tuples(
     st.just(n), st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)),
-                         max_size=40))))
+                         max_size=40)))
+
+
+def _arrays(edges):
+    """The transitions as the checker holds them: source and target arrays."""
+    import numpy as np
+    return (np.array([u for u, _ in edges], dtype=np.int64),
+            np.array([v for _, v in edges], dtype=np.int64))
+
+
+@settings(max_examples=300, deadline=None)
+@given(_GRAPHS)
 def test_trimming_keeps_every_transition_on_a_cycle(graph):
     # What the liveness check trims before its strongly connected
     # components: every transition inside a component (on a cycle) stays,
     # and a graph without cycles trimmed to the end has none left.
     import networkx as nx
-    import numpy as np
 
     from gr1kit.check.explicit import _on_cycles
     n, edges = graph
-    src = np.array([u for u, _ in edges], dtype=np.int64)
-    dst = np.array([v for _, v in edges], dtype=np.int64)
+    src, dst = _arrays(edges)
     keep = _on_cycles(src, dst, n)
     g = nx.DiGraph(edges)
     g.add_nodes_from(range(n))
@@ -293,20 +302,16 @@ def test_trimming_keeps_every_transition_on_a_cycle(graph):
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.integers(1, 12).flatmap(lambda n: st.tuples(
-    st.just(n), st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)),
-                         max_size=40))))
+@given(_GRAPHS)
 def test_the_liveness_checks_components_are_networkxs(graph):
     # The strongly connected components the liveness check finds are
     # networkx's, as a partition of the states on some transition; a state
     # on none has -1.
     import networkx as nx
-    import numpy as np
 
     from gr1kit.check.explicit import _components
     n, edges = graph
-    src = np.array([u for u, _ in edges], dtype=np.int64)
-    dst = np.array([v for _, v in edges], dtype=np.int64)
+    src, dst = _arrays(edges)
     comp, n_comps = _components(src, dst, n)
     g = nx.DiGraph(edges)
     want = {frozenset(c) for c in nx.strongly_connected_components(g)}
