@@ -51,8 +51,9 @@ class SynthesisOptions:
     until : {"fixpoint", "strategy", "explicit", "verify"}
         The last phase to run: ``fixpoint`` decides realizability alone
         (keeping no iterates for a strategy, so nothing to verify);
-        ``strategy`` stops at the symbolic strategy, ``explicit`` after the
-        explicit automaton (and the certificate, when asked for);
+        ``strategy`` stops at the symbolic strategy (every relation
+        built), ``explicit`` after the explicit automaton (and the
+        certificate, when asked for);
         ``verify`` (the default) goes on to check them.
     max_states : int
         Bound on the explicit automaton; beyond it the strategy stays
@@ -261,24 +262,30 @@ def synthesize(spec: GR1Spec, options: SynthesisOptions = SynthesisOptions(),
         obs.phase("strategy", dict(seconds))
         t = time.perf_counter()
         from .symbolic import synthesize_strategy
-        strat = synthesize_strategy(sol, jobs=options.jobs, progress=say)
+        # Going on, each goal's relation is made when first needed (a small
+        # game's explicit automaton needs none; its time counts as the
+        # strategy's); stopping here, the symbolic strategy is the result.
+        strat = synthesize_strategy(sol, jobs=options.jobs, progress=say,
+                                    relations=stop == 1)
         seconds["strategy"] = time.perf_counter() - t
         obs.produced("symbolic_strategy", strat)
     if strat is not None and stop > 1:
         obs.phase("explicit", dict(seconds))
         t = time.perf_counter()
         from .symbolic import extract_explicit
+        built = strat.relation_seconds
         explicit = extract_explicit(strat, options.max_states, progress=say)
-        seconds["explicit"] = time.perf_counter() - t
+        seconds["explicit"] = time.perf_counter() - t - (strat.relation_seconds - built)
         obs.produced("explicit", explicit)
         checking = options.verify and stop > 2
         if options.certificate or (checking and not explicit.complete):
             obs.phase("certificate", dict(seconds))
             t = time.perf_counter()
             from .symbolic import certificate, function_kind
+            built = strat.relation_seconds
             cert = certificate(strat, jobs=options.jobs, progress=say,
                                functions=options.functions)
-            seconds["certificate"] = time.perf_counter() - t
+            seconds["certificate"] = time.perf_counter() - t - (strat.relation_seconds - built)
             made = [function_kind(strat, j, options.functions)
                     for j in range(len(strat.relations))]
             kinds = {k: made.count(k) for k in ("small", "fast")}
@@ -288,6 +295,8 @@ def synthesize(spec: GR1Spec, options: SynthesisOptions = SynthesisOptions(),
             t = time.perf_counter()
             verification = _verify(spec, semantics, explicit, cert, options, memo)
             seconds["verify"] = time.perf_counter() - t
+    if strat is not None:
+        seconds["strategy"] += strat.relation_seconds
     return SynthesisResult(spec=spec, semantics=semantics, realizable=sol.realizable,
                            env_vacuous=sol.env_vacuous, solution=sol, strategy=strat,
                            explicit=explicit, certificate=cert, certificate_functions=kinds,

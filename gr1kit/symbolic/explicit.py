@@ -8,10 +8,14 @@ The enumeration is breadth-first over batches of states, evaluated with
 numpy (:mod:`gr1kit.symbolic.batch`).  A small strategy is enumerated in
 plain Python first, the BDDs walked one assignment at a time: importing
 numpy alone costs more than that whole enumeration.  There a goal's
-outputs are first chosen state by state from its relation, bit by bit as
-the output functions choose them (``_CHOICE_OPS_PER_NODE``): on a wide
-game with few reachable states (a one-hot grid: 256 output bits, 186
-states) that is many times cheaper than making the functions.  Both
+outputs are first chosen state by state without its relation: the moves
+the relation would allow from the state, made from ``sys_trans`` and the
+goal's layer and mode holding it, and the least of them in the output
+functions' order (``_CHOICE_OPS_PER_NODE``, ``_CHOICE_POT``).  Where the
+relations cost more than the whole enumeration (small games with many
+layers, or layers that are complex functions of integer bits) none is
+made; on a wide game with few reachable states (a one-hot grid: 256
+output bits, 186 states) it is many times cheaper than the functions.  Both
 enumerations make the same document, state for state.
 """
 from __future__ import annotations
@@ -108,18 +112,41 @@ def _extract_explicit(strategy, max_states, progress, plain=True):
 
 #: The plain enumeration's bounds: input bits (a list of every input is
 #: made) and steps: BDD nodes visited, admissible inputs listed and BDD
-#: operations of the outputs chosen from a relation; past either, the
+#: operations of the outputs chosen at a state; past either, the
 #: numpy one starts over.  About the time of importing numpy.
 _PLAIN_MAX_INPUT_BITS = 10
 _PLAIN_MAX_STEPS = 500_000
 
 
-#: The plain enumeration chooses a goal's outputs state by state from its
-#: relation (two BDD operations a bit) until that has cost this many
-#: operations per bit and node of the relation; then it makes the goal's
-#: output functions (a relational product a bit over the relation), which
-#: are cheaper for many states.  Both choose the same outputs.
+#: The plain enumeration chooses a goal's outputs state by state (a BDD
+#: operation an output bit, and a few a state to make its moves) while
+#: that has cost fewer than this many operations per output bit and node
+#: of ``sys_trans`` and the goal's layers (a measure of what its output
+#: functions would cost), or while a pot shared by all goals lasts:
+#: ``_CHOICE_POT`` operations per node of the relations' forecast
+#: (:meth:`~gr1kit.symbolic.strategy.SymbolicStrategy.relation_estimate`);
+#: beyond both it makes the goal's relation and output functions, cheaper
+#: for many states.  A batch of states that would spend more than the pot
+#: has left closes it before it is spent.  Both choose the same outputs.
 _CHOICE_OPS_PER_NODE = 0.15
+_CHOICE_POT = 1.0
+#: Where the output bits are in the manager's order, the least move at an
+#: input is found by one walk of the moves' BDD (else bit by bit, a BDD
+#: operation each); the same choice either way.
+_WALK_CHOICES = True
+
+
+class _PlainGoal:
+    """What the plain enumeration keeps of a goal: the DAG (of every BDD
+    walked) with the goal's and its layers' and modes' references, the goal
+    joined with ``Z'``, what is left of its choosing budget, and its output
+    functions once made."""
+
+    __slots__ = ("nodes", "reached", "ys", "xs", "reach", "budget", "funcs")
+
+    def __init__(self, nodes, reached, ys, xs, reach, budget):
+        self.nodes, self.reached, self.ys, self.xs = nodes, reached, ys, xs
+        self.reach, self.budget, self.funcs = reach, budget, None
 
 
 class _OverBudget(Exception):
@@ -143,7 +170,6 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
     if nx > _PLAIN_MAX_INPUT_BITS:
         return None
     cur = list(game.x) + list(game.y)
-    pre = cur + list(game.xp)       # what the output functions read
     yp = list(game.yp)
     false = game.mgr.false
     width = len(cur)
@@ -220,44 +246,160 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
         found.sort()
         return found
 
+    z_next = game.prime(strategy.solution.winning)
+    not_env = [~e for e in game.env_live]
+    primed = {}     # a layer's or mode's set -> its primed copy
+
+    def prime(u):
+        p = primed.get(u)
+        if p is None:
+            p = primed[u] = game.prime(u)
+        return p
+
     def goal(j):
-        if goals[j] is None:
-            nodes, refs = compile_({"J": game.sys_live[j]})
-            rel = strategy.relations[j]
-            budget = _CHOICE_OPS_PER_NODE * len(yp) * len(rel)
-            goals[j] = [nodes, refs["J"], rel, budget, None]
-        return goals[j]
+        g = goals[j]
+        if g is None:
+            layers = strategy.layers[j]
+            roots = {"J": game.sys_live[j]}
+            for r, (y_r, xs) in enumerate(layers):
+                roots[r] = y_r
+                roots.update((((r, i), x) for i, x in enumerate(xs)))
+            nodes, refs = compile_(roots)
+            g = goals[j] = _PlainGoal(
+                nodes, refs["J"], [refs[r] for r in range(len(layers))],
+                [[refs[r, i] for i in range(len(xs))] for r, (_, xs) in enumerate(layers)],
+                game.sys_live[j] & z_next,
+                _CHOICE_OPS_PER_NODE * len(yp) * game.mgr.shared_size(
+                    [game.sys_trans] + [u for y_r, xs in layers for u in (y_r, *xs)]))
+        return g
 
-    choice_ops = 2 * len(yp) + 1    # BDD operations of one choice from a relation
-
-    def outputs(j, a):
-        """The outputs goal ``j``'s functions give at ``a`` (x, y, x')."""
+    def moves_at(j, row, hint):
+        """Goal ``j``'s relation with the state ``row`` fixed, a BDD over
+        ``x', y'``, made without the relation: the pieces
+        :func:`~gr1kit.symbolic.strategy._goal_relation` joins for the
+        state's least layer ``r`` and mode ``i`` only (reach the goal, go
+        down to ``Y[r - 1]``, stay in ``X[r][i]`` while env liveness ``i``
+        fails), within ``sys_trans`` (the state is in ``Z``).  ``hint``
+        (or None): the layer the state is likely in, tried first (a move
+        down from layer ``r`` mostly lands in ``r - 1``); any gives the
+        same layer.  Also returns the layer."""
         g = goal(j)
-        if g[4] is None and g[3] > 0:
-            # Chosen here, bit by bit as the functions would: each 0 where
-            # some completion allows it.  Cheaper than the functions while
-            # few states are asked; past a share of their cost, make them.
-            # Its BDD operations count in the enumeration's budget too: on
-            # a wide game with many states they are most of the work.
-            g[3] -= choice_ops
-            steps[0] += choice_ops
-            if steps[0] > _PLAIN_MAX_STEPS:
-                raise _OverBudget
-            choice = let(bdd, {b: a[k] for k, b in enumerate(pre)}, g[2])
-            ys = []
-            for b in yp:
-                low = choice & ~bdd.var(b)
-                ys.append(low == false)
-                choice = choice & bdd.var(b) if ys[-1] else low
-            if choice == false:
-                raise AssertionError("a reachable state and input with no move")
+        before = steps[0]
+        nodes, ys = g.nodes, g.ys
+        lo, hi = 0, len(ys) - 1     # the layers grow: the least holding row
+        if hint is not None and hint < hi:
+            if value(nodes, ys[hint], row):
+                hi = hint
+                if hint and not value(nodes, ys[hint - 1], row):
+                    lo = hint
+            else:
+                lo = hint + 1
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if value(nodes, ys[mid], row):
+                hi = mid
+            else:
+                lo = mid + 1
+        xs = g.xs[lo]
+        i = 0
+        while i + 1 < len(xs) and not value(nodes, xs[i], row):
+            i += 1
+        steps[0] += moves_ops
+        if g.budget > 0:
+            g.budget -= steps[0] - before
+        else:
+            pot[0] -= steps[0] - before
+        at = dict(zip(cur, row))
+        layers = strategy.layers[j]
+        here = let(bdd, at, g.reach)
+        if lo:
+            here = here | prime(layers[lo - 1][0])
+        if not_env[i] != false:
+            here = here | (let(bdd, at, not_env[i]) & prime(layers[lo][1][i]))
+        return let(bdd, at, game.sys_trans) & here, lo
+
+    choice_ops = len(yp) + 1        # BDD operations of one choice from a state's moves
+    moves_ops = 8                   # ... and of making those moves
+    true = game.mgr.true
+    levels = [bdd.level_of_var(b) for b in yp]
+    position = ({b: k for k, b in enumerate(yp)}
+                if _WALK_CHOICES and levels == sorted(levels) else None)
+    low_of = [~bdd.var(b) for b in yp]
+    high_of = [bdd.var(b) for b in yp]
+    xp = list(game.xp)
+    pot = [_CHOICE_POT * strategy.relation_estimate()]
+    # The state being expanded: its moves and layer, once made, the layer
+    # its predecessor's move pointed at, and the choices its moves make.
+    here = [None, None, None, None]
+    least = {}                      # a state's moves -> input index -> its outputs
+    hints = {}                      # a found state's id -> a likely layer
+
+    def outputs(j, a, i):
+        """The outputs goal ``j``'s functions give at ``a`` (x, y, x'; the
+        input's index ``i``)."""
+        g = goal(j)
+        if g.funcs is None and (g.budget > 0 or pot[0] > 0):
+            # Chosen here while few states are asked; past a share of the
+            # functions' cost, make them.
+            if here[0] is None:
+                here[0], here[1] = moves_at(j, a[:width], here[2])
+                here[3] = least.get(here[0])
+                if here[3] is None:
+                    # States with the same moves (the same function) make
+                    # the same choices: each made once.
+                    here[3] = least[here[0]] = {}
+            ys = here[3].get(i)
+            if ys is None:
+                ys = here[3][i] = choose(g, a)
+            else:
+                steps[0] += 1
             return ys
-        if g[4] is None:
+        if g.funcs is None:
+            # The first goal to need functions makes every relation (in
+            # several processes where that pays): the rest will follow.
+            strategy.relations
             funcs = output_functions(strategy, j, small=False)
             f_nodes, f_refs = compile_({b: f for b, f in funcs})
-            g[4] = (f_nodes, [f_refs[b] for b, _ in funcs])
-        f_nodes, outs = g[4]
+            g.funcs = (f_nodes, [f_refs[b] for b, _ in funcs])
+        f_nodes, outs = g.funcs
         return [value(f_nodes, ref, a) for ref in outs]
+
+    def choose(g, a):
+        """The least move at ``a``'s input among the state's moves
+        (``here``), bit by bit as the output functions choose: each bit 0
+        where some completion allows it.  Its BDD operations count in the
+        enumeration's budget too: on a wide game with many states they are
+        most of the work."""
+        if g.budget > 0:
+            g.budget -= choice_ops
+        else:
+            pot[0] -= choice_ops
+        steps[0] += choice_ops
+        if steps[0] > _PLAIN_MAX_STEPS:
+            raise _OverBudget
+        choice = let(bdd, dict(zip(xp, a[width:])), here[0])
+        if choice == false:
+            raise AssertionError("a reachable state and input with no move")
+        if position is not None:
+            # The output bits in the manager's order: the least choice
+            # is one walk, low wherever the low branch is not false.
+            ys = [False] * len(yp)
+            while choice != true:
+                low, high = choice.low, choice.high
+                if choice.negated:
+                    low, high = ~low, ~high
+                if low == false:
+                    ys[position[choice.var]] = True
+                    choice = high
+                else:
+                    choice = low
+            return ys
+        ys = []
+        for low, high in zip(low_of, high_of):
+            zero = choice & low
+            ys.append(zero == false)
+            choice = choice & high if ys[-1] else zero
+        return ys
 
     ids, rows, goal_of, successors = {}, [], [], []
     try:
@@ -282,20 +424,38 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
                 return None     # the batched enumeration would split this batch
             batch = sorted(range(head, len(rows)), key=goal_of.__getitem__)
             head = len(rows)
+            if pot[0] > 0:
+                # A batch that would spend more than the pot left on choices
+                # (beyond its goals' own budgets) is better served by the
+                # output functions: the pot is closed before, not after.
+                pending, budgets = 0, {}
+                for sid in batch:
+                    g = goal(goal_of[sid])
+                    if g.funcs is None:
+                        pending += moves_ops + choice_ops * len(inputs_of(rows[sid]))
+                        budgets[goal_of[sid]] = max(g.budget, 0)
+                if pending - sum(budgets.values()) > pot[0]:
+                    pot[0] = 0
             found = {}      # key -> (row, goal), of this batch's successors
+            found_hints = {}    # key -> a likely layer
             moves = []      # per batch state: its successors' keys
             for sid in batch:
                 row, j = rows[sid], goal_of[sid]
-                nodes, reached = goal(j)[:2]
+                g = goal(j)
+                nodes, reached = g.nodes, g.reached
                 keys = []
+                here[0] = None
+                here[2] = hints.pop(sid, None)
                 for i in inputs_of(row):
                     a = row + inputs[i]
-                    ys = outputs(j, a)
+                    ys = outputs(j, a, i)
                     nxt_goal = (j + 1) % n_goals if value(nodes, reached, a + ys) else j
                     nxt = inputs[i] + ys
                     key = _batched_key(nxt, nxt_goal)
                     found.setdefault(key, (nxt, nxt_goal))
                     keys.append(key)
+                    if nxt_goal == j and here[0] is not None and here[1]:
+                        found_hints.setdefault(key, here[1] - 1)
                 moves.append(keys)
             fresh = []
             for key in sorted(found):
@@ -303,6 +463,8 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
                     if len(rows) >= max_states:
                         return None
                     ids[key] = len(rows)
+                    if key in found_hints:
+                        hints[len(rows)] = found_hints[key]
                     rows.append(found[key][0])
                     goal_of.append(found[key][1])
                     successors.append(None)
@@ -375,6 +537,9 @@ def _extract_batched(strategy, initial, max_states, progress, t0):
     bdd = game.bdd
     nx, ny = len(game.x), len(game.y)
     n_goals = len(game.sys_live)
+    # Every goal's relation now, in several processes where that pays: a
+    # strategy this large reaches most goals' output functions.
+    strategy.relations
     cols3 = list(game.x) + list(game.y) + list(game.xp)
     cols4 = cols3 + list(game.yp)
     # One DAG for all that is evaluated: the goals' output functions share

@@ -33,22 +33,123 @@ __all__ = ["SymbolicStrategy", "synthesize_strategy", "output_functions",
 
 @dataclass(frozen=True, eq=False)
 class SymbolicStrategy:
-    """Per-goal strategy relations over ``x, y, x', y'`` and the iterates."""
+    """The iterates of every goal at the final ``Z``, and the per-goal
+    strategy relations over ``x, y, x', y'`` made from them on first use.
+
+    A relation is a function of its goal's iterates alone, so it is built
+    when something first asks for it: :meth:`relation` builds one goal's,
+    :attr:`relations` every goal's not built yet (in several processes
+    where that pays, see :func:`synthesize_strategy`).  A small game's
+    explicit automaton is enumerated from the iterates and ``sys_trans``
+    without them (:mod:`gr1kit.symbolic.explicit`); the output functions,
+    the certificate, the symbolic strategy file and the reachable states
+    read them.  Either way the relations are the same functions.
+    """
 
     solution: Solution
-    relations: tuple          # rho_j, one per sys goal
     layers: tuple             # per goal: tuple of (Y_r, (X_r_i, ...))
-    seconds: float = 0.0
+    seconds: float = 0.0      # the iterates' time (the relations': relation_seconds)
     outputs: dict = field(default_factory=dict, repr=False)   # see output_functions
+    jobs: int | None = field(default=None, repr=False)
+    progress: object = field(default=None, repr=False)
+    built: dict = field(default_factory=dict, repr=False)      # goal -> rho_j
+    _parts: dict = field(default_factory=dict, repr=False)
 
     @property
     def game(self):
         return self.solution.game
 
+    @property
+    def relation_seconds(self) -> float:
+        """Seconds spent building relations so far."""
+        return self._parts.get("seconds", 0.0)
+
+    def relation(self, j: int):
+        """The strategy relation ``rho_j`` of goal ``j`` (built once)."""
+        rel = self.built.get(j)
+        if rel is None:
+            t = time.perf_counter()
+            with self.game.mgr.reordering_paused():
+                rel = self.built[j] = _goal_relation(self.game, j, self.layers[j],
+                                                     *self._inputs())
+            self._parts["seconds"] = self.relation_seconds + time.perf_counter() - t
+        return rel
+
+    @property
+    def relations(self) -> tuple:
+        """Every goal's relation, ``rho_0, rho_1, ...``."""
+        n = len(self.layers)
+        if len(self.built) < n:
+            t = time.perf_counter()
+            self._build_all()
+            self._parts["seconds"] = self.relation_seconds + time.perf_counter() - t
+        return tuple(self.built[j] for j in range(n))
+
+    def _inputs(self):
+        """What every goal's relation is made from: ``Z'``, ``sys_trans &
+        Z``, and :func:`_narrow_first`'s choice (made once, with the
+        sizes it compares)."""
+        got = self._parts.get("inputs")
+        if got is None:
+            game = self.game
+            z = self.solution.winning
+            # Every goal's moves are moves of sys_trans from Z: that
+            # conjunction once, before the goals' own state sets, which
+            # then meet a BDD already cut down to Z.
+            allowed = game.sys_trans & z
+            sizes = self._parts["middle"] = _middle_moves(game, self.layers, allowed)
+            got = self._parts["inputs"] = (game.prime(z), allowed, _narrow_first(sizes))
+        return got
+
+    def relation_estimate(self) -> int:
+        """A cheap forecast of the relations' cost, in BDD nodes: the move
+        down from the middle layer of the goal with the most layers (the
+        smaller of :func:`_narrow_first`'s two ways) times the number of
+        layers of all goals.  Within a few times the relations' build
+        time per node across the benchmark families; 0 with one layer."""
+        self._inputs()
+        sizes = self._parts["middle"]
+        return min(sizes) * sum(len(ls) for ls in self.layers) if sizes else 0
+
+    def _build_all(self) -> None:
+        game = self.game
+        mgr = game.mgr
+        say = self.progress or (lambda msg: None)
+        n = len(self.layers)
+        with mgr.reordering_paused():
+            z_next, allowed, narrow = self._inputs()
+            chosen = self.jobs is None
+            jobs = _strategy_jobs(mgr, self.layers, self.jobs)
+
+            def relation(j):
+                return _goal_relation(game, j, self.layers[j], z_next, allowed, narrow)
+            todo = [j for j in range(n) if j not in self.built]
+            if chosen and jobs > 1 and len(todo) > 2:
+                # The first goal, timed, tells whether the others are worth a
+                # fork (the goals of a specification cost alike).
+                t = time.perf_counter()
+                j = todo.pop(0)
+                self.built[j] = relation(j)
+                say(f"strategy: goal {j + 1}/{n}")
+                if (time.perf_counter() - t) * len(todo) < PARALLEL_STRATEGY_SECONDS:
+                    jobs = 1
+            if jobs <= 1 or len(todo) < 2:
+                for j in todo:
+                    self.built[j] = relation(j)
+                    say(f"strategy: goal {j + 1}/{n}")
+            else:
+                made = bdds_in_processes(
+                    game.bdd, len(todo), lambda k: relation(todo[k]), min(jobs, len(todo)),
+                    lambda k: say(f"strategy: goal {n - len(todo) + k}/{n} ({jobs} processes)"))
+                self.built.update(zip(todo, made))
+
 
 def synthesize_strategy(solution: Solution, jobs: int | None = None,
-                        progress=None) -> SymbolicStrategy:
-    """Build the symbolic strategy of a realizable ``solution``.
+                        progress=None, relations: bool = True) -> SymbolicStrategy:
+    """The symbolic strategy of a realizable ``solution``: its goals'
+    iterates at the final ``Z`` and, with ``relations`` (the default),
+    every goal's strategy relation; without, each relation is built when
+    first asked for (:class:`SymbolicStrategy`).
 
     The goals' relations are independent of each other: with ``jobs`` > 1
     this process and ``jobs - 1`` forked ones take goals from a shared
@@ -59,8 +160,8 @@ def synthesize_strategy(solution: Solution, jobs: int | None = None,
     goal, else 1; with more than two goals, 1 as well when the first goal's
     relation says the rest would take under ``PARALLEL_STRATEGY_SECONDS``;
     1 without the ``fork`` start method or on a backend other than CUDD.
-    ``progress`` is called as ``progress(message)`` after each goal.
-    Dynamic reordering is paused throughout.
+    ``progress`` is called as ``progress(message)`` after each goal's
+    relation.  Dynamic reordering is paused throughout.
 
     Raises
     ------
@@ -70,45 +171,15 @@ def synthesize_strategy(solution: Solution, jobs: int | None = None,
     if not solution.realizable:
         raise ValueError("no strategy: the specification is unrealizable")
     t0 = time.perf_counter()
-    game = solution.game
-    mgr = game.mgr
-    say = progress or (lambda msg: None)
-    n = len(game.sys_live)
-    with mgr.reordering_paused():
-        z = solution.winning
-        z_next = game.prime(z)
-        # Every goal's moves are moves of sys_trans from Z: that conjunction
-        # once, before the goals' own state sets, which then meet a BDD
-        # already cut down to Z.
-        allowed = game.sys_trans & z
-        layers = [goal_layers(solution, j) for j in range(n)]
-        narrow = _narrow_first(game, layers, allowed)
-        chosen = jobs is None
-        jobs = _strategy_jobs(mgr, layers, jobs)
-
-        def relation(j):
-            return _goal_relation(game, j, layers[j], z_next, allowed, narrow)
-        relations = []
-        if chosen and jobs > 1 and n > 2:
-            # The first goal, timed, tells whether the others are worth a
-            # fork (the goals of a specification cost alike).
-            t = time.perf_counter()
-            relations.append(relation(0))
-            say(f"strategy: goal 1/{n}")
-            if (time.perf_counter() - t) * (n - 1) < PARALLEL_STRATEGY_SECONDS:
-                jobs = 1
-        done = len(relations)
-        if jobs <= 1:
-            for j in range(done, n):
-                relations.append(relation(j))
-                say(f"strategy: goal {j + 1}/{n}")
-        else:
-            relations += bdds_in_processes(
-                game.bdd, n - done, lambda k: relation(done + k), min(jobs, n - done),
-                lambda k: say(f"strategy: goal {done + k}/{n} ({jobs} processes)"))
-    all_layers = tuple(tuple((y, tuple(xs)) for y, xs in ls) for ls in layers)
-    return SymbolicStrategy(solution, tuple(relations), all_layers,
-                            time.perf_counter() - t0)
+    n = len(solution.game.sys_live)
+    with solution.game.mgr.reordering_paused():
+        layers = tuple(tuple((y, tuple(xs)) for y, xs in goal_layers(solution, j))
+                       for j in range(n))
+    strategy = SymbolicStrategy(solution, layers, time.perf_counter() - t0,
+                                jobs=jobs, progress=progress)
+    if relations:
+        strategy.relations
+    return strategy
 
 
 PARALLEL_STRATEGY_NODES = 1_000
@@ -188,7 +259,7 @@ def _goal_relation(game, j, layers, z_next, allowed, narrow=False):
     return reach if narrow else allowed & reach
 
 
-def _narrow_first(game, layers, allowed) -> bool:
+def _narrow_first(sizes) -> bool:
     """Whether :func:`_goal_relation` should conjoin each layer with
     ``allowed`` before the primed sets, decided once for all goals on the
     goal with the most layers: whether its move down from the middle layer
@@ -197,14 +268,22 @@ def _narrow_first(game, layers, allowed) -> bool:
     ``allowed``; the middle layer stands for the many (the first and the
     last are small on a robot's grid, where the layers are rings of
     distance around the goal); the goals of a specification are alike, and
-    deciding per goal costs more than it saves."""
+    deciding per goal costs more than it saves.  ``sizes``: that move's
+    nodes both ways (:func:`_middle_moves`)."""
+    return bool(sizes) and sizes[0] < sizes[1]
+
+
+def _middle_moves(game, layers, allowed):
+    """The nodes of the move down from the middle layer of the goal with
+    the most layers, conjoined with ``allowed`` first and not (None with
+    fewer than two layers)."""
     ls = max(layers, key=len, default=())
     if len(ls) < 2:
-        return False
+        return None
     k = len(ls) // 2
     (y0, _), (y1, _) = ls[k - 1], ls[k]
     exact, down = y1 & ~y0, game.prime(y0)
-    return len((allowed & exact) & down) < len(exact & down)
+    return len((allowed & exact) & down), len(exact & down)
 
 
 _MANY_LAYERS = 8
@@ -272,7 +351,7 @@ def output_functions(strategy: SymbolicStrategy, j: int, small: bool = True) -> 
     funcs = strategy.outputs.get(key)
     if funcs is None:
         funcs = strategy.outputs[key] = skolem_functions(
-            strategy.game, strategy.relations[j], simplify_first=not small)
+            strategy.game, strategy.relation(j), simplify_first=not small)
     return funcs
 
 

@@ -187,26 +187,31 @@ def test_explicit_extraction_of_a_wide_game():
 
 @settings(max_examples=60, deadline=None)
 @given(gr1_specs(max_bits=6), st.sampled_from(["standard", "robotics"]),
-       st.sampled_from([3, 10, 100_000]), st.sampled_from([0.0, 0.15, 1e9]),
+       st.sampled_from([3, 10, 100_000]),
+       st.sampled_from([(0.0, 0), (0.0, 0.05), (0.15, 1.0), (1e9, 0)]),
        st.sampled_from([0, 10**9]))
-def test_both_enumerations_make_the_same_automaton(spec, semantics, max_states, per_node,
+def test_both_enumerations_make_the_same_automaton(spec, semantics, max_states, choosing,
                                                    merged_rows):
     # The plain enumeration of a small strategy and numpy's, state for
     # state; past max_states both give the batched report.  The plain one
-    # chooses outputs from the relations (per_node 1e9), from the output
-    # functions (0), or from the one and then the other (0.15); numpy's
-    # evaluates each goal apart (merged_rows 0) or a batch's goals together.
+    # chooses outputs at each state from sys_trans and the goal's layers,
+    # with no relation made (choosing (1e9, 0)), from the output functions
+    # ((0, 0)), or from the one and then the other; numpy's evaluates the
+    # functions of each goal apart (merged_rows 0) or a batch's goals
+    # together.
     from gr1kit.symbolic import explicit, extract_explicit, solve_gr1, synthesize_strategy
     sol = solve_gr1(spec, semantics)
     if not sol.realizable:
         return
-    strat = synthesize_strategy(sol)
-    was = explicit._CHOICE_OPS_PER_NODE
-    explicit._CHOICE_OPS_PER_NODE = per_node
+    strat = synthesize_strategy(sol, relations=False)
+    was = explicit._CHOICE_OPS_PER_NODE, explicit._CHOICE_POT
+    explicit._CHOICE_OPS_PER_NODE, explicit._CHOICE_POT = choosing
     try:
         a = extract_explicit(strat, max_states)
     finally:
-        explicit._CHOICE_OPS_PER_NODE = was
+        explicit._CHOICE_OPS_PER_NODE, explicit._CHOICE_POT = was
+    if choosing[0] == 1e9 and a.complete:
+        assert not strat.built      # chosen without any relation
     was = explicit._MERGED_ROWS
     explicit._MERGED_ROWS = merged_rows
     try:
@@ -216,6 +221,25 @@ def test_both_enumerations_make_the_same_automaton(spec, semantics, max_states, 
     assert (a.doc, a.complete, a.states, a.reason) == (b.doc, b.complete, b.states, b.reason)
     if a.complete:
         assert verify_strategy(spec, a.doc, semantics).ok
+
+
+@settings(max_examples=30, deadline=None)
+@given(gr1_specs(max_bits=6), st.sampled_from(["standard", "robotics"]))
+def test_relations_made_on_demand_are_the_relations(spec, semantics):
+    # A strategy made without its relations builds each when asked: goal by
+    # goal or all at once, the same functions as made at once.
+    from gr1kit.symbolic import solve_gr1, synthesize_strategy
+    sol = solve_gr1(spec, semantics)
+    if not sol.realizable:
+        return
+    eager = synthesize_strategy(sol)
+    lazy = synthesize_strategy(sol, relations=False)
+    assert not lazy.built and lazy.relation_seconds == 0.0
+    last = len(eager.relations) - 1
+    assert lazy.relation(last) == eager.relations[last]
+    assert list(lazy.built) == [last]
+    assert lazy.relations == eager.relations
+    assert lazy.relation_seconds > 0
 
 
 def test_the_plain_enumeration_tells_wide_states_apart():
@@ -248,23 +272,25 @@ def _all_false(strat) -> dict:
 
 
 def test_the_plain_enumeration_counts_the_outputs_it_chooses_in_its_budget(monkeypatch):
-    # Choosing a state's outputs from the relation costs two BDD operations
-    # an output bit; on a wide game with many states that is most of the
+    # Choosing a state's outputs from its moves costs a BDD operation an
+    # output bit; on a wide game with many states that is most of the
     # plain enumeration's work, so it gives up within its budget and the
     # numpy one starts (a wide map of the explorer: 100 one-hot regions).
     from gr1kit.symbolic import explicit, extract_explicit
     spec, strat = _fifty_outputs()
-    one_choice = 2 * len(strat.game.yp) + 1
+    one_choice = len(strat.game.yp) + 1
     chosen, real_let = [], explicit.let
+    inputs = set(strat.game.xp)
 
     def counted(bdd, mapping, u):
-        chosen.append(mapping)
+        if set(mapping) == inputs:      # a choice at a state and input
+            chosen.append(mapping)
         return real_let(bdd, mapping, u)
     monkeypatch.setattr(explicit, "let", counted)
     monkeypatch.setattr(explicit, "_CHOICE_OPS_PER_NODE", 1e9)   # every output chosen
-    monkeypatch.setattr(explicit, "_PLAIN_MAX_STEPS", 10 * one_choice)
+    monkeypatch.setattr(explicit, "_PLAIN_MAX_STEPS", 4 * one_choice)
     assert explicit._extract_plain(strat, [_all_false(strat)], 100, None, 0.0) is None
-    assert 0 < len(chosen) <= 10
+    assert 0 < len(chosen) <= 4
     # The numpy enumeration then makes the automaton, which z3 checks.
     ex = extract_explicit(strat)
     assert ex.complete and verify_strategy(spec, ex.doc).ok

@@ -108,6 +108,67 @@ c = 20
     assert ex.states >= 21
 
 
+def _choices_agree(spec, sol, semantics, monkeypatch):
+    """The plain enumeration choosing every output at its state from
+    ``sys_trans`` and the layers (no relation made; the least move found
+    by a walk and bit by bit), the plain one choosing from the output
+    functions, and numpy's: one automaton, which z3 checks."""
+    from gr1kit.symbolic import explicit
+    docs = []
+    for per_node, pot, walk in ((1e9, 0, True), (1e9, 0, False), (0.0, 0, True)):
+        strat = synthesize_strategy(sol, relations=False)
+        monkeypatch.setattr(explicit, "_CHOICE_OPS_PER_NODE", per_node)
+        monkeypatch.setattr(explicit, "_CHOICE_POT", pot)
+        monkeypatch.setattr(explicit, "_WALK_CHOICES", walk)
+        ex = extract_explicit(strat)
+        assert ex.complete
+        if per_node:
+            assert not strat.built      # no relation made
+        else:
+            assert strat.built or not ex.states
+        docs.append(ex.doc)
+    docs.append(extract_explicit(strat, plain=False).doc)
+    assert docs[0] == docs[1] == docs[2] == docs[3]
+    assert verify_strategy(spec, docs[0], semantics).ok
+
+
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("semantics", SEMANTICS)
+def test_choices_without_relations_are_the_relations_choices(name, semantics, monkeypatch):
+    spec = zoo_spec(name)
+    sol = solve_gr1(spec, semantics)
+    if sol.realizable and not sol.env_vacuous:
+        _choices_agree(spec, sol, semantics, monkeypatch)
+
+
+def test_choices_without_relations_across_layers(monkeypatch):
+    # A counter that may step by one or by three, held back at times by
+    # the environment: the least move down from a layer often lands two or
+    # three layers lower (so the layer a move aims at is only a first
+    # guess), and a held state waits in its mode.
+    from gr1kit.formats.structuredslugs import parse_structuredslugs
+    from gr1kit.symbolic.fixpoint import goal_layers
+    spec = parse_structuredslugs("""
+[INPUT]
+hold
+[OUTPUT]
+c:0...15
+[SYS_INIT]
+c = 0
+[SYS_TRANS]
+hold' -> c' = c
+!hold' -> (c' = c + 1 | c' = c + 3 | c' = c - 1 | c' = c)
+[ENV_LIVENESS]
+!hold
+[SYS_LIVENESS]
+c = 15
+c = 0
+""", "jumps.structuredslugs")
+    sol = solve_gr1(spec)
+    assert sol.realizable and len(goal_layers(sol, 0)) >= 5
+    _choices_agree(spec, sol, "standard", monkeypatch)
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_cut_off_explicit_then_certificate(name):
     # Output functions are computed per goal as reached and cached: a run
