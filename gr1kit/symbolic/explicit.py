@@ -138,14 +138,14 @@ _WALK_CHOICES = True
 
 class _PlainGoal:
     """What the plain enumeration keeps of a goal: the DAG (of every BDD
-    walked) with the goal's and its layers' and modes' references, the goal
-    joined with ``Z'``, what is left of its choosing budget, and its output
-    functions once made."""
+    walked) with the goal's references and, once read, its layers' and
+    modes', the goal joined with ``Z'``, what is left of its choosing
+    budget, and its output functions once made."""
 
     __slots__ = ("nodes", "reached", "ys", "xs", "reach", "budget", "funcs")
 
-    def __init__(self, nodes, reached, ys, xs, reach, budget):
-        self.nodes, self.reached, self.ys, self.xs = nodes, reached, ys, xs
+    def __init__(self, nodes, reached, reach, budget):
+        self.nodes, self.reached, self.ys, self.xs = nodes, reached, None, None
         self.reach, self.budget, self.funcs = reach, budget, None
 
 
@@ -260,18 +260,26 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
         g = goals[j]
         if g is None:
             layers = strategy.layers[j]
-            roots = {"J": game.sys_live[j]}
-            for r, (y_r, xs) in enumerate(layers):
-                roots[r] = y_r
-                roots.update((((r, i), x) for i, x in enumerate(xs)))
-            nodes, refs = compile_(roots)
+            nodes, refs = compile_({"J": game.sys_live[j]})
             g = goals[j] = _PlainGoal(
-                nodes, refs["J"], [refs[r] for r in range(len(layers))],
-                [[refs[r, i] for i in range(len(xs))] for r, (_, xs) in enumerate(layers)],
-                game.sys_live[j] & z_next,
+                nodes, refs["J"], game.sys_live[j] & z_next,
                 _CHOICE_OPS_PER_NODE * len(yp) * game.mgr.shared_size(
                     [game.sys_trans] + [u for y_r, xs in layers for u in (y_r, *xs)]))
         return g
+
+    def layers_of(g, j):
+        """Goal ``j``'s layers and modes in the DAG (read once, when a
+        state's moves are first made without the relation)."""
+        if g.ys is None:
+            layers = strategy.layers[j]
+            roots = {}
+            for r, (y_r, xs) in enumerate(layers):
+                roots[r] = y_r
+                roots.update((((r, i), x) for i, x in enumerate(xs)))
+            g.nodes, refs = compile_(roots)
+            g.ys = [refs[r] for r in range(len(layers))]
+            g.xs = [[refs[r, i] for i in range(len(xs))] for r, (_, xs) in enumerate(layers)]
+        return g.ys, g.xs
 
     def moves_at(j, row, hint):
         """Goal ``j``'s relation with the state ``row`` fixed, a BDD over
@@ -285,7 +293,8 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
         same layer.  Also returns the layer."""
         g = goal(j)
         before = steps[0]
-        nodes, ys = g.nodes, g.ys
+        ys, all_xs = layers_of(g, j)
+        nodes = g.nodes
         lo, hi = 0, len(ys) - 1     # the layers grow: the least holding row
         if hint is not None and hint < hi:
             if value(nodes, ys[hint], row):
@@ -300,7 +309,7 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
                 hi = mid
             else:
                 lo = mid + 1
-        xs = g.xs[lo]
+        xs = all_xs[lo]
         i = 0
         while i + 1 < len(xs) and not value(nodes, xs[i], row):
             i += 1
