@@ -142,26 +142,29 @@ def test_choices_without_relations_are_the_relations_choices(name, semantics, mo
 
 
 def test_choices_without_relations_across_layers(monkeypatch):
-    # A counter that may step by one or by three, held back at times by
-    # the environment: the least move down from a layer often lands two or
-    # three layers lower (so the layer a move aims at is only a first
-    # guess), and a held state waits in its mode.
+    # A counter to be driven up past 12 and back to 0, held back at times by
+    # the environment, which may also let it jump by three: the layers
+    # assume no jump, so a move down from a layer can land several layers
+    # lower (the layer a move aims at is only a first guess for the state
+    # it finds), and a held state waits in its mode.
     from gr1kit.formats.structuredslugs import parse_structuredslugs
     from gr1kit.symbolic.fixpoint import goal_layers
     spec = parse_structuredslugs("""
 [INPUT]
 hold
+boost
 [OUTPUT]
 c:0...15
 [SYS_INIT]
 c = 0
 [SYS_TRANS]
 hold' -> c' = c
-!hold' -> (c' = c + 1 | c' = c + 3 | c' = c - 1 | c' = c)
+!hold' & boost' -> (c' = c + 3 | c' = c - 1 | c' = c)
+!hold' & !boost' -> (c' = c + 1 | c' = c - 1 | c' = c)
 [ENV_LIVENESS]
 !hold
 [SYS_LIVENESS]
-c = 15
+c > 12
 c = 0
 """, "jumps.structuredslugs")
     sol = solve_gr1(spec)
