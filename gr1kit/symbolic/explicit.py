@@ -137,16 +137,16 @@ _WALK_CHOICES = True
 
 
 class _PlainGoal:
-    """What the plain enumeration keeps of a goal: the DAG (of every BDD
-    walked) with the goal's references and, once read, its layers' and
-    modes', the goal joined with ``Z'``, what is left of its choosing
-    budget, and its output functions once made."""
+    """What the plain enumeration keeps of a goal: the references, in the
+    DAG of every BDD walked, of the goal and, once read, of its layers and
+    modes and of its output functions; the goal joined with ``Z'``; and
+    what is left of its choosing budget."""
 
-    __slots__ = ("nodes", "reached", "ys", "xs", "reach", "budget", "funcs")
+    __slots__ = ("reached", "ys", "xs", "reach", "budget", "funcs")
 
-    def __init__(self, nodes, reached, reach, budget):
-        self.nodes, self.reached, self.ys, self.xs = nodes, reached, None, None
-        self.reach, self.budget, self.funcs = reach, budget, None
+    def __init__(self, reached, reach, budget):
+        self.reached, self.ys, self.xs, self.funcs = reached, None, None, None
+        self.reach, self.budget = reach, budget
 
 
 class _OverBudget(Exception):
@@ -183,14 +183,15 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
     shared, walked = DagExport(bdd), []
 
     def compile_(roots):
+        """The references of ``roots`` in ``walked``."""
         refs = shared.add(roots)
         walked.extend((column[v], lo, hi) for v, lo, hi in shared.nodes[len(walked):])
-        return walked, refs
+        return refs
 
-    def value(nodes, ref, a):
+    def value(ref, a):
         n = 1
         while ref > 1:
-            c, lo, hi = nodes[ref - 2]
+            c, lo, hi = walked[ref - 2]
             ref = hi if a[c] else lo
             n += 1
         steps[0] += n
@@ -198,7 +199,7 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
             raise _OverBudget
         return ref == 1
 
-    env_nodes, env_refs = compile_({"env": game.env_trans})
+    env_refs = compile_({"env": game.env_trans})
     env_ref = env_refs["env"]
     support = bdd.support(game.env_trans)
     env_cols = [k for k, b in enumerate(cur) if b in support]
@@ -224,7 +225,7 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
         while stack:
             ref, decided, val = stack.pop()
             while ref > 1:
-                c, lo, hi = env_nodes[ref - 2]
+                c, lo, hi = walked[ref - 2]
                 n += 1
                 if c < width:
                     ref = hi if row[c] else lo
@@ -246,7 +247,7 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
         found.sort()
         return found
 
-    z_next = game.prime(strategy.solution.winning)
+    z_next = strategy.relation_inputs()[0]      # Z', as the relations have it
     not_env = [~e for e in game.env_live]
     primed = {}     # a layer's or mode's set -> its primed copy
 
@@ -260,9 +261,8 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
         g = goals[j]
         if g is None:
             layers = strategy.layers[j]
-            nodes, refs = compile_({"J": game.sys_live[j]})
             g = goals[j] = _PlainGoal(
-                nodes, refs["J"], game.sys_live[j] & z_next,
+                compile_({"J": game.sys_live[j]})["J"], game.sys_live[j] & z_next,
                 _CHOICE_OPS_PER_NODE * len(yp) * game.mgr.shared_size(
                     [game.sys_trans] + [u for y_r, xs in layers for u in (y_r, *xs)]))
         return g
@@ -276,7 +276,7 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
             for r, (y_r, xs) in enumerate(layers):
                 roots[r] = y_r
                 roots.update((((r, i), x) for i, x in enumerate(xs)))
-            g.nodes, refs = compile_(roots)
+            refs = compile_(roots)
             g.ys = [refs[r] for r in range(len(layers))]
             g.xs = [[refs[r, i] for i in range(len(xs))] for r, (_, xs) in enumerate(layers)]
         return g.ys, g.xs
@@ -294,24 +294,23 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
         g = goal(j)
         before = steps[0]
         ys, all_xs = layers_of(g, j)
-        nodes = g.nodes
         lo, hi = 0, len(ys) - 1     # the layers grow: the least holding row
         if hint is not None and hint < hi:
-            if value(nodes, ys[hint], row):
+            if value(ys[hint], row):
                 hi = hint
-                if hint and not value(nodes, ys[hint - 1], row):
+                if hint and not value(ys[hint - 1], row):
                     lo = hint
             else:
                 lo = hint + 1
         while lo < hi:
             mid = (lo + hi) // 2
-            if value(nodes, ys[mid], row):
+            if value(ys[mid], row):
                 hi = mid
             else:
                 lo = mid + 1
         xs = all_xs[lo]
         i = 0
-        while i + 1 < len(xs) and not value(nodes, xs[i], row):
+        while i + 1 < len(xs) and not value(xs[i], row):
             i += 1
         steps[0] += moves_ops
         if g.budget > 0:
@@ -368,10 +367,9 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
             # several processes where that pays): the rest will follow.
             strategy.relations
             funcs = output_functions(strategy, j, small=False)
-            f_nodes, f_refs = compile_({b: f for b, f in funcs})
-            g.funcs = (f_nodes, [f_refs[b] for b, _ in funcs])
-        f_nodes, outs = g.funcs
-        return [value(f_nodes, ref, a) for ref in outs]
+            refs = compile_({b: f for b, f in funcs})
+            g.funcs = [refs[b] for b, _ in funcs]
+        return [value(ref, a) for ref in g.funcs]
 
     def choose(g, a):
         """The least move at ``a``'s input among the state's moves
@@ -450,15 +448,14 @@ def _extract_plain(strategy, initial, max_states, progress, t0):
             moves = []      # per batch state: its successors' keys
             for sid in batch:
                 row, j = rows[sid], goal_of[sid]
-                g = goal(j)
-                nodes, reached = g.nodes, g.reached
+                reached = goal(j).reached
                 keys = []
                 here[0] = None
                 here[2] = hints.pop(sid, None)
                 for i in inputs_of(row):
                     a = row + inputs[i]
                     ys = outputs(j, a, i)
-                    nxt_goal = (j + 1) % n_goals if value(nodes, reached, a + ys) else j
+                    nxt_goal = (j + 1) % n_goals if value(reached, a + ys) else j
                     nxt = inputs[i] + ys
                     key = _batched_key(nxt, nxt_goal)
                     found.setdefault(key, (nxt, nxt_goal))

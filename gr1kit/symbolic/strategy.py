@@ -71,7 +71,7 @@ class SymbolicStrategy:
             t = time.perf_counter()
             with self.game.mgr.reordering_paused():
                 rel = self.built[j] = _goal_relation(self.game, j, self.layers[j],
-                                                     *self._inputs())
+                                                     *self.relation_inputs())
             self._parts["seconds"] = self.relation_seconds + time.perf_counter() - t
         return rel
 
@@ -85,7 +85,7 @@ class SymbolicStrategy:
             self._parts["seconds"] = self.relation_seconds + time.perf_counter() - t
         return tuple(self.built[j] for j in range(n))
 
-    def _inputs(self):
+    def relation_inputs(self):
         """What every goal's relation is made from: ``Z'``, ``sys_trans &
         Z``, and :func:`_narrow_first`'s choice (made once, with the
         sizes it compares)."""
@@ -107,7 +107,7 @@ class SymbolicStrategy:
         smaller of :func:`_narrow_first`'s two ways) times the number of
         layers of all goals.  Within a few times the relations' build
         time per node across the benchmark families; 0 with one layer."""
-        self._inputs()
+        self.relation_inputs()
         sizes = self._parts["middle"]
         return min(sizes) * sum(len(ls) for ls in self.layers) if sizes else 0
 
@@ -117,7 +117,7 @@ class SymbolicStrategy:
         say = self.progress or (lambda msg: None)
         n = len(self.layers)
         with mgr.reordering_paused():
-            z_next, allowed, narrow = self._inputs()
+            z_next, allowed, narrow = self.relation_inputs()
             chosen = self.jobs is None
             jobs = _strategy_jobs(mgr, self.layers, self.jobs)
 
